@@ -1,0 +1,265 @@
+//! Rendering without a window: device creation, offscreen frames, readback.
+
+use crate::renderer::{Frame, GpuScene, RenderError, WaterRenderer, check_size};
+use crate::scene::Scene;
+use std::sync::{Arc, Mutex};
+
+/// Format of headless output images.
+pub const HEADLESS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// Why a headless device or frame failed.
+#[derive(Debug, thiserror::Error)]
+pub enum HeadlessError {
+    #[error("no GPU adapter found{0}")]
+    NoAdapter(String),
+    #[error("could not create the GPU device: {0}")]
+    Device(String),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    #[error("GPU device lost: {0}")]
+    DeviceLost(String),
+    #[error("reading the frame back failed: {0}")]
+    Readback(String),
+}
+
+/// Which adapter to use.
+#[derive(Clone, Debug, Default)]
+pub struct HeadlessOptions {
+    /// Use only an adapter whose name contains this (case-insensitive).
+    /// `None`: the `WGPU_ADAPTER_NAME` environment variable, else the best adapter.
+    pub adapter_name: Option<String>,
+}
+
+/// A device and queue for offscreen work.
+pub struct GpuContext {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    lost: Arc<Mutex<Option<String>>>,
+    uncaptured: Arc<Mutex<Option<String>>>,
+}
+
+fn adapter_rank(info: &wgpu::AdapterInfo) -> u32 {
+    match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Cpu => 3,
+        wgpu::DeviceType::Other => 4,
+    }
+}
+
+impl GpuContext {
+    /// Creates a device: backends from `WGPU_BACKEND`, the adapter chosen
+    /// by name (see [`HeadlessOptions`]), with `CLIP_DISTANCES` and
+    /// `TIMESTAMP_QUERY` where the adapter has them and the adapter's limits.
+    pub fn new(options: &HeadlessOptions) -> Result<Self, HeadlessError> {
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let wanted = options
+            .adapter_name
+            .clone()
+            .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
+            .map(|s| s.to_lowercase());
+        let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+        if let Some(w) = &wanted {
+            adapters.retain(|a| a.get_info().name.to_lowercase().contains(w.as_str()));
+        }
+        adapters.sort_by_key(|a| adapter_rank(&a.get_info()));
+        let adapter = adapters.into_iter().next().ok_or_else(|| {
+            HeadlessError::NoAdapter(match &wanted {
+                Some(w) => format!(" named like \"{w}\" (found: {})", if names.is_empty() { "none".into() } else { names.join(", ") }),
+                None => " (is a Vulkan driver such as mesa-vulkan-drivers installed?)".into(),
+            })
+        })?;
+        let info = adapter.get_info();
+        let wanted_features = wgpu::Features::CLIP_DISTANCES | wgpu::Features::TIMESTAMP_QUERY;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("water::headless device"),
+            required_features: adapter.features() & wanted_features,
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| HeadlessError::Device(e.to_string()))?;
+        let lost = Arc::new(Mutex::new(None));
+        let lost_in = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut l) = lost_in.lock() {
+                *l = Some(format!("{reason:?}: {message}"));
+            }
+        });
+        let uncaptured = Arc::new(Mutex::new(None));
+        let uncaptured_in = uncaptured.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut u) = uncaptured_in.lock() {
+                u.get_or_insert_with(|| e.to_string());
+            }
+        }));
+        Ok(Self {
+            instance,
+            adapter,
+            device,
+            queue,
+            info,
+            lost,
+            uncaptured,
+        })
+    }
+
+    /// "name (backend)" of the adapter.
+    pub fn adapter_description(&self) -> String {
+        format!("{} ({:?})", self.info.name, self.info.backend)
+    }
+
+    /// Runs `f` inside validation and out-of-memory error scopes and turns
+    /// any GPU error (or a lost device) into an error value.
+    pub fn checked<T>(&self, f: impl FnOnce() -> Result<T, HeadlessError>) -> Result<T, HeadlessError> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let result = f();
+        let v = pollster::block_on(validation.pop());
+        let o = pollster::block_on(oom.pop());
+        if let Some(msg) = self.lost.lock().ok().and_then(|l| l.clone()) {
+            return Err(HeadlessError::DeviceLost(msg));
+        }
+        if let Some(e) = v.or(o) {
+            return Err(HeadlessError::Gpu(e.to_string()));
+        }
+        if let Some(msg) = self.uncaptured.lock().ok().and_then(|mut u| u.take()) {
+            return Err(HeadlessError::Gpu(msg));
+        }
+        result
+    }
+
+    /// Waits until the GPU has finished all submitted work.
+    pub fn wait(&self) -> Result<(), HeadlessError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| HeadlessError::Gpu(e.to_string()))
+    }
+}
+
+/// A renderer, an uploaded scene and an offscreen target with its readback buffer.
+pub struct HeadlessRenderer {
+    pub renderer: WaterRenderer,
+    pub scene: GpuScene,
+    target: wgpu::Texture,
+    target_view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+}
+
+impl HeadlessRenderer {
+    pub fn new(ctx: &GpuContext, scene: &Scene, width: u32, height: u32) -> Result<Self, HeadlessError> {
+        check_size(&ctx.device, width, height)?;
+        ctx.checked(|| {
+            let renderer = WaterRenderer::new(&ctx.device, &ctx.queue, HEADLESS_FORMAT, (width, height))?;
+            let gpu_scene = renderer.upload_scene(&ctx.device, &ctx.queue, scene);
+            let target = ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("water::headless target"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: HEADLESS_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+            let readback = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("water::headless readback"),
+                size: padded_row as u64 * height as u64,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            Ok(Self {
+                renderer,
+                scene: gpu_scene,
+                target_view: target.create_view(&Default::default()),
+                target,
+                readback,
+                padded_row,
+            })
+        })
+    }
+
+    /// Prepares, records and submits one frame, and waits for it.
+    pub fn render(&mut self, ctx: &GpuContext, frame: &Frame) -> Result<(), HeadlessError> {
+        ctx.checked(|| {
+            self.renderer.prepare(&ctx.device, &ctx.queue, &self.scene, frame)?;
+            let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("water::headless frame"),
+            });
+            self.renderer.render(&mut encoder, &self.scene, &self.target_view);
+            ctx.queue.submit([encoder.finish()]);
+            ctx.wait()
+        })
+    }
+
+    /// Copies the last frame back as RGBA8 (sRGB).
+    pub fn read_image(&self, ctx: &GpuContext) -> Result<image::RgbaImage, HeadlessError> {
+        let (width, height) = (self.target.width(), self.target.height());
+        ctx.checked(|| {
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            encoder.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.target,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &self.readback,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(self.padded_row),
+                        rows_per_image: Some(height),
+                    },
+                },
+                self.target.size(),
+            );
+            ctx.queue.submit([encoder.finish()]);
+            let slice = self.readback.slice(..);
+            let (tx, rx) = std::sync::mpsc::channel();
+            slice.map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+            ctx.wait()?;
+            rx.recv()
+                .map_err(|e| HeadlessError::Readback(e.to_string()))?
+                .map_err(|e| HeadlessError::Readback(e.to_string()))?;
+            let mut pixels = Vec::with_capacity((width * height * 4) as usize);
+            {
+                let data = slice
+                    .get_mapped_range()
+                    .map_err(|e| HeadlessError::Readback(e.to_string()))?;
+                for row in data.chunks_exact(self.padded_row as usize) {
+                    pixels.extend_from_slice(&row[..(width * 4) as usize]);
+                }
+            }
+            self.readback.unmap();
+            image::RgbaImage::from_raw(width, height, pixels)
+                .ok_or_else(|| HeadlessError::Readback("short buffer".into()))
+        })
+    }
+}
+
+/// Creates a device, renders one frame of `scene` and returns it as RGBA.
+pub fn render_image(scene: &Scene, frame: &Frame, width: u32, height: u32) -> Result<image::RgbaImage, HeadlessError> {
+    let ctx = GpuContext::new(&HeadlessOptions::default())?;
+    let mut r = HeadlessRenderer::new(&ctx, scene, width, height)?;
+    r.render(&ctx, frame)?;
+    r.read_image(&ctx)
+}

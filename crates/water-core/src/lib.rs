@@ -1,0 +1,66 @@
+//! # water-core
+//!
+//! Planar water for wgpu after Lee, Kwon and Sung, "Realtime Rendering of
+//! Water Surface using GPU": each frame draws
+//!
+//! 1. a **reflection** pass: the scene through the mirror matrix about the
+//!    water plane `y = h`, clipped to keep `y > h`, into its own colour + depth;
+//! 2. a **refraction** pass: the scene clipped to keep `y < h`, into its own
+//!    colour + depth;
+//! 3. the **main** pass: the scene and sky into the caller's target;
+//! 4. the **water** pass: projective lookups of both textures offset by a
+//!    scrolling DU/DV map, `F = (N·V)^r`, a Phong highlight `L`, and
+//!    `mix(reflection, refraction, F) + L`, depth-tested against the scene.
+//!
+//! Clipping uses hardware clip distances where the device has
+//! `Features::CLIP_DISTANCES`, else `discard` ([`ClipMode`]).
+//!
+//! ## Example
+//!
+//! ```no_run
+//! use water_core::{builtin_scene, DebugView, Frame, WaterParams, WaterRenderer};
+//!
+//! # fn run(device: &wgpu::Device, queue: &wgpu::Queue, target: &wgpu::TextureView)
+//! #     -> Result<(), water_core::RenderError> {
+//! let scene = builtin_scene();
+//! let mut renderer = WaterRenderer::new(device, queue, wgpu::TextureFormat::Rgba8UnormSrgb, (1280, 720))?;
+//! let gpu_scene = renderer.upload_scene(device, queue, &scene);
+//! let frame = Frame {
+//!     camera: scene.default_camera(55.0),
+//!     params: WaterParams::default(),
+//!     time_seconds: 1.5,
+//!     view: DebugView::Final,
+//! };
+//! renderer.prepare(device, queue, &gpu_scene, &frame)?;
+//! let mut encoder = device.create_command_encoder(&Default::default());
+//! renderer.render(&mut encoder, &gpu_scene, target);
+//! queue.submit([encoder.finish()]);
+//! # Ok(()) }
+//! ```
+//!
+//! Without a window, [`render_image`] creates a device and returns one frame
+//! as an RGBA image; [`HeadlessRenderer`] renders many.
+
+pub mod camera;
+pub mod culling;
+pub mod gpu_types;
+pub mod headless;
+pub mod maps;
+pub mod mirror;
+mod noise;
+pub mod obj;
+pub mod params;
+pub mod renderer;
+pub mod scene;
+pub mod shaders;
+pub mod targets;
+pub mod terrain;
+
+pub use camera::{Camera, CameraError};
+pub use headless::{GpuContext, HEADLESS_FORMAT, HeadlessError, HeadlessOptions, HeadlessRenderer, render_image};
+pub use maps::TextureError;
+pub use obj::{SceneError, load_obj};
+pub use params::{ClipMode, ParamsError, WaterParams};
+pub use renderer::{DebugView, Frame, GpuScene, RenderError, WaterRenderer};
+pub use scene::{Aabb, Scene};
+pub use terrain::builtin_scene;

@@ -1,0 +1,298 @@
+//! OBJ scenes through tobj: triangulated, normals computed when absent,
+//! colour from MTL `Kd`, `map_Kd`, vertex colours, else by height.
+
+use crate::gpu_types::GpuVertex;
+use crate::maps::{TextureError, decode_image};
+use crate::scene::{Aabb, Chunk, Material, Scene};
+use crate::terrain::terrain_color;
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+
+/// An OBJ file that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: not a valid OBJ file: {message}")]
+    Parse { path: String, message: String },
+    #[error("{path}: no triangles to draw (faces with at least 3 valid vertices)")]
+    NoTriangles { path: String },
+    #[error("{path}: {count} vertices exceed the limit of {limit}")]
+    TooLarge {
+        path: String,
+        count: usize,
+        limit: usize,
+    },
+}
+
+/// Most vertices accepted from one file (keeps memory bounded).
+pub const MAX_VERTICES: usize = 1 << 25;
+
+/// Loads an OBJ file (and its MTL and textures, relative to their files).
+/// A missing MTL or texture is a warning in [`Scene::warnings`], not an error.
+pub fn load_obj(path: &Path) -> Result<Scene, SceneError> {
+    let shown = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
+        path: shown.clone(),
+        source,
+    })?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    load_obj_bytes(&bytes, &shown, &dir)
+}
+
+/// Loads OBJ text from memory; `shown_path` names it in errors, `dir` is
+/// where its MTL files are looked up.
+pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scene, SceneError> {
+    let parse_err = |message: String| SceneError::Parse {
+        path: shown_path.to_string(),
+        message,
+    };
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let hint = if bytes.starts_with(&[0xff, 0xfe]) || bytes.starts_with(&[0xfe, 0xff]) {
+            " (it looks like UTF-16; save it as UTF-8)"
+        } else {
+            ""
+        };
+        parse_err(format!("not UTF-8 text at byte {}{hint}", e.valid_up_to()))
+    })?;
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let mtl_dirs: std::cell::RefCell<Vec<PathBuf>> = Default::default();
+    let mut reader = std::io::BufReader::new(text.as_bytes());
+    let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl_path| {
+        let full = dir.join(mtl_path);
+        let file = std::fs::File::open(&full).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+        mtl_dirs
+            .borrow_mut()
+            .push(full.parent().map(Path::to_path_buf).unwrap_or_default());
+        tobj::load_mtl_buf(&mut std::io::BufReader::new(file))
+    })
+    .map_err(|e| parse_err(e.to_string()))?;
+
+    let mut warnings = Vec::new();
+    let tex_dir = mtl_dirs.borrow().first().cloned().unwrap_or_else(|| dir.to_path_buf());
+    let materials = match materials {
+        Ok(m) => m,
+        Err(e) => {
+            if text.lines().any(|l| l.trim_start().starts_with("mtllib")) {
+                warnings.push(format!("{shown_path}: material library not loaded: {e}"));
+            }
+            Vec::new()
+        }
+    };
+
+    // Material 0 is untextured; tobj material i becomes ours i + 1.
+    let mut scene_materials = vec![Material::default()];
+    for m in &materials {
+        let texture = m.diffuse_texture.as_ref().and_then(|t| {
+            let p = tex_dir.join(t.trim());
+            let shown = p.display().to_string();
+            let result = std::fs::read(&p)
+                .map_err(|source| TextureError::Io {
+                    path: shown.clone(),
+                    source,
+                })
+                .and_then(|bytes| decode_image(&bytes, &shown));
+            match result {
+                Ok(img) => Some(img),
+                Err(e) => {
+                    warnings.push(format!("material `{}`: texture skipped: {e}", m.name));
+                    None
+                }
+            }
+        });
+        scene_materials.push(Material {
+            name: m.name.clone(),
+            texture,
+        });
+    }
+
+    let total: usize = models.iter().map(|m| m.mesh.positions.len() / 3).sum();
+    if total > MAX_VERTICES {
+        return Err(SceneError::TooLarge {
+            path: shown_path.to_string(),
+            count: total,
+            limit: MAX_VERTICES,
+        });
+    }
+
+    // First pass: positions, to find the height range for height colouring.
+    let mut bounds = Aabb::EMPTY;
+    for m in &models {
+        for p in m.mesh.positions.chunks_exact(3) {
+            let v = Vec3::new(p[0], p[1], p[2]);
+            if v.is_finite() && v.abs().max_element() < 1e12 {
+                bounds.include(v);
+            }
+        }
+    }
+
+    let mut vertices = Vec::new();
+    let mut indices = Vec::new();
+    let mut chunks = Vec::new();
+    let mut skipped = 0usize;
+    let water = bounds.min.y + 0.4 * bounds.size().y;
+    let height_scale = 20.0 / bounds.size().y.max(1e-6);
+    for model in &models {
+        let mesh = &model.mesh;
+        let count = mesh.positions.len() / 3;
+        let base = vertices.len() as u32;
+        let pos = |i: usize| Vec3::new(mesh.positions[3 * i], mesh.positions[3 * i + 1], mesh.positions[3 * i + 2]);
+        let valid = |i: usize| {
+            let p = pos(i);
+            p.is_finite() && p.abs().max_element() < 1e12
+        };
+        // Keep triangles whose three indices are in range and finite, and not degenerate.
+        let mut tris: Vec<[u32; 3]> = Vec::with_capacity(mesh.indices.len() / 3);
+        for t in mesh.indices.chunks_exact(3) {
+            let [a, b, c] = [t[0] as usize, t[1] as usize, t[2] as usize];
+            if a >= count || b >= count || c >= count || !valid(a) || !valid(b) || !valid(c) {
+                skipped += 1;
+                continue;
+            }
+            let area = (pos(b) - pos(a)).cross(pos(c) - pos(a)).length_squared();
+            if !(area > 0.0) {
+                skipped += 1;
+                continue;
+            }
+            tris.push([t[0], t[1], t[2]]);
+        }
+        if tris.is_empty() {
+            continue;
+        }
+        let has_normals = mesh.normals.len() == mesh.positions.len();
+        let mut normals = vec![Vec3::ZERO; count];
+        if has_normals {
+            for (i, n) in normals.iter_mut().enumerate() {
+                *n = Vec3::new(mesh.normals[3 * i], mesh.normals[3 * i + 1], mesh.normals[3 * i + 2]);
+            }
+        } else {
+            // Area-weighted face normals.
+            for t in &tris {
+                let [a, b, c] = t.map(|i| i as usize);
+                let n = (pos(b) - pos(a)).cross(pos(c) - pos(a));
+                for i in [a, b, c] {
+                    normals[i] += n;
+                }
+            }
+        }
+        let material = mesh.material_id.and_then(|id| materials.get(id));
+        let material_index = mesh
+            .material_id
+            .filter(|&id| id < materials.len())
+            .map_or(0, |id| id as u32 + 1);
+        let textured = scene_materials
+            .get(material_index as usize)
+            .is_some_and(|m| m.texture.is_some());
+        let kd = material.and_then(|m| m.diffuse);
+        let has_vertex_colors = mesh.vertex_color.len() == mesh.positions.len();
+        let has_uv = mesh.texcoords.len() / 2 == count;
+        for i in 0..count {
+            let p = pos(i);
+            let p = if valid(i) { p } else { Vec3::ZERO };
+            let n = normals[i].normalize_or(Vec3::Y);
+            let color = if textured {
+                kd.unwrap_or([1.0; 3])
+            } else if let Some(kd) = kd {
+                kd
+            } else if has_vertex_colors {
+                [mesh.vertex_color[3 * i], mesh.vertex_color[3 * i + 1], mesh.vertex_color[3 * i + 2]]
+            } else {
+                terrain_color((p.y - water) * height_scale, n.y.abs(), 0.0)
+            };
+            let uv = if has_uv {
+                // OBJ v runs up; textures run down.
+                [mesh.texcoords[2 * i], 1.0 - mesh.texcoords[2 * i + 1]]
+            } else {
+                [0.0, 0.0]
+            };
+            vertices.push(GpuVertex {
+                position: p.to_array(),
+                normal: GpuVertex::pack_normal(n),
+                color: GpuVertex::pack_color(color),
+                uv,
+            });
+        }
+        let first = indices.len() as u32;
+        for t in &tris {
+            indices.extend(t.iter().map(|&i| base + i));
+        }
+        chunks.push(Chunk {
+            first_index: first,
+            index_count: indices.len() as u32 - first,
+            bounds: Aabb::EMPTY,
+            material: material_index,
+        });
+    }
+    if skipped > 0 {
+        warnings.push(format!(
+            "{shown_path}: skipped {skipped} degenerate or invalid triangles"
+        ));
+    }
+    if indices.is_empty() {
+        return Err(SceneError::NoTriangles {
+            path: shown_path.to_string(),
+        });
+    }
+    for w in &warnings {
+        log::warn!("{w}");
+    }
+    let mut scene = Scene::from_parts(vertices, indices, chunks, scene_materials);
+    scene.warnings = warnings;
+    Ok(scene)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const QUAD: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+
+    #[test]
+    fn quads_are_triangulated_and_normals_computed() {
+        let s = load_obj_bytes(QUAD.as_bytes(), "quad.obj", Path::new(".")).unwrap();
+        assert_eq!(s.triangle_count(), 2);
+        assert_eq!(s.vertices[0].normal, [0, 0, 127, 0]);
+        assert_eq!(s.bounds.max, Vec3::new(1.0, 1.0, 0.0));
+    }
+
+    #[test]
+    fn kd_colours_the_mesh() {
+        let dir = std::env::temp_dir().join(format!("water-obj-kd-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("m.mtl"), "newmtl red\nKd 1 0 0\n").unwrap();
+        let obj = format!("mtllib m.mtl\nusemtl red\n{QUAD}");
+        let s = load_obj_bytes(obj.as_bytes(), "m.obj", &dir).unwrap();
+        assert_eq!(s.vertices[0].color, [255, 0, 0, 255]);
+        assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn missing_mtl_is_a_warning() {
+        let obj = format!("mtllib nowhere.mtl\nusemtl x\n{QUAD}");
+        let s = load_obj_bytes(obj.as_bytes(), "w.obj", Path::new("/nonexistent")).unwrap();
+        assert!(s.warnings.iter().any(|w| w.contains("material library")), "{:?}", s.warnings);
+    }
+
+    #[test]
+    fn bad_files_are_clean_errors() {
+        let e = load_obj(Path::new("/no/such.obj")).unwrap_err().to_string();
+        assert!(e.starts_with("/no/such.obj: "), "{e}");
+        let e = load_obj_bytes(b"", "empty.obj", Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains("empty.obj") && e.contains("no triangles"), "{e}");
+        let e = load_obj_bytes(&[0xff, 0xfe, b'v', 0], "u16.obj", Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains("UTF-16"), "{e}");
+        let e = load_obj_bytes(b"v 0 0 0\nv 1 0 0\nf 1 2\n", "line.obj", Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains("line.obj"), "{e}");
+        let e = load_obj_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "oob.obj", Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains("oob.obj"), "{e}");
+    }
+}

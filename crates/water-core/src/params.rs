@@ -1,0 +1,365 @@
+//! Water parameters: what the viewer's sliders and a preset JSON file set.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// How the reflection and refraction passes cut the scene at the water plane.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ClipMode {
+    /// Hardware clip distances where the device has `Features::CLIP_DISTANCES`, else discard.
+    #[default]
+    Auto,
+    /// `@builtin(clip_distances)` in the vertex stage (needs `Features::CLIP_DISTANCES`).
+    Hardware,
+    /// `discard` in the fragment stage; works everywhere.
+    Discard,
+}
+
+impl ClipMode {
+    /// The JSON / command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ClipMode::Auto => "auto",
+            ClipMode::Hardware => "hardware",
+            ClipMode::Discard => "discard",
+        }
+    }
+}
+
+/// Every tunable of the water. JSON field names are part of the public
+/// contract; missing fields take their defaults, unknown fields are an error.
+///
+/// Ranges are inclusive and checked by [`WaterParams::validate`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WaterParams {
+    /// Height `d` of the water plane in world units (metres). Range -10000..=10000.
+    pub water_height: f32,
+    /// Scale of the DU/DV offset added to both screen-space lookups, in UV units. Range 0..=0.2.
+    pub distortion_strength: f32,
+    /// Scroll speed of the DU/DV and normal maps, in map repeats per second. Range 0..=2.
+    pub wave_speed: f32,
+    /// Repeats of the DU/DV and normal maps per metre of water. Range 0.001..=10.
+    pub dudv_tiling: f32,
+    /// The paper's `r` in `F = (N·V)^r`; larger shows more reflection. Range 0.01..=20.
+    pub fresnel_power: f32,
+    /// Scale of the Phong highlight `L`. Range 0..=20.
+    pub specular_strength: f32,
+    /// Phong exponent of the highlight. Range 1..=4096.
+    pub specular_shininess: f32,
+    /// Direction towards the sun (normalised on use; must not be zero). Each component -1..=1.
+    pub sun_direction: [f32; 3],
+    /// Linear RGB colour and intensity of the sun. Each channel 0..=20.
+    pub sun_color: [f32; 3],
+    /// Linear RGB colour the refraction is tinted towards. Each channel 0..=1.
+    pub water_tint: [f32; 3],
+    /// How far the refraction is mixed towards `water_tint` (0 is the paper's look). Range 0..=1.
+    pub tint_strength: f32,
+    /// How bent the normal-map normals are: the weight of the map's up axis (larger is flatter). Range 0.1..=50.
+    pub normal_flatness: f32,
+    /// Aerial-perspective haze per metre of view distance. Range 0..=1.
+    pub haze_density: f32,
+    /// Resolution of the reflection target relative to the output. Range 0.05..=2.
+    pub reflection_scale: f32,
+    /// Resolution of the refraction target relative to the output. Range 0.05..=2.
+    pub refraction_scale: f32,
+    /// Clipping strategy of the offscreen passes.
+    pub clip_mode: ClipMode,
+    /// Metres the clip planes are moved past the water plane to hide the seam
+    /// at the waterline (reflection keeps `y > h - offset`, refraction keeps
+    /// `y < h + offset`). Range -10..=10.
+    pub clip_offset: f32,
+}
+
+impl Default for WaterParams {
+    fn default() -> Self {
+        Self {
+            water_height: 0.0,
+            distortion_strength: 0.015,
+            wave_speed: 0.03,
+            dudv_tiling: 0.06,
+            fresnel_power: 0.5,
+            specular_strength: 1.2,
+            specular_shininess: 200.0,
+            sun_direction: [0.25, 0.22, -0.94],
+            sun_color: [1.0, 0.93, 0.80],
+            water_tint: [0.10, 0.30, 0.34],
+            tint_strength: 0.25,
+            normal_flatness: 3.0,
+            haze_density: 0.0012,
+            reflection_scale: 0.5,
+            refraction_scale: 0.5,
+            clip_mode: ClipMode::Auto,
+            clip_offset: 0.1,
+        }
+    }
+}
+
+/// A parameter that is out of its documented range, or a file that does not parse.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamsError {
+    /// A field is NaN or infinite.
+    #[error("`{field}` must be a finite number, got {value}")]
+    NotFinite { field: &'static str, value: f32 },
+    /// A field is outside its documented range.
+    #[error("`{field}` = {value} is out of range {min}..={max}")]
+    OutOfRange {
+        field: &'static str,
+        value: f32,
+        min: f32,
+        max: f32,
+    },
+    /// A direction that must not be zero is zero.
+    #[error("`{field}` must not be the zero vector")]
+    ZeroVector { field: &'static str },
+    /// The JSON text is malformed, has a wrong type or an unknown field.
+    #[error("{0}")]
+    Json(#[from] serde_json::Error),
+    /// A parameter file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    /// A parameter file is valid JSON but its values are wrong.
+    #[error("{path}: {source}")]
+    File {
+        path: String,
+        source: Box<ParamsError>,
+    },
+}
+
+/// The documented range of every scalar field, in one place.
+/// (field, min, max)
+pub const RANGES: &[(&str, f32, f32)] = &[
+    ("water_height", -10000.0, 10000.0),
+    ("distortion_strength", 0.0, 0.2),
+    ("wave_speed", 0.0, 2.0),
+    ("dudv_tiling", 0.001, 10.0),
+    ("fresnel_power", 0.01, 20.0),
+    ("specular_strength", 0.0, 20.0),
+    ("specular_shininess", 1.0, 4096.0),
+    ("sun_direction", -1.0, 1.0),
+    ("sun_color", 0.0, 20.0),
+    ("water_tint", 0.0, 1.0),
+    ("tint_strength", 0.0, 1.0),
+    ("normal_flatness", 0.1, 50.0),
+    ("haze_density", 0.0, 1.0),
+    ("reflection_scale", 0.05, 2.0),
+    ("refraction_scale", 0.05, 2.0),
+    ("clip_offset", -10.0, 10.0),
+];
+
+/// The documented `(min, max)` of a field of [`WaterParams`] (vectors: of each component).
+pub fn range_of(field: &str) -> Option<(f32, f32)> {
+    RANGES
+        .iter()
+        .find(|(name, _, _)| *name == field)
+        .map(|&(_, min, max)| (min, max))
+}
+
+fn check(field: &'static str, value: f32) -> Result<(), ParamsError> {
+    if !value.is_finite() {
+        return Err(ParamsError::NotFinite { field, value });
+    }
+    let (min, max) = range_of(field).unwrap_or((f32::MIN, f32::MAX));
+    if value < min || value > max {
+        return Err(ParamsError::OutOfRange {
+            field,
+            value,
+            min,
+            max,
+        });
+    }
+    Ok(())
+}
+
+impl WaterParams {
+    /// Checks every field against its documented range; the error names the field.
+    pub fn validate(&self) -> Result<(), ParamsError> {
+        let scalars: [(&'static str, f32); 13] = [
+            ("water_height", self.water_height),
+            ("distortion_strength", self.distortion_strength),
+            ("wave_speed", self.wave_speed),
+            ("dudv_tiling", self.dudv_tiling),
+            ("fresnel_power", self.fresnel_power),
+            ("specular_strength", self.specular_strength),
+            ("specular_shininess", self.specular_shininess),
+            ("tint_strength", self.tint_strength),
+            ("normal_flatness", self.normal_flatness),
+            ("haze_density", self.haze_density),
+            ("reflection_scale", self.reflection_scale),
+            ("refraction_scale", self.refraction_scale),
+            ("clip_offset", self.clip_offset),
+        ];
+        for (field, value) in scalars {
+            check(field, value)?;
+        }
+        let vectors: [(&'static str, [f32; 3]); 3] = [
+            ("sun_direction", self.sun_direction),
+            ("sun_color", self.sun_color),
+            ("water_tint", self.water_tint),
+        ];
+        for (field, v) in vectors {
+            for c in v {
+                check(field, c)?;
+            }
+        }
+        let [x, y, z] = self.sun_direction;
+        if x * x + y * y + z * z < 1e-8 {
+            return Err(ParamsError::ZeroVector {
+                field: "sun_direction",
+            });
+        }
+        Ok(())
+    }
+
+    /// The unit vector towards the sun.
+    pub fn sun_unit(&self) -> glam::Vec3 {
+        glam::Vec3::from(self.sun_direction).normalize_or(glam::Vec3::Y)
+    }
+
+    /// Parses and validates parameters from JSON text.
+    pub fn from_json(text: &str) -> Result<Self, ParamsError> {
+        let params: WaterParams = serde_json::from_str(text)?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// Pretty JSON of every field.
+    pub fn to_json(&self) -> String {
+        // Serialising plain numbers and enums cannot fail.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Reads, parses and validates a parameter file. Errors name the file.
+    /// Returns the parameters and whether the file set `water_height`.
+    pub fn load(path: &Path) -> Result<(Self, bool), ParamsError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
+            path: shown.clone(),
+            source,
+        })?;
+        let wrap = |e: ParamsError| ParamsError::File {
+            path: shown.clone(),
+            source: Box::new(e),
+        };
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| wrap(ParamsError::Json(e)))?;
+        let sets_height = value.get("water_height").is_some();
+        let params = WaterParams::from_json(&text).map_err(wrap)?;
+        Ok((params, sets_height))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        WaterParams::default().validate().unwrap();
+    }
+
+    #[test]
+    fn every_range_is_checked_by_validate() {
+        // Push each field past its maximum and expect the error to name it.
+        for &(field, _, max) in RANGES {
+            let mut json = serde_json::to_value(WaterParams::default()).unwrap();
+            let bad = if max.abs() < 1e30 { max * 2.0 + 1.0 } else { f32::MAX };
+            json[field] = match json[field] {
+                serde_json::Value::Array(_) => serde_json::json!([bad, bad, bad]),
+                _ => serde_json::json!(bad),
+            };
+            let p: WaterParams = serde_json::from_value(json).unwrap();
+            let err = p.validate().unwrap_err().to_string();
+            assert!(err.contains(field), "{field}: {err}");
+        }
+    }
+
+    #[test]
+    fn json_round_trip() {
+        let p = WaterParams {
+            fresnel_power: 3.5,
+            clip_mode: ClipMode::Discard,
+            sun_color: [0.5, 0.25, 1.0],
+            ..Default::default()
+        };
+        let back = WaterParams::from_json(&p.to_json()).unwrap();
+        assert_eq!(p, back);
+    }
+
+    #[test]
+    fn missing_fields_take_defaults() {
+        let p = WaterParams::from_json(r#"{"fresnel_power": 2.0}"#).unwrap();
+        assert_eq!(p.fresnel_power, 2.0);
+        assert_eq!(p.wave_speed, WaterParams::default().wave_speed);
+    }
+
+    #[test]
+    fn unknown_fields_are_an_error() {
+        let err = WaterParams::from_json(r#"{"fresnel_pwr": 2.0}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("unknown field `fresnel_pwr`"), "{err}");
+    }
+
+    #[test]
+    fn json_names_are_the_contract() {
+        let json = serde_json::to_value(WaterParams::default()).unwrap();
+        for name in [
+            "water_height",
+            "distortion_strength",
+            "wave_speed",
+            "dudv_tiling",
+            "fresnel_power",
+            "specular_strength",
+            "specular_shininess",
+            "sun_direction",
+            "sun_color",
+            "water_tint",
+            "reflection_scale",
+            "refraction_scale",
+            "clip_mode",
+            "clip_offset",
+        ] {
+            assert!(json.get(name).is_some(), "missing {name}");
+        }
+        assert_eq!(json["clip_mode"], "auto");
+        let p = WaterParams::from_json(r#"{"clip_mode": "hardware"}"#).unwrap();
+        assert_eq!(p.clip_mode, ClipMode::Hardware);
+        assert!(WaterParams::from_json(r#"{"clip_mode": "oblique"}"#).is_err());
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let p = WaterParams {
+            sun_direction: [0.0, 0.0, 0.0],
+            ..Default::default()
+        };
+        assert!(p.validate().unwrap_err().to_string().contains("sun_direction"));
+        let p = WaterParams {
+            fresnel_power: f32::NAN,
+            ..Default::default()
+        };
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("fresnel_power") && e.contains("finite"), "{e}");
+        let p = WaterParams {
+            reflection_scale: 0.0,
+            ..Default::default()
+        };
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("reflection_scale") && e.contains("0.05"), "{e}");
+    }
+
+    #[test]
+    fn wrong_types_are_an_error() {
+        let e = WaterParams::from_json(r#"{"fresnel_power": "high"}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("invalid type"), "{e}");
+        let e = WaterParams::from_json("{").unwrap_err().to_string();
+        assert!(e.contains("line 1"), "{e}");
+    }
+}

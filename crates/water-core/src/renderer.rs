@@ -1,0 +1,1006 @@
+//! The water renderer: records the reflection, refraction, main and water
+//! passes into a caller's encoder and target view.
+
+use crate::camera::{Camera, CameraError};
+use crate::culling::{Frustum, reaches_positive_side};
+use crate::gpu_types::*;
+use crate::maps;
+use crate::mirror::{NO_CLIP_PLANE, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
+use crate::params::{ClipMode, ParamsError, WaterParams};
+use crate::scene::{Aabb, Chunk, Scene};
+use crate::shaders;
+use crate::targets::{DEPTH_FORMAT, OFFSCREEN_FORMAT, Targets};
+use glam::{Mat4, Vec3, Vec4};
+use wgpu::util::DeviceExt;
+
+/// What the frame shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DebugView {
+    /// The water over the scene (the paper's image).
+    #[default]
+    Final,
+    /// The scene without water (no water passes at all).
+    Scene,
+    /// The reflection texture as the water pass samples it, undistorted.
+    Reflection,
+    /// The refraction texture as the water pass samples it, undistorted.
+    Refraction,
+    /// The Fresnel term F on the water, as grey.
+    Fresnel,
+}
+
+impl DebugView {
+    pub const ALL: [DebugView; 5] = [
+        DebugView::Final,
+        DebugView::Scene,
+        DebugView::Reflection,
+        DebugView::Refraction,
+        DebugView::Fresnel,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            DebugView::Final => "final",
+            DebugView::Scene => "scene",
+            DebugView::Reflection => "reflection",
+            DebugView::Refraction => "refraction",
+            DebugView::Fresnel => "fresnel",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<DebugView> {
+        DebugView::ALL.into_iter().find(|v| v.name() == name)
+    }
+}
+
+/// Everything one frame depends on. A frame is reproducible from it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub camera: Camera,
+    pub params: WaterParams,
+    /// Animation time in seconds.
+    pub time_seconds: f32,
+    pub view: DebugView,
+}
+
+/// Why a frame cannot be prepared.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error("invalid parameters: {0}")]
+    Params(#[from] ParamsError),
+    #[error("invalid camera: {0}")]
+    Camera(#[from] CameraError),
+    #[error("clip_mode \"hardware\" needs the CLIP_DISTANCES feature, which this device lacks; use \"auto\" or \"discard\"")]
+    HardwareClipUnsupported,
+    #[error("output size {width}x{height} must be at least 1x1")]
+    ZeroSize { width: u32, height: u32 },
+    #[error("output size {width}x{height} exceeds the device's max_texture_dimension_2d of {limit}")]
+    TooLarge { width: u32, height: u32, limit: u32 },
+}
+
+/// Checks an output size against the device.
+pub fn check_size(device: &wgpu::Device, width: u32, height: u32) -> Result<(), RenderError> {
+    if width == 0 || height == 0 {
+        return Err(RenderError::ZeroSize { width, height });
+    }
+    let limit = device.limits().max_texture_dimension_2d;
+    if width > limit || height > limit {
+        return Err(RenderError::TooLarge { width, height, limit });
+    }
+    Ok(())
+}
+
+/// A scene uploaded for one renderer.
+pub struct GpuScene {
+    vertex_buffer: wgpu::Buffer,
+    index_buffer: wgpu::Buffer,
+    chunks: Vec<Chunk>,
+    material_bind_groups: Vec<wgpu::BindGroup>,
+    bounds: Aabb,
+    water_extent: [f32; 4],
+}
+
+impl GpuScene {
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    pub fn chunk_count(&self) -> usize {
+        self.chunks.len()
+    }
+}
+
+struct Pipelines {
+    scene_main: wgpu::RenderPipeline,
+    scene_offscreen_discard: wgpu::RenderPipeline,
+    scene_offscreen_clipped: Option<wgpu::RenderPipeline>,
+    sky_main: wgpu::RenderPipeline,
+    sky_offscreen: wgpu::RenderPipeline,
+    water: wgpu::RenderPipeline,
+    blit: wgpu::RenderPipeline,
+}
+
+/// Which chunks each pass draws, computed in `prepare` into reused storage.
+#[derive(Default)]
+struct Visibility {
+    reflection: Vec<u32>,
+    refraction: Vec<u32>,
+    main: Vec<u32>,
+    water_in_view: bool,
+    eye_below_water: bool,
+}
+
+/// The planar water renderer. See the crate docs for the frame it draws.
+pub struct WaterRenderer {
+    output_format: wgpu::TextureFormat,
+    hardware_clip_available: bool,
+    uniform_buffer: wgpu::Buffer,
+    uniforms: GpuUniforms,
+    frame_bind_group: wgpu::BindGroup,
+    material_layout: wgpu::BindGroupLayout,
+    water_layout: wgpu::BindGroupLayout,
+    blit_layout: wgpu::BindGroupLayout,
+    pipelines: Pipelines,
+    screen_sampler: wgpu::Sampler,
+    map_sampler: wgpu::Sampler,
+    dudv_view: wgpu::TextureView,
+    normal_view: wgpu::TextureView,
+    targets: Targets,
+    water_bind_group: wgpu::BindGroup,
+    blit_reflection: wgpu::BindGroup,
+    blit_refraction: wgpu::BindGroup,
+    clip_hardware: bool,
+    view: DebugView,
+    visibility: Visibility,
+}
+
+fn uniform_entry(binding: u32, dynamic: bool, size: usize) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: dynamic,
+            min_binding_size: wgpu::BufferSize::new(size as u64),
+        },
+        count: None,
+    }
+}
+
+fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+/// An RGBA8 texture with its mip chain, downscaled to fit the device.
+fn texture_from_image(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    image: &image::RgbaImage,
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
+    let max = device.limits().max_texture_dimension_2d;
+    let (w, h) = image.dimensions();
+    let fitted;
+    let image = if w > max || h > max {
+        let s = max as f32 / w.max(h) as f32;
+        let (nw, nh) = (((w as f32 * s) as u32).max(1), ((h as f32 * s) as u32).max(1));
+        log::warn!("{label}: {w}x{h} exceeds the device limit {max}; downscaled to {nw}x{nh}");
+        fitted = image::imageops::resize(image, nw, nh, image::imageops::FilterType::Triangle);
+        &fitted
+    } else {
+        image
+    };
+    let levels = maps::mip_chain(image);
+    let data: Vec<u8> = levels.iter().flat_map(|l| l.as_raw().iter().copied()).collect();
+    device.create_texture_with_data(
+        queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: image.width(),
+                height: image.height(),
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: levels.len() as u32,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &data,
+    )
+}
+
+struct PipelineSpec<'a> {
+    label: &'a str,
+    module: &'a wgpu::ShaderModule,
+    vs: &'a str,
+    fs: &'a str,
+    format: wgpu::TextureFormat,
+    vertex: bool,
+    depth: Option<(wgpu::CompareFunction, bool)>,
+}
+
+fn create_pipeline(device: &wgpu::Device, layout: &wgpu::PipelineLayout, spec: PipelineSpec<'_>) -> wgpu::RenderPipeline {
+    let constants = [("ENCODE_SRGB", if spec.format.is_srgb() { 0.0 } else { 1.0 })];
+    let buffers = [Some(GpuVertex::layout())];
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(spec.label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: spec.module,
+            entry_point: Some(spec.vs),
+            compilation_options: Default::default(),
+            buffers: if spec.vertex { &buffers } else { &[] },
+        },
+        // Double-sided: OBJ winding is unreliable, and the mirror flips it.
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: spec.depth.map(|(compare, write)| wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(write),
+            depth_compare: Some(compare),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: spec.module,
+            entry_point: Some(spec.fs),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            },
+            targets: &[Some(spec.format.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+impl WaterRenderer {
+    /// Creates the renderer for targets of `output_format` and `size`.
+    /// Uses hardware clip distances when the device was created with
+    /// `Features::CLIP_DISTANCES`.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        output_format: wgpu::TextureFormat,
+        size: (u32, u32),
+    ) -> Result<Self, RenderError> {
+        check_size(device, size.0, size.1)?;
+        let hardware_clip_available = device.features().contains(wgpu::Features::CLIP_DISTANCES);
+        let defaults = WaterParams::default();
+
+        let uniform_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("water::uniforms"),
+            size: std::mem::size_of::<GpuUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("water::frame layout"),
+            entries: &[
+                uniform_entry(0, true, std::mem::size_of::<GpuView>()),
+                uniform_entry(1, false, std::mem::size_of::<GpuFrame>()),
+            ],
+        });
+        let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("water::frame"),
+            layout: &frame_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &uniform_buffer,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(std::mem::size_of::<GpuView>() as u64),
+                    }),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &uniform_buffer,
+                        offset: FRAME_OFFSET,
+                        size: wgpu::BufferSize::new(std::mem::size_of::<GpuFrame>() as u64),
+                    }),
+                },
+            ],
+        });
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("water::material layout"),
+            entries: &[texture_entry(0), sampler_entry(1)],
+        });
+        let water_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("water::water layout"),
+            entries: &[
+                texture_entry(0),
+                texture_entry(1),
+                sampler_entry(2),
+                texture_entry(3),
+                texture_entry(4),
+                sampler_entry(5),
+            ],
+        });
+        let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("water::blit layout"),
+            entries: &[texture_entry(0), sampler_entry(1)],
+        });
+
+        let scene_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("water::scene pipeline layout"),
+            bind_group_layouts: &[Some(&frame_layout), Some(&material_layout)],
+            immediate_size: 0,
+        });
+        let sky_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("water::sky pipeline layout"),
+            bind_group_layouts: &[Some(&frame_layout)],
+            immediate_size: 0,
+        });
+        let water_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("water::water pipeline layout"),
+            bind_group_layouts: &[Some(&frame_layout), Some(&water_layout)],
+            immediate_size: 0,
+        });
+        let blit_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("water::blit pipeline layout"),
+            bind_group_layouts: &[Some(&blit_layout)],
+            immediate_size: 0,
+        });
+
+        let module = |label: &str, src: &str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            })
+        };
+        let scene_module = module("water::scene shader", shaders::SCENE);
+        let sky_module = module("water::sky shader", shaders::SKY);
+        let water_module = module("water::water shader", shaders::WATER);
+        let blit_module = module("water::blit shader", shaders::BLIT);
+        let less = Some((wgpu::CompareFunction::Less, true));
+        let sky_depth = Some((wgpu::CompareFunction::LessEqual, false));
+        let scene_spec = |label, format, fs| PipelineSpec {
+            label,
+            module: &scene_module,
+            vs: "vs_scene",
+            fs,
+            format,
+            vertex: true,
+            depth: less,
+        };
+        let scene_offscreen_clipped = hardware_clip_available.then(|| {
+            let clipped = module("water::scene clipped shader", shaders::SCENE_CLIPPED);
+            create_pipeline(
+                device,
+                &scene_layout,
+                PipelineSpec {
+                    label: "water::scene offscreen clipped",
+                    module: &clipped,
+                    vs: "vs_scene_clipped",
+                    fs: "fs_scene",
+                    format: OFFSCREEN_FORMAT,
+                    vertex: true,
+                    depth: less,
+                },
+            )
+        });
+        let pipelines = Pipelines {
+            scene_main: create_pipeline(device, &scene_layout, scene_spec("water::scene main", output_format, "fs_scene")),
+            scene_offscreen_discard: create_pipeline(
+                device,
+                &scene_layout,
+                scene_spec("water::scene offscreen discard", OFFSCREEN_FORMAT, "fs_scene_discard"),
+            ),
+            scene_offscreen_clipped,
+            sky_main: create_pipeline(
+                device,
+                &sky_layout,
+                PipelineSpec {
+                    label: "water::sky main",
+                    module: &sky_module,
+                    vs: "vs_sky",
+                    fs: "fs_sky",
+                    format: output_format,
+                    vertex: false,
+                    depth: sky_depth,
+                },
+            ),
+            sky_offscreen: create_pipeline(
+                device,
+                &sky_layout,
+                PipelineSpec {
+                    label: "water::sky offscreen",
+                    module: &sky_module,
+                    vs: "vs_sky",
+                    fs: "fs_sky",
+                    format: OFFSCREEN_FORMAT,
+                    vertex: false,
+                    depth: sky_depth,
+                },
+            ),
+            water: create_pipeline(
+                device,
+                &water_pipeline_layout,
+                PipelineSpec {
+                    label: "water::water",
+                    module: &water_module,
+                    vs: "vs_water",
+                    fs: "fs_water",
+                    format: output_format,
+                    vertex: false,
+                    depth: Some((wgpu::CompareFunction::Less, false)),
+                },
+            ),
+            blit: create_pipeline(
+                device,
+                &blit_pipeline_layout,
+                PipelineSpec {
+                    label: "water::blit",
+                    module: &blit_module,
+                    vs: "vs_blit",
+                    fs: "fs_blit",
+                    format: output_format,
+                    vertex: false,
+                    depth: None,
+                },
+            ),
+        };
+
+        let screen_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("water::screen sampler"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let map_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("water::map sampler"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        let dudv = texture_from_image(
+            device,
+            queue,
+            "water::dudv map",
+            &maps::procedural_dudv(256, 11),
+            wgpu::TextureFormat::Rgba8Unorm,
+        );
+        let normal = texture_from_image(
+            device,
+            queue,
+            "water::normal map",
+            &maps::procedural_normal(256, 11),
+            wgpu::TextureFormat::Rgba8Unorm,
+        );
+        let dudv_view = dudv.create_view(&Default::default());
+        let normal_view = normal.create_view(&Default::default());
+        let targets = Targets::new(device, size, defaults.reflection_scale, defaults.refraction_scale);
+        let (water_bind_group, blit_reflection, blit_refraction) = Self::size_bind_groups(
+            device,
+            &water_layout,
+            &blit_layout,
+            &targets,
+            &screen_sampler,
+            &dudv_view,
+            &normal_view,
+            &map_sampler,
+        );
+        Ok(Self {
+            output_format,
+            hardware_clip_available,
+            uniform_buffer,
+            uniforms: GpuUniforms::zeroed(),
+            frame_bind_group,
+            material_layout,
+            water_layout,
+            blit_layout,
+            pipelines,
+            screen_sampler,
+            map_sampler,
+            dudv_view,
+            normal_view,
+            targets,
+            water_bind_group,
+            blit_reflection,
+            blit_refraction,
+            clip_hardware: hardware_clip_available,
+            view: DebugView::Final,
+            visibility: Visibility::default(),
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn size_bind_groups(
+        device: &wgpu::Device,
+        water_layout: &wgpu::BindGroupLayout,
+        blit_layout: &wgpu::BindGroupLayout,
+        targets: &Targets,
+        screen_sampler: &wgpu::Sampler,
+        dudv: &wgpu::TextureView,
+        normal: &wgpu::TextureView,
+        map_sampler: &wgpu::Sampler,
+    ) -> (wgpu::BindGroup, wgpu::BindGroup, wgpu::BindGroup) {
+        let water = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("water::water bind group"),
+            layout: water_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&targets.reflection.color_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&targets.refraction.color_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(screen_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(dudv),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(normal),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::Sampler(map_sampler),
+                },
+            ],
+        });
+        let blit = |label, view| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(label),
+                layout: blit_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::Sampler(screen_sampler),
+                    },
+                ],
+            })
+        };
+        (
+            water,
+            blit("water::blit reflection", &targets.reflection.color_view),
+            blit("water::blit refraction", &targets.refraction.color_view),
+        )
+    }
+
+    fn rebuild_size_dependent(&mut self, device: &wgpu::Device, size: (u32, u32), reflection_scale: f32, refraction_scale: f32) {
+        self.targets = Targets::new(device, size, reflection_scale, refraction_scale);
+        let (w, r, f) = Self::size_bind_groups(
+            device,
+            &self.water_layout,
+            &self.blit_layout,
+            &self.targets,
+            &self.screen_sampler,
+            &self.dudv_view,
+            &self.normal_view,
+            &self.map_sampler,
+        );
+        self.water_bind_group = w;
+        self.blit_reflection = r;
+        self.blit_refraction = f;
+    }
+
+    /// Output format the renderer draws into.
+    pub fn output_format(&self) -> wgpu::TextureFormat {
+        self.output_format
+    }
+
+    /// Output size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        self.targets.output_size
+    }
+
+    /// Sizes of the reflection and refraction targets.
+    pub fn offscreen_sizes(&self) -> ((u32, u32), (u32, u32)) {
+        let s = |t: &wgpu::Texture| (t.width(), t.height());
+        (s(&self.targets.reflection.color), s(&self.targets.refraction.color))
+    }
+
+    /// Whether the device offers hardware clip distances (what `auto` picks).
+    pub fn hardware_clip_available(&self) -> bool {
+        self.hardware_clip_available
+    }
+
+    /// The clip mode the last `prepare` used: `Hardware` or `Discard`.
+    pub fn active_clip_mode(&self) -> ClipMode {
+        if self.clip_hardware {
+            ClipMode::Hardware
+        } else {
+            ClipMode::Discard
+        }
+    }
+
+    /// Resizes the output; rebuilds only size-dependent textures and bind groups.
+    pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), RenderError> {
+        check_size(device, size.0, size.1)?;
+        if size != self.targets.output_size {
+            let (a, b) = (self.targets.reflection_scale, self.targets.refraction_scale);
+            self.rebuild_size_dependent(device, size, a, b);
+        }
+        Ok(())
+    }
+
+    /// Replaces the DU/DV map (RG around 0.5 are the offset; tileable).
+    pub fn set_dudv_map(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, image: &image::RgbaImage) {
+        let t = texture_from_image(device, queue, "water::dudv map", image, wgpu::TextureFormat::Rgba8Unorm);
+        self.dudv_view = t.create_view(&Default::default());
+        let (a, b) = (self.targets.reflection_scale, self.targets.refraction_scale);
+        self.rebuild_size_dependent(device, self.targets.output_size, a, b);
+    }
+
+    /// Replaces the normal map (tangent-space, B up; tileable).
+    pub fn set_normal_map(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, image: &image::RgbaImage) {
+        let t = texture_from_image(device, queue, "water::normal map", image, wgpu::TextureFormat::Rgba8Unorm);
+        self.normal_view = t.create_view(&Default::default());
+        let (a, b) = (self.targets.reflection_scale, self.targets.refraction_scale);
+        self.rebuild_size_dependent(device, self.targets.output_size, a, b);
+    }
+
+    /// Uploads a scene's buffers and material textures for this renderer.
+    pub fn upload_scene(&self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) -> GpuScene {
+        let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("water::scene vertices"),
+            contents: bytemuck::cast_slice(&scene.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("water::scene indices"),
+            contents: bytemuck::cast_slice(&scene.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let white = image::RgbaImage::from_pixel(1, 1, image::Rgba([255; 4]));
+        let material_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("water::material sampler"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        let material_bind_groups = scene
+            .materials
+            .iter()
+            .map(|m| {
+                let label = format!("water::material {}", m.name);
+                let texture = texture_from_image(
+                    device,
+                    queue,
+                    &label,
+                    m.texture.as_ref().unwrap_or(&white),
+                    wgpu::TextureFormat::Rgba8UnormSrgb,
+                );
+                let view = texture.create_view(&Default::default());
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(&label),
+                    layout: &self.material_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: wgpu::BindingResource::TextureView(&view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::Sampler(&material_sampler),
+                        },
+                    ],
+                })
+            })
+            .collect();
+        // Keep chunks whose material exists; others fall back to material 0.
+        let chunks = scene
+            .chunks
+            .iter()
+            .map(|c| Chunk {
+                material: if (c.material as usize) < scene.materials.len() { c.material } else { 0 },
+                ..*c
+            })
+            .collect();
+        GpuScene {
+            vertex_buffer,
+            index_buffer,
+            chunks,
+            material_bind_groups,
+            bounds: scene.bounds,
+            water_extent: scene.water_extent(),
+        }
+    }
+
+    /// Writes every uniform of the frame (one buffer write) and decides what
+    /// each pass draws. Rebuilds the offscreen targets only when a resolution
+    /// scale changed.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &GpuScene,
+        frame: &Frame,
+    ) -> Result<(), RenderError> {
+        let p = &frame.params;
+        p.validate()?;
+        frame.camera.validate()?;
+        self.clip_hardware = match p.clip_mode {
+            ClipMode::Auto => self.hardware_clip_available,
+            ClipMode::Hardware if self.hardware_clip_available => true,
+            ClipMode::Hardware => return Err(RenderError::HardwareClipUnsupported),
+            ClipMode::Discard => false,
+        };
+        if !self.targets.matches(self.targets.output_size, p.reflection_scale, p.refraction_scale) {
+            self.rebuild_size_dependent(device, self.targets.output_size, p.reflection_scale, p.refraction_scale);
+        }
+        self.view = frame.view;
+
+        let (w, h) = self.targets.output_size;
+        let camera = &frame.camera;
+        let clip_from_world = camera.clip_from_world(w as f32 / h as f32);
+        let water = p.water_height;
+        let mirror = world_from_mirror(water);
+        let eye_below = camera.eye.y < water;
+        // Above water the mirror shows the world above and the window the
+        // world below; from below the roles swap.
+        let (above, below) = (
+            reflection_clip_plane(water, p.clip_offset),
+            refraction_clip_plane(water, p.clip_offset),
+        );
+        let (reflect_plane, refract_plane) = if eye_below { (below, above) } else { (above, below) };
+        let reflection_matrix = clip_from_world * mirror;
+        let view = |m: Mat4, eye: Vec3, plane: Vec4| GpuViewSlot {
+            view: GpuView {
+                clip_from_world: m.to_cols_array_2d(),
+                world_from_clip: m.inverse().to_cols_array_2d(),
+                eye: eye.extend(1.0).to_array(),
+                clip_plane: plane.to_array(),
+            },
+            ..Zeroable::zeroed()
+        };
+        self.uniforms.views[VIEW_REFLECTION] = view(reflection_matrix, mirror.transform_point3(camera.eye), reflect_plane);
+        self.uniforms.views[VIEW_REFRACTION] = view(clip_from_world, camera.eye, refract_plane);
+        self.uniforms.views[VIEW_MAIN] = view(clip_from_world, camera.eye, NO_CLIP_PLANE);
+        let sun = p.sun_unit();
+        let extent = scene.water_extent;
+        self.uniforms.frame = GpuFrame {
+            sun_dir_time: sun.extend(frame.time_seconds).to_array(),
+            sun_color_specular: Vec3::from(p.sun_color).extend(p.specular_strength).to_array(),
+            water_tint: Vec3::from(p.water_tint).extend(p.tint_strength).to_array(),
+            water: [water, p.distortion_strength, p.wave_speed, p.dudv_tiling],
+            optics: [p.fresnel_power, p.specular_shininess, p.haze_density, p.normal_flatness],
+            water_extent: extent,
+            mode: [if frame.view == DebugView::Fresnel { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+        };
+        queue.write_buffer(&self.uniform_buffer, 0, bytemuck::bytes_of(&self.uniforms));
+
+        // Culling, into storage reused from frame to frame.
+        let main_frustum = Frustum::from_clip_from_world(&clip_from_world);
+        let mirror_frustum = Frustum::from_clip_from_world(&reflection_matrix);
+        let water_box = Aabb::new(Vec3::new(extent[0], water, extent[1]), Vec3::new(extent[2], water, extent[3]));
+        let vis = &mut self.visibility;
+        vis.eye_below_water = eye_below;
+        vis.water_in_view = main_frustum.intersects(&water_box);
+        vis.reflection.clear();
+        vis.refraction.clear();
+        vis.main.clear();
+        for (i, c) in scene.chunks.iter().enumerate() {
+            let i = i as u32;
+            if main_frustum.intersects(&c.bounds) {
+                vis.main.push(i);
+                if reaches_positive_side(refract_plane, &c.bounds) {
+                    vis.refraction.push(i);
+                }
+            }
+            if reaches_positive_side(reflect_plane, &c.bounds) && mirror_frustum.intersects(&c.bounds) {
+                vis.reflection.push(i);
+            }
+        }
+        Ok(())
+    }
+
+    fn draw_chunks(&self, pass: &mut wgpu::RenderPass<'_>, scene: &GpuScene, visible: &[u32]) {
+        pass.set_vertex_buffer(0, scene.vertex_buffer.slice(..));
+        pass.set_index_buffer(scene.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+        let mut bound = u32::MAX;
+        for &i in visible {
+            let Some(c) = scene.chunks.get(i as usize) else { continue };
+            if c.material != bound {
+                if let Some(bg) = scene.material_bind_groups.get(c.material as usize) {
+                    pass.set_bind_group(1, bg, &[]);
+                }
+                bound = c.material;
+            }
+            pass.draw_indexed(c.first_index..c.first_index + c.index_count, 0, 0..1);
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn scene_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        label: &str,
+        color: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+        view_index: usize,
+        scene: &GpuScene,
+        offscreen: bool,
+        sky: bool,
+    ) {
+        let (visible, clear) = match view_index {
+            VIEW_REFLECTION => (&self.visibility.reflection, wgpu::Color { r: 0.5, g: 0.6, b: 0.7, a: 1.0 }),
+            VIEW_REFRACTION => (&self.visibility.refraction, wgpu::Color { r: 0.02, g: 0.06, b: 0.07, a: 1.0 }),
+            _ => (&self.visibility.main, wgpu::Color::BLACK),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(label),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: color,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let pipeline = match (offscreen, &self.pipelines.scene_offscreen_clipped) {
+            (false, _) => &self.pipelines.scene_main,
+            (true, Some(clipped)) if self.clip_hardware => clipped,
+            (true, _) => &self.pipelines.scene_offscreen_discard,
+        };
+        let offset = (view_index * UNIFORM_ALIGN) as u32;
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &self.frame_bind_group, &[offset]);
+        self.draw_chunks(&mut pass, scene, visible);
+        if sky {
+            pass.set_pipeline(if offscreen { &self.pipelines.sky_offscreen } else { &self.pipelines.sky_main });
+            pass.draw(0..3, 0..1);
+        }
+    }
+
+    fn blit_pass(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView, source: &wgpu::BindGroup) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("water::blit pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipelines.blit);
+        pass.set_bind_group(0, source, &[]);
+        pass.draw(0..3, 0..1);
+    }
+
+    fn water_pass(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("water::water pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.targets.main_depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipelines.water);
+        pass.set_bind_group(0, &self.frame_bind_group, &[(VIEW_MAIN * UNIFORM_ALIGN) as u32]);
+        pass.set_bind_group(1, &self.water_bind_group, &[]);
+        pass.draw(0..6, 0..1);
+    }
+
+    /// Records the frame's passes into `encoder`, drawing into `target`
+    /// (of the renderer's format and size). Never submits.
+    pub fn render(&self, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, target: &wgpu::TextureView) {
+        let t = &self.targets;
+        let water = self.view != DebugView::Scene && self.visibility.water_in_view;
+        let sky_in_refraction = self.visibility.eye_below_water;
+        let offscreen = |encoder: &mut wgpu::CommandEncoder| {
+            self.scene_pass(
+                encoder,
+                "water::reflection pass",
+                &t.reflection.color_view,
+                &t.reflection.depth_view,
+                VIEW_REFLECTION,
+                scene,
+                true,
+                true,
+            );
+            self.scene_pass(
+                encoder,
+                "water::refraction pass",
+                &t.refraction.color_view,
+                &t.refraction.depth_view,
+                VIEW_REFRACTION,
+                scene,
+                true,
+                sky_in_refraction,
+            );
+        };
+        match self.view {
+            DebugView::Reflection | DebugView::Refraction => {
+                offscreen(encoder);
+                let source = if self.view == DebugView::Reflection { &self.blit_reflection } else { &self.blit_refraction };
+                self.blit_pass(encoder, target, source);
+            }
+            DebugView::Scene | DebugView::Final | DebugView::Fresnel => {
+                if water {
+                    offscreen(encoder);
+                }
+                self.scene_pass(encoder, "water::main pass", target, &t.main_depth_view, VIEW_MAIN, scene, false, true);
+                if water {
+                    self.water_pass(encoder, target);
+                }
+            }
+        }
+    }
+}
+
+use bytemuck::Zeroable;

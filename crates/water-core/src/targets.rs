@@ -1,0 +1,115 @@
+//! The size-dependent textures: reflection and refraction (colour + depth)
+//! at their resolution scales, and the main pass's depth at output size.
+
+/// Format of the reflection and refraction colour targets.
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Format of every depth target (0..1 depth).
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// A colour texture with its own depth texture, both sampleable.
+pub struct ColorDepth {
+    pub color: wgpu::Texture,
+    pub color_view: wgpu::TextureView,
+    pub depth: wgpu::Texture,
+    pub depth_view: wgpu::TextureView,
+}
+
+impl ColorDepth {
+    pub fn new(device: &wgpu::Device, name: &str, width: u32, height: u32) -> Self {
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let color = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(&format!("water::{name} color")),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: OFFSCREEN_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let depth = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(&format!("water::{name} depth")),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        Self {
+            color_view: color.create_view(&Default::default()),
+            depth_view: depth.create_view(&Default::default()),
+            color,
+            depth,
+        }
+    }
+}
+
+/// Target size for an output size and a resolution scale: at least 1, at most `max`.
+pub fn scaled_size(output: (u32, u32), scale: f32, max: u32) -> (u32, u32) {
+    let s = |v: u32| ((v as f32 * scale).round() as u32).clamp(1, max.max(1));
+    (s(output.0), s(output.1))
+}
+
+/// Everything that is rebuilt on resize or when a resolution scale changes.
+pub struct Targets {
+    pub output_size: (u32, u32),
+    pub reflection_scale: f32,
+    pub refraction_scale: f32,
+    pub reflection: ColorDepth,
+    pub refraction: ColorDepth,
+    pub main_depth_view: wgpu::TextureView,
+}
+
+impl Targets {
+    pub fn new(device: &wgpu::Device, output_size: (u32, u32), reflection_scale: f32, refraction_scale: f32) -> Self {
+        let max = device.limits().max_texture_dimension_2d;
+        let (rw, rh) = scaled_size(output_size, reflection_scale, max);
+        let (fw, fh) = scaled_size(output_size, refraction_scale, max);
+        let main_depth = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("water::main depth"),
+            size: wgpu::Extent3d {
+                width: output_size.0,
+                height: output_size.1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        Self {
+            output_size,
+            reflection_scale,
+            refraction_scale,
+            reflection: ColorDepth::new(device, "reflection", rw, rh),
+            refraction: ColorDepth::new(device, "refraction", fw, fh),
+            main_depth_view: main_depth.create_view(&Default::default()),
+        }
+    }
+
+    pub fn matches(&self, output_size: (u32, u32), reflection_scale: f32, refraction_scale: f32) -> bool {
+        self.output_size == output_size
+            && self.reflection_scale == reflection_scale
+            && self.refraction_scale == refraction_scale
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scaled_sizes_stay_usable() {
+        assert_eq!(scaled_size((1280, 720), 0.5, 8192), (640, 360));
+        assert_eq!(scaled_size((1, 1), 0.05, 8192), (1, 1));
+        assert_eq!(scaled_size((8000, 10), 2.0, 8192), (8192, 20));
+    }
+}

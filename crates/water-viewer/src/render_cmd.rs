@@ -1,0 +1,56 @@
+//! `water-viewer render`: one frame (or a timed run of frames) offscreen.
+
+use crate::cli::{CliError, RenderArgs};
+use crate::setup;
+use std::time::Instant;
+use water_core::{Frame, GpuContext, HeadlessOptions, HeadlessRenderer};
+
+pub fn run(args: &RenderArgs) -> Result<(), CliError> {
+    let scene = setup::load_scene(&args.common)?;
+    let params = setup::load_params(&args.common, &scene)?;
+    let camera = setup::camera(&args.common, &scene)?;
+    let [dudv, normal] = setup::load_maps(&args.common)?;
+    let ctx = GpuContext::new(&HeadlessOptions::default())?;
+    let (w, h) = args.size;
+    let mut r = HeadlessRenderer::new(&ctx, &scene, w, h)?;
+    if let Some(img) = &dudv {
+        r.renderer.set_dudv_map(&ctx.device, &ctx.queue, img);
+    }
+    if let Some(img) = &normal {
+        r.renderer.set_normal_map(&ctx.device, &ctx.queue, img);
+    }
+    let frames = args.frames.unwrap_or(1);
+    let mut times_ms = Vec::with_capacity(frames as usize);
+    for i in 0..frames {
+        let frame = Frame {
+            camera,
+            params,
+            time_seconds: args.time + i as f32 / 60.0,
+            view: args.view,
+        };
+        let start = Instant::now();
+        r.render(&ctx, &frame)?;
+        times_ms.push(start.elapsed().as_secs_f64() * 1000.0);
+    }
+    let image = r.read_image(&ctx)?;
+    image
+        .save_with_format(&args.out, image::ImageFormat::Png)
+        .map_err(|e| CliError::Input(format!("--out {}: cannot write: {e}", args.out.display())))?;
+    if args.frames.is_some() {
+        times_ms.sort_by(f64::total_cmp);
+        let pick = |q: f64| times_ms[((times_ms.len() - 1) as f64 * q).round() as usize];
+        let line = serde_json::json!({
+            "frames": frames,
+            "width": w,
+            "height": h,
+            "view": args.view.name(),
+            "median_ms": pick(0.5),
+            "p95_ms": pick(0.95),
+            "adapter": ctx.adapter_description(),
+        });
+        println!("{line}");
+    } else {
+        eprintln!("wrote {} ({w}x{h}, {}, {})", args.out.display(), args.view.name(), ctx.adapter_description());
+    }
+    Ok(())
+}

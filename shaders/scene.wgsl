@@ -1,0 +1,78 @@
+// The scene (terrain or OBJ mesh), drawn in the reflection, refraction and
+// main passes. Needs common.wgsl before it.
+
+@group(1) @binding(0) var albedo_texture: texture_2d<f32>;
+@group(1) @binding(1) var albedo_sampler: sampler;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec4<f32>,
+    @location(2) color: vec4<f32>,
+    @location(3) uv: vec2<f32>,
+};
+
+struct VertexOut {
+    @builtin(position) position: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+    @location(3) uv: vec2<f32>,
+    @location(4) clip_distance: f32,
+};
+
+// What the fragment stage reads; the clip distance is optional for it.
+struct FragmentIn {
+    @builtin(position) position: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+    @location(3) uv: vec2<f32>,
+};
+
+fn scene_vertex(v: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    out.position = view.clip_from_world * vec4<f32>(v.position, 1.0);
+    out.world = v.position;
+    out.normal = v.normal.xyz;
+    out.color = vec4<f32>(srgb_to_linear(v.color.rgb), v.color.a);
+    out.uv = v.uv;
+    out.clip_distance = dot(view.clip_plane, vec4<f32>(v.position, 1.0));
+    return out;
+}
+
+fn shade_scene(in: FragmentIn) -> vec3<f32> {
+    let to_eye = view.eye.xyz - in.world;
+    var n = normalize(in.normal);
+    // Double-sided: light the side that faces the eye.
+    if (dot(n, to_eye) < 0.0) {
+        n = -n;
+    }
+    let albedo = in.color.rgb * textureSample(albedo_texture, albedo_sampler, in.uv).rgb;
+    let sun = frame.sun_dir_time.xyz;
+    let sun_color = frame.sun_color_specular.rgb;
+    let diffuse = max(dot(n, sun), 0.0) * smoothstep(-0.05, 0.1, sun.y);
+    let ambient = mix(vec3<f32>(0.20, 0.19, 0.17), vec3<f32>(0.30, 0.38, 0.50), n.y * 0.5 + 0.5);
+    let lit = albedo * (sun_color * diffuse + ambient);
+    return apply_haze(lit, length(to_eye));
+}
+
+@vertex
+fn vs_scene(v: VertexIn) -> VertexOut {
+    return scene_vertex(v);
+}
+
+// Used where no clipping is wanted, and with hardware clip distances.
+@fragment
+fn fs_scene(in: FragmentIn) -> @location(0) vec4<f32> {
+    return vec4<f32>(encode_output(shade_scene(in)), 1.0);
+}
+
+// The fallback without CLIP_DISTANCES: drop what lies on the wrong side.
+@fragment
+fn fs_scene_discard(in: VertexOut) -> @location(0) vec4<f32> {
+    if (in.clip_distance < 0.0) {
+        discard;
+    }
+    let f = FragmentIn(in.position, in.world, in.normal, in.color, in.uv);
+    return vec4<f32>(encode_output(shade_scene(f)), 1.0);
+}
