@@ -58,8 +58,8 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
     return select(hi, lo, c <= vec3<f32>(0.04045));
 }
 
-const SKY_ZENITH: vec3<f32> = vec3<f32>(0.16, 0.34, 0.72);
-const SKY_HORIZON: vec3<f32> = vec3<f32>(0.66, 0.78, 0.90);
+const SKY_ZENITH: vec3<f32> = vec3<f32>(0.09, 0.24, 0.62);
+const SKY_HORIZON: vec3<f32> = vec3<f32>(0.58, 0.70, 0.86);
 const SKY_GROUND: vec3<f32> = vec3<f32>(0.30, 0.32, 0.33);
 // cos(1.2 degrees): the sun disc's angular radius.
 const SUN_DISC_COS: f32 = 0.99978;

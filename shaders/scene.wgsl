@@ -51,7 +51,7 @@ fn shade_scene(in: FragmentIn) -> vec3<f32> {
     let sun = frame.sun_dir_time.xyz;
     let sun_color = frame.sun_color_specular.rgb;
     let diffuse = max(dot(n, sun), 0.0) * smoothstep(-0.05, 0.1, sun.y);
-    let ambient = mix(vec3<f32>(0.20, 0.19, 0.17), vec3<f32>(0.30, 0.38, 0.50), n.y * 0.5 + 0.5);
+    let ambient = mix(vec3<f32>(0.22, 0.20, 0.17), vec3<f32>(0.36, 0.44, 0.58), n.y * 0.5 + 0.5);
     let lit = albedo * (sun_color * diffuse + ambient);
     return apply_haze(lit, length(to_eye));
 }

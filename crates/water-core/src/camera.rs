@@ -51,7 +51,7 @@ impl Camera {
         let distance = (bounds.center() - self.eye).length();
         self.far = (distance + radius) * 2.0 + 1.0;
         self.near = (self.far * 2e-5).max((distance - radius) * 0.5).max(self.far * 1e-5);
-        if !(self.near < self.far) || !self.near.is_finite() {
+        if self.near.partial_cmp(&self.far) != Some(std::cmp::Ordering::Less) || !self.near.is_finite() {
             self.near = 0.1;
             self.far = 1000.0;
         }

@@ -75,7 +75,14 @@ impl GpuContext {
         adapters.sort_by_key(|a| adapter_rank(&a.get_info()));
         let adapter = adapters.into_iter().next().ok_or_else(|| {
             HeadlessError::NoAdapter(match &wanted {
-                Some(w) => format!(" named like \"{w}\" (found: {})", if names.is_empty() { "none".into() } else { names.join(", ") }),
+                Some(w) => format!(
+                    " named like \"{w}\" (found: {})",
+                    if names.is_empty() {
+                        "none".into()
+                    } else {
+                        names.join(", ")
+                    }
+                ),
                 None => " (is a Vulkan driver such as mesa-vulkan-drivers installed?)".into(),
             })
         })?;
@@ -177,7 +184,8 @@ impl HeadlessRenderer {
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
                 view_formats: &[],
             });
-            let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+            let padded_row =
+                (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
             let readback = ctx.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("water::headless readback"),
                 size: padded_row as u64 * height as u64,

@@ -9,10 +9,7 @@ use std::path::Path;
 #[derive(Debug, thiserror::Error)]
 pub enum TextureError {
     #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    Io { path: String, source: std::io::Error },
     #[error("{path}: not a readable PNG or JPEG image: {message}")]
     Decode { path: String, message: String },
     #[error("{path}: image is empty (0 pixels)")]

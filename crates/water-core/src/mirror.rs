@@ -79,7 +79,10 @@ mod tests {
             assert!((m * m).abs_diff_eq(Mat4::IDENTITY, 1e-5));
             assert!((m.determinant() + 1.0).abs() < 1e-6);
             // Points on the plane stay, others swap sides at equal distance.
-            assert!(m.transform_point3(Vec3::new(1.0, h, 2.0)).abs_diff_eq(Vec3::new(1.0, h, 2.0), 1e-5));
+            assert!(
+                m.transform_point3(Vec3::new(1.0, h, 2.0))
+                    .abs_diff_eq(Vec3::new(1.0, h, 2.0), 1e-5)
+            );
             let p = m.transform_point3(Vec3::new(1.0, h + 3.0, 2.0));
             assert!(p.abs_diff_eq(Vec3::new(1.0, h - 3.0, 2.0), 1e-5));
         }

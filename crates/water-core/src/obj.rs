@@ -12,20 +12,13 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    Io { path: String, source: std::io::Error },
     #[error("{path}: not a valid OBJ file: {message}")]
     Parse { path: String, message: String },
     #[error("{path}: no triangles to draw (faces with at least 3 valid vertices)")]
     NoTriangles { path: String },
     #[error("{path}: {count} vertices exceed the limit of {limit}")]
-    TooLarge {
-        path: String,
-        count: usize,
-        limit: usize,
-    },
+    TooLarge { path: String, count: usize, limit: usize },
 }
 
 /// Most vertices accepted from one file (keeps memory bounded).
@@ -144,7 +137,13 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
         let mesh = &model.mesh;
         let count = mesh.positions.len() / 3;
         let base = vertices.len() as u32;
-        let pos = |i: usize| Vec3::new(mesh.positions[3 * i], mesh.positions[3 * i + 1], mesh.positions[3 * i + 2]);
+        let pos = |i: usize| {
+            Vec3::new(
+                mesh.positions[3 * i],
+                mesh.positions[3 * i + 1],
+                mesh.positions[3 * i + 2],
+            )
+        };
         let valid = |i: usize| {
             let p = pos(i);
             p.is_finite() && p.abs().max_element() < 1e12
@@ -158,7 +157,7 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
                 continue;
             }
             let area = (pos(b) - pos(a)).cross(pos(c) - pos(a)).length_squared();
-            if !(area > 0.0) {
+            if area.is_nan() || area <= 0.0 {
                 skipped += 1;
                 continue;
             }
@@ -194,16 +193,20 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
         let kd = material.and_then(|m| m.diffuse);
         let has_vertex_colors = mesh.vertex_color.len() == mesh.positions.len();
         let has_uv = mesh.texcoords.len() / 2 == count;
-        for i in 0..count {
+        for (i, normal) in normals.iter().enumerate() {
             let p = pos(i);
             let p = if valid(i) { p } else { Vec3::ZERO };
-            let n = normals[i].normalize_or(Vec3::Y);
+            let n = normal.normalize_or(Vec3::Y);
             let color = if textured {
                 kd.unwrap_or([1.0; 3])
             } else if let Some(kd) = kd {
                 kd
             } else if has_vertex_colors {
-                [mesh.vertex_color[3 * i], mesh.vertex_color[3 * i + 1], mesh.vertex_color[3 * i + 2]]
+                [
+                    mesh.vertex_color[3 * i],
+                    mesh.vertex_color[3 * i + 1],
+                    mesh.vertex_color[3 * i + 2],
+                ]
             } else {
                 terrain_color((p.y - water) * height_scale, n.y.abs(), 0.0)
             };
@@ -279,20 +282,32 @@ mod tests {
     fn missing_mtl_is_a_warning() {
         let obj = format!("mtllib nowhere.mtl\nusemtl x\n{QUAD}");
         let s = load_obj_bytes(obj.as_bytes(), "w.obj", Path::new("/nonexistent")).unwrap();
-        assert!(s.warnings.iter().any(|w| w.contains("material library")), "{:?}", s.warnings);
+        assert!(
+            s.warnings.iter().any(|w| w.contains("material library")),
+            "{:?}",
+            s.warnings
+        );
     }
 
     #[test]
     fn bad_files_are_clean_errors() {
         let e = load_obj(Path::new("/no/such.obj")).unwrap_err().to_string();
         assert!(e.starts_with("/no/such.obj: "), "{e}");
-        let e = load_obj_bytes(b"", "empty.obj", Path::new(".")).unwrap_err().to_string();
+        let e = load_obj_bytes(b"", "empty.obj", Path::new("."))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("empty.obj") && e.contains("no triangles"), "{e}");
-        let e = load_obj_bytes(&[0xff, 0xfe, b'v', 0], "u16.obj", Path::new(".")).unwrap_err().to_string();
+        let e = load_obj_bytes(&[0xff, 0xfe, b'v', 0], "u16.obj", Path::new("."))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("UTF-16"), "{e}");
-        let e = load_obj_bytes(b"v 0 0 0\nv 1 0 0\nf 1 2\n", "line.obj", Path::new(".")).unwrap_err().to_string();
+        let e = load_obj_bytes(b"v 0 0 0\nv 1 0 0\nf 1 2\n", "line.obj", Path::new("."))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line.obj"), "{e}");
-        let e = load_obj_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "oob.obj", Path::new(".")).unwrap_err().to_string();
+        let e = load_obj_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "oob.obj", Path::new("."))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("oob.obj"), "{e}");
     }
 }

@@ -82,7 +82,7 @@ impl Default for WaterParams {
             fresnel_power: 0.5,
             specular_strength: 1.2,
             specular_shininess: 200.0,
-            sun_direction: [0.25, 0.22, -0.94],
+            sun_direction: [0.42, 0.26, -0.87],
             sun_color: [1.0, 0.93, 0.80],
             water_tint: [0.10, 0.30, 0.34],
             tint_strength: 0.25,
@@ -118,16 +118,10 @@ pub enum ParamsError {
     Json(#[from] serde_json::Error),
     /// A parameter file could not be read.
     #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    Io { path: String, source: std::io::Error },
     /// A parameter file is valid JSON but its values are wrong.
     #[error("{path}: {source}")]
-    File {
-        path: String,
-        source: Box<ParamsError>,
-    },
+    File { path: String, source: Box<ParamsError> },
 }
 
 /// The documented range of every scalar field, in one place.
@@ -165,12 +159,7 @@ fn check(field: &'static str, value: f32) -> Result<(), ParamsError> {
     }
     let (min, max) = range_of(field).unwrap_or((f32::MIN, f32::MAX));
     if value < min || value > max {
-        return Err(ParamsError::OutOfRange {
-            field,
-            value,
-            min,
-            max,
-        });
+        return Err(ParamsError::OutOfRange { field, value, min, max });
     }
     Ok(())
 }
@@ -208,9 +197,7 @@ impl WaterParams {
         }
         let [x, y, z] = self.sun_direction;
         if x * x + y * y + z * z < 1e-8 {
-            return Err(ParamsError::ZeroVector {
-                field: "sun_direction",
-            });
+            return Err(ParamsError::ZeroVector { field: "sun_direction" });
         }
         Ok(())
     }
@@ -245,8 +232,7 @@ impl WaterParams {
             path: shown.clone(),
             source: Box::new(e),
         };
-        let value: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| wrap(ParamsError::Json(e)))?;
+        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| wrap(ParamsError::Json(e)))?;
         let sets_height = value.get("water_height").is_some();
         let params = WaterParams::from_json(&text).map_err(wrap)?;
         Ok((params, sets_height))

@@ -70,7 +70,9 @@ pub enum RenderError {
     Params(#[from] ParamsError),
     #[error("invalid camera: {0}")]
     Camera(#[from] CameraError),
-    #[error("clip_mode \"hardware\" needs the CLIP_DISTANCES feature, which this device lacks; use \"auto\" or \"discard\"")]
+    #[error(
+        "clip_mode \"hardware\" needs the CLIP_DISTANCES feature, which this device lacks; use \"auto\" or \"discard\""
+    )]
     HardwareClipUnsupported,
     #[error("output size {width}x{height} must be at least 1x1")]
     ZeroSize { width: u32, height: u32 },
@@ -242,7 +244,11 @@ struct PipelineSpec<'a> {
     depth: Option<(wgpu::CompareFunction, bool)>,
 }
 
-fn create_pipeline(device: &wgpu::Device, layout: &wgpu::PipelineLayout, spec: PipelineSpec<'_>) -> wgpu::RenderPipeline {
+fn create_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    spec: PipelineSpec<'_>,
+) -> wgpu::RenderPipeline {
     let constants = [("ENCODE_SRGB", if spec.format.is_srgb() { 0.0 } else { 1.0 })];
     let buffers = [Some(GpuVertex::layout())];
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -409,7 +415,11 @@ impl WaterRenderer {
             )
         });
         let pipelines = Pipelines {
-            scene_main: create_pipeline(device, &scene_layout, scene_spec("water::scene main", output_format, "fs_scene")),
+            scene_main: create_pipeline(
+                device,
+                &scene_layout,
+                scene_spec("water::scene main", output_format, "fs_scene"),
+            ),
             scene_offscreen_discard: create_pipeline(
                 device,
                 &scene_layout,
@@ -602,7 +612,13 @@ impl WaterRenderer {
         )
     }
 
-    fn rebuild_size_dependent(&mut self, device: &wgpu::Device, size: (u32, u32), reflection_scale: f32, refraction_scale: f32) {
+    fn rebuild_size_dependent(
+        &mut self,
+        device: &wgpu::Device,
+        size: (u32, u32),
+        reflection_scale: f32,
+        refraction_scale: f32,
+    ) {
         self.targets = Targets::new(device, size, reflection_scale, refraction_scale);
         let (w, r, f) = Self::size_bind_groups(
             device,
@@ -669,7 +685,13 @@ impl WaterRenderer {
 
     /// Replaces the normal map (tangent-space, B up; tileable).
     pub fn set_normal_map(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, image: &image::RgbaImage) {
-        let t = texture_from_image(device, queue, "water::normal map", image, wgpu::TextureFormat::Rgba8Unorm);
+        let t = texture_from_image(
+            device,
+            queue,
+            "water::normal map",
+            image,
+            wgpu::TextureFormat::Rgba8Unorm,
+        );
         self.normal_view = t.create_view(&Default::default());
         let (a, b) = (self.targets.reflection_scale, self.targets.refraction_scale);
         self.rebuild_size_dependent(device, self.targets.output_size, a, b);
@@ -731,7 +753,11 @@ impl WaterRenderer {
             .chunks
             .iter()
             .map(|c| Chunk {
-                material: if (c.material as usize) < scene.materials.len() { c.material } else { 0 },
+                material: if (c.material as usize) < scene.materials.len() {
+                    c.material
+                } else {
+                    0
+                },
                 ..*c
             })
             .collect();
@@ -764,7 +790,10 @@ impl WaterRenderer {
             ClipMode::Hardware => return Err(RenderError::HardwareClipUnsupported),
             ClipMode::Discard => false,
         };
-        if !self.targets.matches(self.targets.output_size, p.reflection_scale, p.refraction_scale) {
+        if !self
+            .targets
+            .matches(self.targets.output_size, p.reflection_scale, p.refraction_scale)
+        {
             self.rebuild_size_dependent(device, self.targets.output_size, p.reflection_scale, p.refraction_scale);
         }
         self.view = frame.view;
@@ -792,7 +821,8 @@ impl WaterRenderer {
             },
             ..Zeroable::zeroed()
         };
-        self.uniforms.views[VIEW_REFLECTION] = view(reflection_matrix, mirror.transform_point3(camera.eye), reflect_plane);
+        self.uniforms.views[VIEW_REFLECTION] =
+            view(reflection_matrix, mirror.transform_point3(camera.eye), reflect_plane);
         self.uniforms.views[VIEW_REFRACTION] = view(clip_from_world, camera.eye, refract_plane);
         self.uniforms.views[VIEW_MAIN] = view(clip_from_world, camera.eye, NO_CLIP_PLANE);
         let sun = p.sun_unit();
@@ -811,7 +841,10 @@ impl WaterRenderer {
         // Culling, into storage reused from frame to frame.
         let main_frustum = Frustum::from_clip_from_world(&clip_from_world);
         let mirror_frustum = Frustum::from_clip_from_world(&reflection_matrix);
-        let water_box = Aabb::new(Vec3::new(extent[0], water, extent[1]), Vec3::new(extent[2], water, extent[3]));
+        let water_box = Aabb::new(
+            Vec3::new(extent[0], water, extent[1]),
+            Vec3::new(extent[2], water, extent[3]),
+        );
         let vis = &mut self.visibility;
         vis.eye_below_water = eye_below;
         vis.water_in_view = main_frustum.intersects(&water_box);
@@ -838,7 +871,9 @@ impl WaterRenderer {
         pass.set_index_buffer(scene.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
         let mut bound = u32::MAX;
         for &i in visible {
-            let Some(c) = scene.chunks.get(i as usize) else { continue };
+            let Some(c) = scene.chunks.get(i as usize) else {
+                continue;
+            };
             if c.material != bound {
                 if let Some(bg) = scene.material_bind_groups.get(c.material as usize) {
                     pass.set_bind_group(1, bg, &[]);
@@ -862,8 +897,24 @@ impl WaterRenderer {
         sky: bool,
     ) {
         let (visible, clear) = match view_index {
-            VIEW_REFLECTION => (&self.visibility.reflection, wgpu::Color { r: 0.5, g: 0.6, b: 0.7, a: 1.0 }),
-            VIEW_REFRACTION => (&self.visibility.refraction, wgpu::Color { r: 0.02, g: 0.06, b: 0.07, a: 1.0 }),
+            VIEW_REFLECTION => (
+                &self.visibility.reflection,
+                wgpu::Color {
+                    r: 0.5,
+                    g: 0.6,
+                    b: 0.7,
+                    a: 1.0,
+                },
+            ),
+            VIEW_REFRACTION => (
+                &self.visibility.refraction,
+                wgpu::Color {
+                    r: 0.02,
+                    g: 0.06,
+                    b: 0.07,
+                    a: 1.0,
+                },
+            ),
             _ => (&self.visibility.main, wgpu::Color::BLACK),
         };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -899,7 +950,11 @@ impl WaterRenderer {
         pass.set_bind_group(0, &self.frame_bind_group, &[offset]);
         self.draw_chunks(&mut pass, scene, visible);
         if sky {
-            pass.set_pipeline(if offscreen { &self.pipelines.sky_offscreen } else { &self.pipelines.sky_main });
+            pass.set_pipeline(if offscreen {
+                &self.pipelines.sky_offscreen
+            } else {
+                &self.pipelines.sky_main
+            });
             pass.draw(0..3, 0..1);
         }
     }
@@ -987,14 +1042,27 @@ impl WaterRenderer {
         match self.view {
             DebugView::Reflection | DebugView::Refraction => {
                 offscreen(encoder);
-                let source = if self.view == DebugView::Reflection { &self.blit_reflection } else { &self.blit_refraction };
+                let source = if self.view == DebugView::Reflection {
+                    &self.blit_reflection
+                } else {
+                    &self.blit_refraction
+                };
                 self.blit_pass(encoder, target, source);
             }
             DebugView::Scene | DebugView::Final | DebugView::Fresnel => {
                 if water {
                     offscreen(encoder);
                 }
-                self.scene_pass(encoder, "water::main pass", target, &t.main_depth_view, VIEW_MAIN, scene, false, true);
+                self.scene_pass(
+                    encoder,
+                    "water::main pass",
+                    target,
+                    &t.main_depth_view,
+                    VIEW_MAIN,
+                    scene,
+                    false,
+                    true,
+                );
                 if water {
                     self.water_pass(encoder, target);
                 }

@@ -68,14 +68,21 @@ mod tests {
         assert_eq!(struct_size(&module, "View") as usize, std::mem::size_of::<GpuView>());
         assert_eq!(struct_size(&module, "Frame") as usize, std::mem::size_of::<GpuFrame>());
         // The vertex: every attribute fits the stride in order.
-        let end = GpuVertex::ATTRIBUTES.last().map(|a| a.offset + a.format.size()).unwrap();
+        let end = GpuVertex::ATTRIBUTES
+            .last()
+            .map(|a| a.offset + a.format.size())
+            .unwrap();
         assert_eq!(end as usize, std::mem::size_of::<GpuVertex>());
     }
 
     #[test]
     fn hardware_clip_distances_stay_out_of_the_fragment_stage() {
         let (module, _) = validate("scene_clipped", SCENE_CLIPPED);
-        for ep in module.entry_points.iter().filter(|e| e.stage == naga::ShaderStage::Fragment) {
+        for ep in module
+            .entry_points
+            .iter()
+            .filter(|e| e.stage == naga::ShaderStage::Fragment)
+        {
             for arg in &ep.function.arguments {
                 let ty = &module.types[arg.ty];
                 if let naga::TypeInner::Struct { members, .. } = &ty.inner {

@@ -176,7 +176,10 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
                 let v = value(flag, &mut it)?;
                 r.view = DebugView::from_name(v).ok_or_else(|| {
                     let names: Vec<_> = DebugView::ALL.iter().map(|v| v.name()).collect();
-                    CliError::Input(format!("--view: unknown view `{v}` (expected one of: {})", names.join(", ")))
+                    CliError::Input(format!(
+                        "--view: unknown view `{v}` (expected one of: {})",
+                        names.join(", ")
+                    ))
                 })?;
             }
             "--frames" => {

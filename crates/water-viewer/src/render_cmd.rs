@@ -50,7 +50,12 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         });
         println!("{line}");
     } else {
-        eprintln!("wrote {} ({w}x{h}, {}, {})", args.out.display(), args.view.name(), ctx.adapter_description());
+        eprintln!(
+            "wrote {} ({w}x{h}, {}, {})",
+            args.out.display(),
+            args.view.name(),
+            ctx.adapter_description()
+        );
     }
     Ok(())
 }

@@ -1,0 +1,130 @@
+//! The `water-viewer render` command: files, flags, exit codes.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_water-viewer"));
+    c.env("WGPU_ADAPTER_NAME", std::env::var("WGPU_ADAPTER_NAME").unwrap_or_else(|_| "llvmpipe".into()));
+    c
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("run water-viewer")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("render-cli");
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// True when the command could not get a GPU; a failure when `CI` is set.
+fn no_gpu(out: &Output) -> bool {
+    let err = String::from_utf8_lossy(&out.stderr);
+    if out.status.code() == Some(1) && err.contains("adapter") {
+        assert!(std::env::var_os("CI").is_none(), "CI is set but no GPU adapter: {err}");
+        eprintln!("skipping: {err}");
+        return true;
+    }
+    false
+}
+
+fn assert_input_error(args: &[&str], needle: &str) {
+    let out = run(args);
+    if no_gpu(&out) {
+        return;
+    }
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("warning:")).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: one line expected: {err}");
+    assert!(lines[0].starts_with("error: ") && lines[0].contains(needle), "{args:?}: {err}");
+}
+
+#[test]
+fn renders_a_png_of_the_requested_size() {
+    let path = tmp("small.png");
+    let out = run(&["render", "--out", path.to_str().unwrap(), "--size", "97x61", "--time", "2"]);
+    if no_gpu(&out) {
+        return;
+    }
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let img = image::open(&path).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (97, 61));
+    // Not blank: sky at the top, water and terrain below differ.
+    let top = img.get_pixel(48, 2);
+    let bottom = img.get_pixel(48, 58);
+    assert!(top[2] > 150, "sky is blue-white: {top:?}");
+    assert_ne!(top, bottom);
+}
+
+#[test]
+fn frames_prints_a_json_line() {
+    let path = tmp("frames.png");
+    let out = run(&["render", "--out", path.to_str().unwrap(), "--size", "64x48", "--frames", "3", "--view", "fresnel"]);
+    if no_gpu(&out) {
+        return;
+    }
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(v["frames"], 3);
+    assert_eq!(v["width"], 64);
+    assert_eq!(v["height"], 48);
+    assert_eq!(v["view"], "fresnel");
+    assert!(v["median_ms"].as_f64().unwrap() > 0.0);
+    assert!(v["p95_ms"].as_f64().unwrap() >= v["median_ms"].as_f64().unwrap());
+    assert!(v["adapter"].as_str().unwrap().len() > 3);
+}
+
+#[test]
+fn bad_input_exits_2_with_one_error_line() {
+    let bad_json = tmp("bad.json");
+    std::fs::write(&bad_json, "{ \"fresnel_power\": ").unwrap();
+    let typo = tmp("typo.json");
+    std::fs::write(&typo, "{ \"fresnel_pwr\": 2 }").unwrap();
+    let range = tmp("range.json");
+    std::fs::write(&range, "{ \"reflection_scale\": 0 }").unwrap();
+    let garbage = tmp("garbage.obj");
+    std::fs::write(&garbage, [0u8, 159, 146, 150, 1, 2, 3]).unwrap();
+    let out = tmp("x.png");
+    let o = out.to_str().unwrap();
+    assert_input_error(&["render", "--out", o, "--size", "0x0"], "--size");
+    assert_input_error(&["render", "--out", o, "--size", "wide"], "--size");
+    assert_input_error(&["render", "--out", o, "--size", "100000x10"], "max_texture_dimension_2d");
+    assert_input_error(&["render", "--out", o, "--view", "sideways"], "--view");
+    assert_input_error(&["render", "--out", o, "--eye", "1,2"], "--eye");
+    assert_input_error(&["render", "--out", o, "--eye", "0,5,0", "--target", "0,5,0"], "eye and target");
+    assert_input_error(&["render", "--out", o, "--params", "/no/such.json"], "/no/such.json");
+    assert_input_error(&["render", "--out", o, "--params", bad_json.to_str().unwrap()], "bad.json");
+    assert_input_error(&["render", "--out", o, "--params", typo.to_str().unwrap()], "unknown field `fresnel_pwr`");
+    assert_input_error(&["render", "--out", o, "--params", range.to_str().unwrap()], "reflection_scale");
+    assert_input_error(&["render", "--out", o, "--scene", "/no/such.obj"], "/no/such.obj");
+    assert_input_error(&["render", "--out", o, "--scene", garbage.to_str().unwrap()], "garbage.obj");
+    assert_input_error(&["render", "--out", "/no/such/dir/x.png", "--size", "8x8"], "--out");
+    assert_input_error(&["render", "--frobnicate"], "--frobnicate");
+}
+
+#[test]
+fn help_documents_every_flag() {
+    let out = run(&["render", "--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout);
+    for flag in [
+        "--out",
+        "--size",
+        "--scene",
+        "--params",
+        "--time",
+        "--eye",
+        "--target",
+        "--fov-deg",
+        "--view",
+        "--frames",
+        "--dudv",
+        "--normal-map",
+    ] {
+        assert!(help.contains(flag), "help lacks {flag}");
+    }
+}

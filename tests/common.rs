@@ -1,0 +1,211 @@
+//! Helpers for the offscreen render tests on lavapipe.
+
+#![allow(dead_code)]
+
+use glam::Vec3;
+use image::RgbaImage;
+use std::path::PathBuf;
+use water_core::gpu_types::GpuVertex;
+use water_core::scene::{Aabb, Chunk, Material};
+use water_core::{Camera, DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, Scene, WaterParams};
+
+/// The test device: llvmpipe (or `WGPU_ADAPTER_NAME`), else any adapter.
+/// `None` (with the reason printed) where no adapter exists; a failure when `CI` is set.
+pub fn gpu() -> Option<GpuContext> {
+    let named = std::env::var("WGPU_ADAPTER_NAME").unwrap_or_else(|_| "llvmpipe".into());
+    let ctx = GpuContext::new(&HeadlessOptions {
+        adapter_name: Some(named),
+    })
+    .or_else(|_| {
+        GpuContext::new(&HeadlessOptions {
+            adapter_name: Some(String::new()),
+        })
+    });
+    match ctx {
+        Ok(ctx) => {
+            eprintln!("adapter: {}", ctx.adapter_description());
+            Some(ctx)
+        }
+        Err(e) if std::env::var_os("CI").is_some() => panic!("CI is set but no GPU adapter: {e}"),
+        Err(e) => {
+            eprintln!("skipping GPU test: {e}");
+            None
+        }
+    }
+}
+
+pub fn is_llvmpipe(ctx: &GpuContext) -> bool {
+    ctx.info.name.to_lowercase().contains("llvmpipe")
+}
+
+/// Parameters with nothing that moves or varies unless a test asks.
+pub fn calm_params() -> WaterParams {
+    WaterParams {
+        distortion_strength: 0.0,
+        specular_strength: 0.0,
+        tint_strength: 0.0,
+        haze_density: 0.0,
+        ..Default::default()
+    }
+}
+
+pub fn frame(camera: Camera, params: WaterParams, view: DebugView) -> Frame {
+    Frame {
+        camera,
+        params,
+        time_seconds: 0.0,
+        view,
+    }
+}
+
+pub fn render(ctx: &GpuContext, scene: &Scene, frame: &Frame, w: u32, h: u32) -> RgbaImage {
+    let mut r = HeadlessRenderer::new(ctx, scene, w, h).expect("renderer");
+    r.render(ctx, frame).expect("render");
+    r.read_image(ctx).expect("readback")
+}
+
+/// An axis-aligned box of one colour as its own chunk.
+pub fn push_box(
+    v: &mut Vec<GpuVertex>,
+    idx: &mut Vec<u32>,
+    chunks: &mut Vec<Chunk>,
+    min: Vec3,
+    max: Vec3,
+    color: [f32; 3],
+) {
+    let first = idx.len() as u32;
+    let faces: [(Vec3, [Vec3; 4]); 6] = [
+        (
+            Vec3::X,
+            [
+                Vec3::new(max.x, min.y, min.z),
+                Vec3::new(max.x, max.y, min.z),
+                Vec3::new(max.x, max.y, max.z),
+                Vec3::new(max.x, min.y, max.z),
+            ],
+        ),
+        (
+            Vec3::NEG_X,
+            [
+                Vec3::new(min.x, min.y, min.z),
+                Vec3::new(min.x, min.y, max.z),
+                Vec3::new(min.x, max.y, max.z),
+                Vec3::new(min.x, max.y, min.z),
+            ],
+        ),
+        (
+            Vec3::Y,
+            [
+                Vec3::new(min.x, max.y, min.z),
+                Vec3::new(min.x, max.y, max.z),
+                Vec3::new(max.x, max.y, max.z),
+                Vec3::new(max.x, max.y, min.z),
+            ],
+        ),
+        (
+            Vec3::NEG_Y,
+            [
+                Vec3::new(min.x, min.y, min.z),
+                Vec3::new(max.x, min.y, min.z),
+                Vec3::new(max.x, min.y, max.z),
+                Vec3::new(min.x, min.y, max.z),
+            ],
+        ),
+        (
+            Vec3::Z,
+            [
+                Vec3::new(min.x, min.y, max.z),
+                Vec3::new(max.x, min.y, max.z),
+                Vec3::new(max.x, max.y, max.z),
+                Vec3::new(min.x, max.y, max.z),
+            ],
+        ),
+        (
+            Vec3::NEG_Z,
+            [
+                Vec3::new(min.x, min.y, min.z),
+                Vec3::new(min.x, max.y, min.z),
+                Vec3::new(max.x, max.y, min.z),
+                Vec3::new(max.x, min.y, min.z),
+            ],
+        ),
+    ];
+    for (n, quad) in faces {
+        let base = v.len() as u32;
+        for p in quad {
+            v.push(GpuVertex {
+                position: p.to_array(),
+                normal: GpuVertex::pack_normal(n),
+                color: GpuVertex::pack_color(color),
+                uv: [0.0, 0.0],
+            });
+        }
+        idx.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    chunks.push(Chunk {
+        first_index: first,
+        index_count: idx.len() as u32 - first,
+        bounds: Aabb::EMPTY,
+        material: 0,
+    });
+}
+
+pub const RED: [f32; 3] = [1.0, 0.0, 0.0];
+pub const GREEN: [f32; 3] = [0.0, 1.0, 0.0];
+pub const DARK: [f32; 3] = [0.08, 0.05, 0.03];
+
+/// Boxes above and below the water at 0 (each `(min, max, colour)`), plus
+/// optionally a dark floor at y = -4.
+pub fn box_scene(boxes: &[(Vec3, Vec3, [f32; 3])], floor: bool) -> Scene {
+    let (mut v, mut i, mut c) = (Vec::new(), Vec::new(), Vec::new());
+    if floor {
+        push_box(
+            &mut v,
+            &mut i,
+            &mut c,
+            Vec3::new(-60.0, -5.0, -60.0),
+            Vec3::new(60.0, -4.0, 60.0),
+            DARK,
+        );
+    }
+    for &(min, max, color) in boxes {
+        push_box(&mut v, &mut i, &mut c, min, max, color);
+    }
+    let mut s = Scene::from_parts(v, i, c, vec![Material::default()]);
+    s.water_height = Some(0.0);
+    s
+}
+
+pub fn count(img: &RgbaImage, pred: impl Fn([u8; 3]) -> bool) -> usize {
+    img.pixels().filter(|p| pred([p[0], p[1], p[2]])).count()
+}
+
+pub fn is_red(p: [u8; 3]) -> bool {
+    p[0] > 60 && p[0] as u32 > 2 * p[1] as u32 && p[0] as u32 > 2 * p[2] as u32
+}
+
+pub fn is_green(p: [u8; 3]) -> bool {
+    p[1] > 60 && p[1] as u32 > 2 * p[0] as u32 && p[1] as u32 > 2 * p[2] as u32
+}
+
+/// Mean absolute difference per channel (0..255) over a rectangle.
+pub fn mean_diff(a: &RgbaImage, b: &RgbaImage, x0: u32, y0: u32, x1: u32, y1: u32) -> f64 {
+    let mut sum = 0.0;
+    let mut n = 0.0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let (p, q) = (a.get_pixel(x, y), b.get_pixel(x, y));
+            for c in 0..3 {
+                sum += (p[c] as f64 - q[c] as f64).abs();
+            }
+            n += 3.0;
+        }
+    }
+    sum / n
+}
+
+pub fn out_dir() -> PathBuf {
+    let d = PathBuf::from(option_env!("CARGO_TARGET_TMPDIR").unwrap_or("/tmp")).join("render-tests");
+    std::fs::create_dir_all(&d).ok();
+    d
+}
