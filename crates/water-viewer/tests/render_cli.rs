@@ -5,7 +5,10 @@ use std::process::{Command, Output};
 
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_water-viewer"));
-    c.env("WGPU_ADAPTER_NAME", std::env::var("WGPU_ADAPTER_NAME").unwrap_or_else(|_| "llvmpipe".into()));
+    c.env(
+        "WGPU_ADAPTER_NAME",
+        std::env::var("WGPU_ADAPTER_NAME").unwrap_or_else(|_| "llvmpipe".into()),
+    );
     c
 }
 
@@ -39,13 +42,24 @@ fn assert_input_error(args: &[&str], needle: &str) {
     assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
     let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("warning:")).collect();
     assert_eq!(lines.len(), 1, "{args:?}: one line expected: {err}");
-    assert!(lines[0].starts_with("error: ") && lines[0].contains(needle), "{args:?}: {err}");
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains(needle),
+        "{args:?}: {err}"
+    );
 }
 
 #[test]
 fn renders_a_png_of_the_requested_size() {
     let path = tmp("small.png");
-    let out = run(&["render", "--out", path.to_str().unwrap(), "--size", "97x61", "--time", "2"]);
+    let out = run(&[
+        "render",
+        "--out",
+        path.to_str().unwrap(),
+        "--size",
+        "97x61",
+        "--time",
+        "2",
+    ]);
     if no_gpu(&out) {
         return;
     }
@@ -62,7 +76,17 @@ fn renders_a_png_of_the_requested_size() {
 #[test]
 fn frames_prints_a_json_line() {
     let path = tmp("frames.png");
-    let out = run(&["render", "--out", path.to_str().unwrap(), "--size", "64x48", "--frames", "3", "--view", "fresnel"]);
+    let out = run(&[
+        "render",
+        "--out",
+        path.to_str().unwrap(),
+        "--size",
+        "64x48",
+        "--frames",
+        "3",
+        "--view",
+        "fresnel",
+    ]);
     if no_gpu(&out) {
         return;
     }
@@ -92,16 +116,34 @@ fn bad_input_exits_2_with_one_error_line() {
     let o = out.to_str().unwrap();
     assert_input_error(&["render", "--out", o, "--size", "0x0"], "--size");
     assert_input_error(&["render", "--out", o, "--size", "wide"], "--size");
-    assert_input_error(&["render", "--out", o, "--size", "100000x10"], "max_texture_dimension_2d");
+    assert_input_error(
+        &["render", "--out", o, "--size", "100000x10"],
+        "max_texture_dimension_2d",
+    );
     assert_input_error(&["render", "--out", o, "--view", "sideways"], "--view");
     assert_input_error(&["render", "--out", o, "--eye", "1,2"], "--eye");
-    assert_input_error(&["render", "--out", o, "--eye", "0,5,0", "--target", "0,5,0"], "eye and target");
+    assert_input_error(
+        &["render", "--out", o, "--eye", "0,5,0", "--target", "0,5,0"],
+        "eye and target",
+    );
     assert_input_error(&["render", "--out", o, "--params", "/no/such.json"], "/no/such.json");
-    assert_input_error(&["render", "--out", o, "--params", bad_json.to_str().unwrap()], "bad.json");
-    assert_input_error(&["render", "--out", o, "--params", typo.to_str().unwrap()], "unknown field `fresnel_pwr`");
-    assert_input_error(&["render", "--out", o, "--params", range.to_str().unwrap()], "reflection_scale");
+    assert_input_error(
+        &["render", "--out", o, "--params", bad_json.to_str().unwrap()],
+        "bad.json",
+    );
+    assert_input_error(
+        &["render", "--out", o, "--params", typo.to_str().unwrap()],
+        "unknown field `fresnel_pwr`",
+    );
+    assert_input_error(
+        &["render", "--out", o, "--params", range.to_str().unwrap()],
+        "reflection_scale",
+    );
     assert_input_error(&["render", "--out", o, "--scene", "/no/such.obj"], "/no/such.obj");
-    assert_input_error(&["render", "--out", o, "--scene", garbage.to_str().unwrap()], "garbage.obj");
+    assert_input_error(
+        &["render", "--out", o, "--scene", garbage.to_str().unwrap()],
+        "garbage.obj",
+    );
     assert_input_error(&["render", "--out", "/no/such/dir/x.png", "--size", "8x8"], "--out");
     assert_input_error(&["render", "--frobnicate"], "--frobnicate");
 }
