@@ -154,14 +154,12 @@ impl GpuContext {
     }
 }
 
-/// A renderer, an uploaded scene and an offscreen target with its readback buffer.
+/// A renderer, an uploaded scene and an offscreen target.
 pub struct HeadlessRenderer {
     pub renderer: WaterRenderer,
     pub scene: GpuScene,
     target: wgpu::Texture,
     target_view: wgpu::TextureView,
-    readback: wgpu::Buffer,
-    padded_row: u32,
 }
 
 impl HeadlessRenderer {
@@ -184,21 +182,11 @@ impl HeadlessRenderer {
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
                 view_formats: &[],
             });
-            let padded_row =
-                (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-            let readback = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("water::headless readback"),
-                size: padded_row as u64 * height as u64,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
             Ok(Self {
                 renderer,
                 scene: gpu_scene,
                 target_view: target.create_view(&Default::default()),
                 target,
-                readback,
-                padded_row,
             })
         })
     }
@@ -218,50 +206,66 @@ impl HeadlessRenderer {
 
     /// Copies the last frame back as RGBA8 (sRGB).
     pub fn read_image(&self, ctx: &GpuContext) -> Result<image::RgbaImage, HeadlessError> {
-        let (width, height) = (self.target.width(), self.target.height());
-        ctx.checked(|| {
-            let mut encoder = ctx.device.create_command_encoder(&Default::default());
-            encoder.copy_texture_to_buffer(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &self.target,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &self.readback,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(self.padded_row),
-                        rows_per_image: Some(height),
-                    },
-                },
-                self.target.size(),
-            );
-            ctx.queue.submit([encoder.finish()]);
-            let slice = self.readback.slice(..);
-            let (tx, rx) = std::sync::mpsc::channel();
-            slice.map_async(wgpu::MapMode::Read, move |r| {
-                let _ = tx.send(r);
-            });
-            ctx.wait()?;
-            rx.recv()
-                .map_err(|e| HeadlessError::Readback(e.to_string()))?
-                .map_err(|e| HeadlessError::Readback(e.to_string()))?;
-            let mut pixels = Vec::with_capacity((width * height * 4) as usize);
-            {
-                let data = slice
-                    .get_mapped_range()
-                    .map_err(|e| HeadlessError::Readback(e.to_string()))?;
-                for row in data.chunks_exact(self.padded_row as usize) {
-                    pixels.extend_from_slice(&row[..(width * 4) as usize]);
-                }
-            }
-            self.readback.unmap();
-            image::RgbaImage::from_raw(width, height, pixels)
-                .ok_or_else(|| HeadlessError::Readback("short buffer".into()))
-        })
+        ctx.checked(|| read_texture(&ctx.device, &ctx.queue, &self.target))
     }
+}
+
+/// Copies an RGBA8 texture (with `COPY_SRC` usage) back to the CPU, waiting
+/// for the GPU. Handles the 256-byte row alignment of any width.
+pub fn read_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+) -> Result<image::RgbaImage, HeadlessError> {
+    let (width, height) = (texture.width(), texture.height());
+    let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("water::readback"),
+        size: padded_row as u64 * height as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &readback,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded_row),
+                rows_per_image: Some(height),
+            },
+        },
+        texture.size(),
+    );
+    queue.submit([encoder.finish()]);
+    let slice = readback.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| HeadlessError::Gpu(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| HeadlessError::Readback(e.to_string()))?
+        .map_err(|e| HeadlessError::Readback(e.to_string()))?;
+    let mut pixels = Vec::with_capacity((width * height * 4) as usize);
+    {
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| HeadlessError::Readback(e.to_string()))?;
+        for row in data.chunks_exact(padded_row as usize) {
+            pixels.extend_from_slice(&row[..(width * 4) as usize]);
+        }
+    }
+    readback.unmap();
+    image::RgbaImage::from_raw(width, height, pixels).ok_or_else(|| HeadlessError::Readback("short buffer".into()))
 }
 
 /// Creates a device, renders one frame of `scene` and returns it as RGBA.

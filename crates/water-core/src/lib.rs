@@ -41,6 +41,7 @@
 //! Without a window, [`render_image`] creates a device and returns one frame
 //! as an RGBA image; [`HeadlessRenderer`] renders many.
 
+pub mod blit;
 pub mod camera;
 pub mod culling;
 pub mod gpu_types;
@@ -57,7 +58,9 @@ pub mod targets;
 pub mod terrain;
 
 pub use camera::{Camera, CameraError};
-pub use headless::{GpuContext, HEADLESS_FORMAT, HeadlessError, HeadlessOptions, HeadlessRenderer, render_image};
+pub use headless::{
+    GpuContext, HEADLESS_FORMAT, HeadlessError, HeadlessOptions, HeadlessRenderer, read_texture, render_image,
+};
 pub use maps::TextureError;
 pub use obj::{SceneError, load_obj};
 pub use params::{ClipMode, ParamsError, WaterParams};

@@ -1,6 +1,7 @@
 //! The water renderer: records the reflection, refraction, main and water
 //! passes into a caller's encoder and target view.
 
+use crate::blit::Blitter;
 use crate::camera::{Camera, CameraError};
 use crate::culling::{Frustum, reaches_positive_side};
 use crate::gpu_types::*;
@@ -119,7 +120,6 @@ struct Pipelines {
     sky_main: wgpu::RenderPipeline,
     sky_offscreen: wgpu::RenderPipeline,
     water: wgpu::RenderPipeline,
-    blit: wgpu::RenderPipeline,
 }
 
 /// Which chunks each pass draws, computed in `prepare` into reused storage.
@@ -141,7 +141,7 @@ pub struct WaterRenderer {
     frame_bind_group: wgpu::BindGroup,
     material_layout: wgpu::BindGroupLayout,
     water_layout: wgpu::BindGroupLayout,
-    blit_layout: wgpu::BindGroupLayout,
+    blitter: Blitter,
     pipelines: Pipelines,
     screen_sampler: wgpu::Sampler,
     map_sampler: wgpu::Sampler,
@@ -351,11 +351,6 @@ impl WaterRenderer {
                 sampler_entry(5),
             ],
         });
-        let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("water::blit layout"),
-            entries: &[texture_entry(0), sampler_entry(1)],
-        });
-
         let scene_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("water::scene pipeline layout"),
             bind_group_layouts: &[Some(&frame_layout), Some(&material_layout)],
@@ -371,12 +366,6 @@ impl WaterRenderer {
             bind_group_layouts: &[Some(&frame_layout), Some(&water_layout)],
             immediate_size: 0,
         });
-        let blit_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("water::blit pipeline layout"),
-            bind_group_layouts: &[Some(&blit_layout)],
-            immediate_size: 0,
-        });
-
         let module = |label: &str, src: &str| {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(label),
@@ -386,7 +375,6 @@ impl WaterRenderer {
         let scene_module = module("water::scene shader", shaders::SCENE);
         let sky_module = module("water::sky shader", shaders::SKY);
         let water_module = module("water::water shader", shaders::WATER);
-        let blit_module = module("water::blit shader", shaders::BLIT);
         let less = Some((wgpu::CompareFunction::Less, true));
         let sky_depth = Some((wgpu::CompareFunction::LessEqual, false));
         let scene_spec = |label, format, fs| PipelineSpec {
@@ -465,19 +453,6 @@ impl WaterRenderer {
                     depth: Some((wgpu::CompareFunction::Less, false)),
                 },
             ),
-            blit: create_pipeline(
-                device,
-                &blit_pipeline_layout,
-                PipelineSpec {
-                    label: "water::blit",
-                    module: &blit_module,
-                    vs: "vs_blit",
-                    fs: "fs_blit",
-                    format: output_format,
-                    vertex: false,
-                    depth: None,
-                },
-            ),
         };
 
         let screen_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -514,10 +489,11 @@ impl WaterRenderer {
         let dudv_view = dudv.create_view(&Default::default());
         let normal_view = normal.create_view(&Default::default());
         let targets = Targets::new(device, size, defaults.reflection_scale, defaults.refraction_scale);
+        let blitter = Blitter::new(device, output_format);
         let (water_bind_group, blit_reflection, blit_refraction) = Self::size_bind_groups(
             device,
             &water_layout,
-            &blit_layout,
+            &blitter,
             &targets,
             &screen_sampler,
             &dudv_view,
@@ -532,7 +508,7 @@ impl WaterRenderer {
             frame_bind_group,
             material_layout,
             water_layout,
-            blit_layout,
+            blitter,
             pipelines,
             screen_sampler,
             map_sampler,
@@ -552,7 +528,7 @@ impl WaterRenderer {
     fn size_bind_groups(
         device: &wgpu::Device,
         water_layout: &wgpu::BindGroupLayout,
-        blit_layout: &wgpu::BindGroupLayout,
+        blitter: &Blitter,
         targets: &Targets,
         screen_sampler: &wgpu::Sampler,
         dudv: &wgpu::TextureView,
@@ -589,26 +565,10 @@ impl WaterRenderer {
                 },
             ],
         });
-        let blit = |label, view| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(label),
-                layout: blit_layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::TextureView(view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::Sampler(screen_sampler),
-                    },
-                ],
-            })
-        };
         (
             water,
-            blit("water::blit reflection", &targets.reflection.color_view),
-            blit("water::blit refraction", &targets.refraction.color_view),
+            blitter.bind_group(device, "water::blit reflection", &targets.reflection.color_view),
+            blitter.bind_group(device, "water::blit refraction", &targets.refraction.color_view),
         )
     }
 
@@ -623,7 +583,7 @@ impl WaterRenderer {
         let (w, r, f) = Self::size_bind_groups(
             device,
             &self.water_layout,
-            &self.blit_layout,
+            &self.blitter,
             &self.targets,
             &self.screen_sampler,
             &self.dudv_view,
@@ -976,9 +936,7 @@ impl WaterRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipelines.blit);
-        pass.set_bind_group(0, source, &[]);
-        pass.draw(0..3, 0..1);
+        self.blitter.draw(&mut pass, source);
     }
 
     fn water_pass(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {

@@ -1,15 +1,6 @@
-//! `water-viewer`: the headless `render` command (and, later, the window).
+//! `water-viewer`: the window, or the headless `render` command.
 
-mod cli;
-mod render_cmd;
-mod setup;
-
-const HELP: &str = "\
-water-viewer: planar water renderer
-
-USAGE:
-    water-viewer render [OPTIONS]    draw a frame offscreen to a PNG (see `render --help`)
-";
+use water_viewer::{cli, render_cmd, window};
 
 /// Mesa's Vulkan WSI prints an error line when `XDG_RUNTIME_DIR` is unset;
 /// give it a private directory so headless runs print only our own lines.
@@ -42,14 +33,18 @@ fn main() {
             }
             Err(e) => Err(e),
         },
-        Some("-h" | "--help") | None => {
-            print!("{HELP}");
-            Ok(())
-        }
-        Some(other) => Err(cli::CliError::Input(format!("unknown command `{other}` (see --help)"))),
+        _ => match window::parse_window(&args) {
+            Ok(Some(w)) => window::run(&w),
+            Ok(None) => {
+                print!("{}", window::WINDOW_HELP);
+                Ok(())
+            }
+            Err(e) => Err(e),
+        },
     };
     if let Err(e) = result {
         eprintln!("error: {}", e.message());
         std::process::exit(e.exit_code());
     }
+    std::process::exit(water_viewer::EXIT_CODE.load(std::sync::atomic::Ordering::Relaxed));
 }

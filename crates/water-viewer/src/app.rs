@@ -1,0 +1,459 @@
+//! The egui window: a 3D view and a side panel of every parameter.
+
+use crate::orbit::Orbit;
+use crate::presets;
+use crate::view3d::{ViewResources, ViewStatus, WaterCallback};
+use egui::{Color32, RichText, Slider};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use water_core::params::range_of;
+use water_core::{Aabb, ClipMode, DebugView, Frame, Scene, WaterParams};
+
+/// What the window is started with.
+#[derive(Clone, Debug, Default)]
+pub struct ViewerOptions {
+    pub scene: Option<Scene>,
+    pub scene_label: String,
+    pub params: Option<WaterParams>,
+    pub camera: Option<water_core::Camera>,
+    /// `--screenshot PATH --frames N`: save the 3D view after N frames and exit.
+    pub screenshot: Option<(PathBuf, u64)>,
+}
+
+pub struct WaterApp {
+    pub params: WaterParams,
+    defaults: WaterParams,
+    pub orbit: Orbit,
+    default_orbit: Orbit,
+    bounds: Aabb,
+    pub time: f64,
+    pub playing: bool,
+    pub speed: f32,
+    pub view: DebugView,
+    pub scene_path: String,
+    scene_label: String,
+    pub scene_error: Option<String>,
+    scene_warnings: Vec<String>,
+    pub preset_path: String,
+    pub message: Option<String>,
+    status: Arc<Mutex<ViewStatus>>,
+    adapter: String,
+    frame_times: VecDeque<f32>,
+    screenshot: Option<(PathBuf, u64)>,
+    setup_error: Option<String>,
+}
+
+fn sun_angles(dir: [f32; 3]) -> (f32, f32) {
+    let v = glam::Vec3::from(dir).normalize_or(glam::Vec3::Y);
+    (v.x.atan2(-v.z).to_degrees(), v.y.clamp(-1.0, 1.0).asin().to_degrees())
+}
+
+fn sun_vector(azimuth_deg: f32, elevation_deg: f32) -> [f32; 3] {
+    let (a, e) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
+    [a.sin() * e.cos(), e.sin(), -a.cos() * e.cos()]
+}
+
+impl WaterApp {
+    pub fn new(cc: &eframe::CreationContext<'_>, options: ViewerOptions) -> Self {
+        let scene = options.scene.unwrap_or_else(water_core::builtin_scene);
+        let defaults = WaterParams {
+            water_height: scene.default_water_height(),
+            ..Default::default()
+        };
+        let params = options.params.unwrap_or(defaults);
+        let camera = options
+            .camera
+            .unwrap_or_else(|| scene.default_camera(crate::setup::DEFAULT_FOV_DEG));
+        let orbit = Orbit::from_camera(&camera);
+        let status = Arc::new(Mutex::new(ViewStatus::default()));
+        let mut adapter = String::from("no wgpu device");
+        let mut setup_error = None;
+        match &cc.wgpu_render_state {
+            Some(rs) => {
+                let info = rs.adapter.get_info();
+                adapter = format!("{} ({:?})", info.name, info.backend);
+                match ViewResources::new(&rs.device, &rs.queue, rs.target_format, &scene, status.clone()) {
+                    Ok(res) => {
+                        rs.renderer.write().callback_resources.insert(res);
+                    }
+                    Err(e) => setup_error = Some(e.to_string()),
+                }
+            }
+            None => setup_error = Some("eframe was started without the wgpu renderer".into()),
+        }
+        Self {
+            params,
+            defaults,
+            orbit,
+            default_orbit: orbit,
+            bounds: scene.bounds,
+            time: 0.0,
+            playing: true,
+            speed: 1.0,
+            view: DebugView::Final,
+            scene_path: String::new(),
+            scene_label: if options.scene_label.is_empty() {
+                "built-in terrain".into()
+            } else {
+                options.scene_label
+            },
+            scene_error: None,
+            scene_warnings: scene.warnings.clone(),
+            preset_path: "water-preset.json".into(),
+            message: None,
+            status,
+            adapter,
+            frame_times: VecDeque::with_capacity(120),
+            screenshot: options.screenshot,
+            setup_error,
+        }
+    }
+
+    /// The frame the 3D view shows now.
+    pub fn frame(&self) -> Frame {
+        Frame {
+            camera: self.orbit.camera(&self.bounds),
+            params: self.params,
+            time_seconds: self.time as f32,
+            view: self.view,
+        }
+    }
+
+    pub fn status(&self) -> ViewStatus {
+        self.status.lock().map(|s| s.clone()).unwrap_or_default()
+    }
+
+    /// Loads an OBJ; on failure the current scene stays and the error is shown.
+    pub fn load_scene(&mut self, path: &Path, frame: &eframe::Frame) {
+        match water_core::load_obj(path) {
+            Ok(scene) => {
+                self.scene_error = None;
+                self.scene_warnings = scene.warnings.clone();
+                self.scene_label = path.display().to_string();
+                self.bounds = scene.bounds;
+                self.defaults.water_height = scene.default_water_height();
+                self.params.water_height = self.defaults.water_height;
+                self.default_orbit = Orbit::from_camera(&scene.default_camera(self.orbit.fov_y_degrees));
+                self.orbit = self.default_orbit;
+                if let Some(rs) = frame.wgpu_render_state()
+                    && let Some(res) = rs.renderer.write().callback_resources.get_mut::<ViewResources>()
+                {
+                    res.set_scene(scene);
+                }
+            }
+            Err(e) => self.scene_error = Some(e.to_string()),
+        }
+    }
+
+    /// Reads the 3D view back (its pixel size) and writes a PNG.
+    pub fn save_screenshot(&self, path: &Path, frame: &eframe::Frame) -> Result<(), String> {
+        let rs = frame.wgpu_render_state().ok_or("no wgpu device")?;
+        let renderer = rs.renderer.read();
+        let res = renderer
+            .callback_resources
+            .get::<ViewResources>()
+            .ok_or("the 3D view is not set up")?;
+        let image = water_core::read_texture(&rs.device, &rs.queue, res.target()).map_err(|e| e.to_string())?;
+        image.save(path).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    fn slider(ui: &mut egui::Ui, value: &mut f32, field: &str, label: &str, unit: &str) {
+        let (min, max) = range_of(field).unwrap_or((0.0, 1.0));
+        let logarithmic = min > 0.0 && max / min > 100.0;
+        ui.add(
+            Slider::new(value, min..=max)
+                .text(label)
+                .suffix(unit)
+                .logarithmic(logarithmic)
+                .clamping(egui::SliderClamping::Always),
+        );
+    }
+
+    fn color(ui: &mut egui::Ui, value: &mut [f32; 3], label: &str) {
+        ui.horizontal(|ui| {
+            ui.color_edit_button_rgb(value);
+            ui.label(label);
+        });
+    }
+
+    fn panel(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) {
+        let status = self.status();
+        ui.heading("Water");
+        if let Some(e) = &self.setup_error {
+            ui.colored_label(Color32::RED, e);
+        }
+        egui::CollapsingHeader::new("Water").default_open(true).show(ui, |ui| {
+            let h = &mut self.params.water_height;
+            let (lo, hi) = (self.bounds.min.y.min(*h) - 1.0, self.bounds.max.y.max(*h) + 1.0);
+            ui.add(Slider::new(h, lo..=hi).text("Water height").suffix(" m"));
+            Self::color(ui, &mut self.params.water_tint, "Water tint");
+            Self::slider(ui, &mut self.params.tint_strength, "tint_strength", "Tint strength", "");
+            Self::slider(ui, &mut self.params.haze_density, "haze_density", "Haze density", " /m");
+        });
+        egui::CollapsingHeader::new("Ripples")
+            .default_open(true)
+            .show(ui, |ui| {
+                let p = &mut self.params;
+                Self::slider(
+                    ui,
+                    &mut p.distortion_strength,
+                    "distortion_strength",
+                    "Distortion strength",
+                    " uv",
+                );
+                Self::slider(ui, &mut p.wave_speed, "wave_speed", "Wave speed", " /s");
+                Self::slider(ui, &mut p.dudv_tiling, "dudv_tiling", "DU/DV tiling", " /m");
+                Self::slider(ui, &mut p.normal_flatness, "normal_flatness", "Normal flatness", "");
+            });
+        egui::CollapsingHeader::new("Fresnel and specular")
+            .default_open(true)
+            .show(ui, |ui| {
+                let p = &mut self.params;
+                Self::slider(ui, &mut p.fresnel_power, "fresnel_power", "Fresnel power", " (r)");
+                Self::slider(
+                    ui,
+                    &mut p.specular_strength,
+                    "specular_strength",
+                    "Specular strength",
+                    "",
+                );
+                Self::slider(
+                    ui,
+                    &mut p.specular_shininess,
+                    "specular_shininess",
+                    "Specular shininess",
+                    "",
+                );
+            });
+        egui::CollapsingHeader::new("Sun").default_open(true).show(ui, |ui| {
+            let (mut az, mut el) = sun_angles(self.params.sun_direction);
+            let a = ui.add(Slider::new(&mut az, -180.0..=180.0).text("Sun azimuth").suffix("°"));
+            let e = ui.add(Slider::new(&mut el, -10.0..=90.0).text("Sun elevation").suffix("°"));
+            if a.changed() || e.changed() {
+                self.params.sun_direction = sun_vector(az, el);
+            }
+            Self::color(ui, &mut self.params.sun_color, "Sun colour");
+        });
+        egui::CollapsingHeader::new("Quality")
+            .default_open(true)
+            .show(ui, |ui| {
+                let p = &mut self.params;
+                Self::slider(ui, &mut p.reflection_scale, "reflection_scale", "Reflection scale", "×");
+                Self::slider(ui, &mut p.refraction_scale, "refraction_scale", "Refraction scale", "×");
+                Self::slider(ui, &mut p.clip_offset, "clip_offset", "Clip offset", " m");
+                let auto_pick = if status.hardware_clip_available {
+                    "hardware"
+                } else {
+                    "discard"
+                };
+                egui::ComboBox::from_label("Clip mode")
+                    .selected_text(match p.clip_mode {
+                        ClipMode::Auto => format!("auto ({auto_pick})"),
+                        m => m.name().to_string(),
+                    })
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut p.clip_mode, ClipMode::Auto, format!("auto ({auto_pick})"));
+                        ui.add_enabled_ui(status.hardware_clip_available, |ui| {
+                            ui.selectable_value(&mut p.clip_mode, ClipMode::Hardware, "hardware");
+                        });
+                        ui.selectable_value(&mut p.clip_mode, ClipMode::Discard, "discard");
+                    });
+            });
+        if ui.button("Reset to defaults").clicked() {
+            self.params = self.defaults;
+        }
+
+        ui.separator();
+        ui.horizontal(|ui| {
+            if ui.button(if self.playing { "Pause" } else { "Play" }).clicked() {
+                self.playing = !self.playing;
+            }
+            ui.label(format!("t = {:.2} s", self.time));
+        });
+        ui.add(Slider::new(&mut self.speed, 0.0..=4.0).text("Speed").suffix("×"));
+        egui::ComboBox::from_label("View")
+            .selected_text(self.view.name())
+            .show_ui(ui, |ui| {
+                for v in DebugView::ALL {
+                    ui.selectable_value(&mut self.view, v, v.name());
+                }
+            });
+        if ui.button("Reset camera").clicked() {
+            self.orbit = self.default_orbit;
+        }
+
+        ui.separator();
+        ui.label(format!("Scene: {}", self.scene_label));
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.scene_path).hint_text("path/to/scene.obj"));
+            if ui.button("Load OBJ").clicked() {
+                let path = PathBuf::from(self.scene_path.trim());
+                self.load_scene(&path, frame);
+            }
+        });
+        if let Some(e) = &self.scene_error {
+            ui.colored_label(Color32::from_rgb(255, 110, 110), format!("error: {e}"));
+        }
+        for w in &self.scene_warnings {
+            ui.colored_label(Color32::YELLOW, format!("warning: {w}"));
+        }
+
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.add(egui::TextEdit::singleline(&mut self.preset_path).desired_width(150.0));
+            if ui.button("Save preset").clicked() {
+                let path = PathBuf::from(self.preset_path.trim());
+                self.message = Some(match presets::save(&path, &self.params) {
+                    Ok(()) => format!("saved {}", path.display()),
+                    Err(e) => format!("error: {e}"),
+                });
+            }
+            if ui.button("Load preset").clicked() {
+                let path = PathBuf::from(self.preset_path.trim());
+                self.message = Some(match presets::load(&path) {
+                    Ok(p) => {
+                        self.params = p;
+                        format!("loaded {}", path.display())
+                    }
+                    Err(e) => format!("error: {e}"),
+                });
+            }
+        });
+        if ui.button("Screenshot").clicked() {
+            let secs = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map(|d| d.as_secs())
+                .unwrap_or(0);
+            let path = PathBuf::from(format!("water-{secs}-t{:.2}.png", self.time));
+            self.message = Some(match self.save_screenshot(&path, frame) {
+                Ok(()) => format!("saved {}", path.display()),
+                Err(e) => format!("error: {e}"),
+            });
+        }
+        if let Some(m) = &self.message {
+            ui.label(m);
+        }
+
+        ui.separator();
+        ui.label(RichText::new(&self.adapter).small());
+        let mean = if self.frame_times.is_empty() {
+            0.0
+        } else {
+            self.frame_times.iter().sum::<f32>() / self.frame_times.len() as f32
+        };
+        ui.label(format!(
+            "frame {:.1} ms (CPU), prepare + encode {:.2} ms, {}x{}",
+            mean * 1000.0,
+            status.encode_ms,
+            status.size.0,
+            status.size.1
+        ));
+        ui.label(format!(
+            "clipping: {}",
+            status.active_clip.map(|c| c.name()).unwrap_or("-")
+        ));
+        if let Some(e) = &status.error {
+            ui.colored_label(Color32::from_rgb(255, 110, 110), format!("render error: {e}"));
+        }
+    }
+
+    fn view_3d(&mut self, ui: &mut egui::Ui) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let shift = ui.input(|i| i.modifiers.shift);
+        let delta = response.drag_delta();
+        if response.dragged_by(egui::PointerButton::Primary) && !shift {
+            self.orbit.rotate(delta.x, delta.y);
+        } else if response.dragged_by(egui::PointerButton::Secondary)
+            || (response.dragged_by(egui::PointerButton::Primary) && shift)
+        {
+            self.orbit.pan(delta.x, delta.y, rect.height());
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.orbit.zoom(scroll);
+            }
+        }
+        let ppp = ui.ctx().pixels_per_point();
+        let size = (
+            (rect.width() * ppp).round() as u32,
+            (rect.height() * ppp).round() as u32,
+        );
+        // Minimised or squeezed to nothing: draw nothing this frame.
+        if size.0 == 0 || size.1 == 0 || self.setup_error.is_some() {
+            return;
+        }
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+            rect,
+            WaterCallback {
+                frame: self.frame(),
+                size,
+            },
+        ));
+    }
+}
+
+impl eframe::App for WaterApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let dt = ui.input(|i| i.unstable_dt);
+        if self.frame_times.len() == 120 {
+            self.frame_times.pop_front();
+        }
+        self.frame_times.push_back(dt);
+        if self.playing {
+            self.time += (dt * self.speed) as f64;
+            ui.ctx().request_repaint();
+        }
+        let dropped: Vec<PathBuf> = ui.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        if let Some(path) = dropped.first() {
+            self.scene_path = path.display().to_string();
+            self.load_scene(path, frame);
+        }
+        if let Some((path, after)) = self.screenshot.clone() {
+            let frames = self.status().frames;
+            if frames >= after {
+                match self.save_screenshot(&path, frame) {
+                    Ok(()) => eprintln!("wrote {} after {frames} frames", path.display()),
+                    Err(e) => {
+                        eprintln!("error: screenshot: {e}");
+                        crate::EXIT_CODE.store(1, std::sync::atomic::Ordering::Relaxed);
+                    }
+                }
+                self.screenshot = None;
+                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            ui.ctx().request_repaint();
+        }
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(320.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.panel(ui, frame));
+            });
+        egui::CentralPanel::no_frame().show(ui, |ui| self.view_3d(ui));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sun_angles_round_trip() {
+        for dir in [[0.42, 0.26, -0.87], [-0.3, 0.8, 0.2], [0.0, 1.0, 0.0001]] {
+            let (a, e) = sun_angles(dir);
+            let back = glam::Vec3::from(sun_vector(a, e));
+            let want = glam::Vec3::from(dir).normalize();
+            assert!(back.abs_diff_eq(want, 1e-4), "{back} {want}");
+        }
+    }
+}

@@ -1,0 +1,163 @@
+//! The 3D view inside egui: the water frame is rendered into our own
+//! offscreen target in the paint callback's `prepare`, and only blitted in
+//! `paint`, so the window shows exactly what the headless path renders.
+
+use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+use water_core::blit::Blitter;
+use water_core::{ClipMode, Frame, GpuScene, Scene, WaterRenderer};
+
+/// Format of the 3D view's own target (what screenshots read back).
+pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// What the render side reports back to the UI.
+#[derive(Clone, Debug, Default)]
+pub struct ViewStatus {
+    pub hardware_clip_available: bool,
+    pub active_clip: Option<ClipMode>,
+    pub error: Option<String>,
+    /// Frames rendered into the view target so far.
+    pub frames: u64,
+    /// CPU time of the last prepare + encode, in milliseconds.
+    pub encode_ms: f32,
+    pub size: (u32, u32),
+}
+
+/// Lives in egui-wgpu's callback resources for the whole run.
+pub struct ViewResources {
+    renderer: WaterRenderer,
+    scene: GpuScene,
+    blitter: Blitter,
+    target: wgpu::Texture,
+    target_view: wgpu::TextureView,
+    blit_bind_group: wgpu::BindGroup,
+    pending_scene: Option<Scene>,
+    status: Arc<Mutex<ViewStatus>>,
+}
+
+fn create_target(device: &wgpu::Device, size: (u32, u32)) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("water-viewer::view target"),
+        size: wgpu::Extent3d {
+            width: size.0,
+            height: size.1,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: VIEW_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+impl ViewResources {
+    /// Creates the renderer and view target; `egui_format` is the format of egui's pass.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        egui_format: wgpu::TextureFormat,
+        scene: &Scene,
+        status: Arc<Mutex<ViewStatus>>,
+    ) -> Result<Self, water_core::RenderError> {
+        let size = (64, 64);
+        let renderer = WaterRenderer::new(device, queue, VIEW_FORMAT, size)?;
+        let gpu_scene = renderer.upload_scene(device, queue, scene);
+        let blitter = Blitter::new(device, egui_format);
+        let target = create_target(device, size);
+        let target_view = target.create_view(&Default::default());
+        let blit_bind_group = blitter.bind_group(device, "water-viewer::view blit", &target_view);
+        if let Ok(mut s) = status.lock() {
+            s.hardware_clip_available = renderer.hardware_clip_available();
+        }
+        Ok(Self {
+            renderer,
+            scene: gpu_scene,
+            blitter,
+            target,
+            target_view,
+            blit_bind_group,
+            pending_scene: None,
+            status,
+        })
+    }
+
+    /// The scene to upload before the next frame.
+    pub fn set_scene(&mut self, scene: Scene) {
+        self.pending_scene = Some(scene);
+    }
+
+    /// The texture holding the last rendered frame.
+    pub fn target(&self) -> &wgpu::Texture {
+        &self.target
+    }
+
+    fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), water_core::RenderError> {
+        self.renderer.resize(device, size)?;
+        self.target = create_target(device, size);
+        self.target_view = self.target.create_view(&Default::default());
+        self.blit_bind_group = self
+            .blitter
+            .bind_group(device, "water-viewer::view blit", &self.target_view);
+        Ok(())
+    }
+}
+
+/// One frame of the 3D view, in physical pixels.
+pub struct WaterCallback {
+    pub frame: Frame,
+    pub size: (u32, u32),
+}
+
+impl CallbackTrait for WaterCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &ScreenDescriptor,
+        encoder: &mut wgpu::CommandEncoder,
+        resources: &mut CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(res) = resources.get_mut::<ViewResources>() else {
+            return Vec::new();
+        };
+        let start = Instant::now();
+        if let Some(scene) = res.pending_scene.take() {
+            res.scene = res.renderer.upload_scene(device, queue, &scene);
+        }
+        let mut result = Ok(());
+        if (res.target.width(), res.target.height()) != self.size {
+            result = res.resize(device, self.size);
+        }
+        let result = result.and_then(|_| res.renderer.prepare(device, queue, &res.scene, &self.frame));
+        let ok = result.is_ok();
+        if ok {
+            res.renderer.render(encoder, &res.scene, &res.target_view);
+        }
+        if let Ok(mut s) = res.status.lock() {
+            s.error = result.err().map(|e| e.to_string());
+            if ok {
+                s.frames += 1;
+                s.active_clip = Some(res.renderer.active_clip_mode());
+                s.encode_ms = start.elapsed().as_secs_f32() * 1000.0;
+                s.size = self.size;
+            }
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        render_pass: &mut wgpu::RenderPass<'static>,
+        resources: &CallbackResources,
+    ) {
+        if let Some(res) = resources.get::<ViewResources>() {
+            res.blitter.draw(render_pass, &res.blit_bind_group);
+        }
+    }
+}
