@@ -171,10 +171,20 @@ impl WaterApp {
     }
 
     fn color(ui: &mut egui::Ui, value: &mut [f32; 3], label: &str) {
+        // Edit a copy: egui's picker round-trips the colour through HSV each
+        // frame, which must not drift a value nobody touched.
         ui.horizontal(|ui| {
-            ui.color_edit_button_rgb(value);
+            let mut edited = *value;
+            if ui.color_edit_button_rgb(&mut edited).changed() {
+                *value = edited;
+            }
             ui.label(label);
         });
+    }
+
+    /// A wrapped coloured line (long paths must not widen the panel).
+    fn note(ui: &mut egui::Ui, color: Color32, text: String) {
+        ui.add(egui::Label::new(RichText::new(text).color(color)).wrap_mode(egui::TextWrapMode::Wrap));
     }
 
     fn panel(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) {
@@ -286,22 +296,26 @@ impl WaterApp {
         ui.separator();
         ui.label(format!("Scene: {}", self.scene_label));
         ui.horizontal(|ui| {
-            ui.add(egui::TextEdit::singleline(&mut self.scene_path).hint_text("path/to/scene.obj"));
+            let label = ui.label("OBJ path");
+            ui.add(egui::TextEdit::singleline(&mut self.scene_path).hint_text("path/to/scene.obj"))
+                .labelled_by(label.id);
             if ui.button("Load OBJ").clicked() {
                 let path = PathBuf::from(self.scene_path.trim());
                 self.load_scene(&path, frame);
             }
         });
         if let Some(e) = &self.scene_error {
-            ui.colored_label(Color32::from_rgb(255, 110, 110), format!("error: {e}"));
+            Self::note(ui, Color32::from_rgb(255, 110, 110), format!("error: {e}"));
         }
         for w in &self.scene_warnings {
-            ui.colored_label(Color32::YELLOW, format!("warning: {w}"));
+            Self::note(ui, Color32::YELLOW, format!("warning: {w}"));
         }
 
         ui.separator();
         ui.horizontal(|ui| {
-            ui.add(egui::TextEdit::singleline(&mut self.preset_path).desired_width(150.0));
+            let label = ui.label("Preset");
+            ui.add(egui::TextEdit::singleline(&mut self.preset_path).desired_width(150.0))
+                .labelled_by(label.id);
             if ui.button("Save preset").clicked() {
                 let path = PathBuf::from(self.preset_path.trim());
                 self.message = Some(match presets::save(&path, &self.params) {
@@ -332,7 +346,7 @@ impl WaterApp {
             });
         }
         if let Some(m) = &self.message {
-            ui.label(m);
+            Self::note(ui, ui.visuals().text_color(), m.clone());
         }
 
         ui.separator();
@@ -354,7 +368,7 @@ impl WaterApp {
             status.active_clip.map(|c| c.name()).unwrap_or("-")
         ));
         if let Some(e) = &status.error {
-            ui.colored_label(Color32::from_rgb(255, 110, 110), format!("render error: {e}"));
+            Self::note(ui, Color32::from_rgb(255, 110, 110), format!("render error: {e}"));
         }
     }
 
@@ -436,6 +450,7 @@ impl eframe::App for WaterApp {
         egui::Panel::left("controls")
             .resizable(true)
             .default_size(320.0)
+            .max_size(480.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.panel(ui, frame));
             });

@@ -1,0 +1,218 @@
+//! The egui window driven by egui_kittest on a real wgpu device (lavapipe).
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use water_core::{DebugView, WaterParams};
+use water_viewer::app::{ViewerOptions, WaterApp};
+
+const SIZE: [f32; 2] = [720.0, 400.0];
+
+/// A harness on the software adapter, or `None` (with a reason) where there
+/// is no adapter at all; a failure when `CI` is set.
+fn harness() -> Option<Harness<'static, WaterApp>> {
+    if let Err(e) = water_core::GpuContext::new(&water_core::HeadlessOptions::default()) {
+        assert!(std::env::var_os("CI").is_none(), "CI is set but no GPU adapter: {e}");
+        eprintln!("skipping window test: {e}");
+        return None;
+    }
+    let mut h = Harness::builder()
+        .with_size(SIZE)
+        .with_pixels_per_point(1.0)
+        .wgpu_setup(water_viewer::window::wgpu_setup(true))
+        .build_eframe(|cc| WaterApp::new(cc, ViewerOptions::default()));
+    h.state_mut().playing = false;
+    h.run_steps(3);
+    Some(h)
+}
+
+/// The right part of the 3D view (the side panel, at most 480 px wide, stays left of it).
+fn view_pixels(h: &mut Harness<'static, WaterApp>) -> image::RgbaImage {
+    h.run_steps(2);
+    let img = h.render().expect("render");
+    let x0 = img.width() - 240;
+    image::imageops::crop_imm(&img, x0, 0, img.width() - x0, img.height()).to_image()
+}
+
+/// Scrolls the side panel to a control and clicks it, like a person would.
+fn press(h: &mut Harness<'static, WaterApp>, role: Option<Role>, label: &str) {
+    match role {
+        Some(r) => h.get_by_role_and_label(r, label).scroll_to_me(),
+        None => h.get_by_label(label).scroll_to_me(),
+    }
+    h.run();
+    match role {
+        Some(r) => h.get_by_role_and_label(r, label).click(),
+        None => h.get_by_label(label).click(),
+    }
+    h.run();
+}
+
+fn mean_diff(a: &image::RgbaImage, b: &image::RgbaImage) -> f64 {
+    let total: u64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(&x, &y)| x.abs_diff(y) as u64)
+        .sum();
+    total as f64 / a.as_raw().len() as f64
+}
+
+#[test]
+fn starts_on_the_builtin_scene_and_draws_it() {
+    let Some(mut h) = harness() else { return };
+    h.get_by_label("Scene: built-in terrain");
+    let view = view_pixels(&mut h);
+    assert!(h.state().status().frames > 0, "the 3D view rendered");
+    assert!(h.state().status().error.is_none(), "{:?}", h.state().status().error);
+    // Sky at the top, water below: a real picture, not a clear colour.
+    let top = view.get_pixel(view.width() / 2, 5);
+    let bottom = view.get_pixel(view.width() / 2, view.height() - 5);
+    assert!(top[2] > 150 && top[2] > top[0], "sky: {top:?}");
+    assert_ne!(top, bottom);
+}
+
+#[test]
+fn every_parameter_has_a_control_found_by_its_label() {
+    let Some(h) = harness() else { return };
+    for label in [
+        "Water height",
+        "Tint strength",
+        "Haze density",
+        "Distortion strength",
+        "Wave speed",
+        "DU/DV tiling",
+        "Normal flatness",
+        "Fresnel power",
+        "Specular strength",
+        "Specular shininess",
+        "Sun azimuth",
+        "Sun elevation",
+        "Reflection scale",
+        "Refraction scale",
+        "Clip offset",
+        "Speed",
+    ] {
+        h.get_by_role_and_label(Role::Slider, label);
+    }
+    for label in ["Clip mode", "View"] {
+        h.get_by_role_and_label(Role::ComboBox, label);
+    }
+    for label in [
+        "Water tint",
+        "Sun colour",
+        "Reset to defaults",
+        "Load OBJ",
+        "Save preset",
+        "Load preset",
+        "Screenshot",
+        "Reset camera",
+    ] {
+        h.get_by_label(label);
+    }
+    // The clip-mode choice says what auto picked on this adapter.
+    let shown = h
+        .get_by_role_and_label(Role::ComboBox, "Clip mode")
+        .value()
+        .unwrap_or_default();
+    assert!(shown == "auto (hardware)" || shown == "auto (discard)", "{shown}");
+}
+
+fn nudge(h: &mut Harness<'static, WaterApp>, label: &str, presses: usize) {
+    h.get_by_role_and_label(Role::Slider, label).scroll_to_me();
+    h.run();
+    h.get_by_role_and_label(Role::Slider, label).focus();
+    h.run();
+    for _ in 0..presses {
+        h.key_press(egui::Key::ArrowRight);
+        h.run();
+    }
+}
+
+#[test]
+fn moving_a_slider_changes_the_rendered_view() {
+    let Some(mut h) = harness() else { return };
+    let before = view_pixels(&mut h);
+    let r0 = h.state().params.fresnel_power;
+    nudge(&mut h, "Fresnel power", 30);
+    assert!(h.state().params.fresnel_power > r0, "the slider moved");
+    let after = view_pixels(&mut h);
+    assert!(mean_diff(&before, &after) > 0.5, "Fresnel power changes the picture");
+
+    let h0 = h.state().params.water_height;
+    nudge(&mut h, "Water height", 20);
+    assert!(h.state().params.water_height > h0);
+    let higher = view_pixels(&mut h);
+    assert!(mean_diff(&after, &higher) > 0.5, "water height changes the picture");
+}
+
+#[test]
+fn switching_the_debug_view_changes_the_picture() {
+    let Some(mut h) = harness() else { return };
+    let final_view = view_pixels(&mut h);
+    press(&mut h, Some(Role::ComboBox), "View");
+    h.get_by_label("reflection").click();
+    h.run();
+    assert_eq!(h.state().view, DebugView::Reflection);
+    let reflection = view_pixels(&mut h);
+    assert!(mean_diff(&final_view, &reflection) > 5.0);
+}
+
+#[test]
+fn a_bad_obj_shows_an_error_and_keeps_the_scene() {
+    let Some(mut h) = harness() else { return };
+    let before = view_pixels(&mut h);
+    let bad = std::env::temp_dir().join(format!("water-bad-{}.obj", std::process::id()));
+    std::fs::write(&bad, "v 1 2\nf 1 2 3\n").unwrap();
+    h.get_by_label("OBJ path").scroll_to_me();
+    h.run();
+    h.get_by_label("OBJ path").focus();
+    h.run();
+    h.get_by_label("OBJ path").type_text(&bad.display().to_string());
+    h.run();
+    assert_eq!(h.state().scene_path, bad.display().to_string());
+    press(&mut h, None, "Load OBJ");
+    let err = h.state().scene_error.clone().expect("an error is shown");
+    assert!(err.contains(&bad.display().to_string()), "{err}");
+    h.get_by_label_contains("error: ");
+    h.get_by_label("Scene: built-in terrain");
+    let after = view_pixels(&mut h);
+    assert!(mean_diff(&before, &after) < 0.01, "the current scene stays");
+    std::fs::remove_file(&bad).ok();
+}
+
+#[test]
+fn saving_then_loading_a_preset_gives_the_same_parameters() {
+    let Some(mut h) = harness() else { return };
+    let path = std::env::temp_dir().join(format!("water-preset-{}.json", std::process::id()));
+    let tuned = WaterParams {
+        fresnel_power: 3.25,
+        distortion_strength: 0.05,
+        sun_color: [0.9, 0.5, 0.2],
+        ..h.state().params
+    };
+    h.state_mut().params = tuned;
+    h.state_mut().preset_path = path.display().to_string();
+    h.run();
+    press(&mut h, None, "Save preset");
+    press(&mut h, None, "Reset to defaults");
+    assert_ne!(h.state().params, tuned);
+    press(&mut h, None, "Load preset");
+    assert_eq!(h.state().params, tuned);
+    // The preset is the format `render --params` reads.
+    let (from_file, _) = WaterParams::load(&path).unwrap();
+    assert_eq!(from_file, tuned);
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn default_window_matches_its_snapshot() {
+    let Some(mut h) = harness() else { return };
+    h.run_steps(2);
+    h.snapshot_options(
+        "default_window",
+        &egui_kittest::SnapshotOptions::new()
+            .threshold(2.0)
+            .failed_pixel_count_threshold(2000),
+    );
+}
