@@ -213,6 +213,6 @@ fn default_window_matches_its_snapshot() {
         "default_window",
         &egui_kittest::SnapshotOptions::new()
             .threshold(2.0)
-            .failed_pixel_count_threshold(2000),
+            .max_failed_pixels(2000),
     );
 }
