@@ -362,3 +362,39 @@ fn bad_parameters_are_errors_not_panics() {
     let e = HeadlessRenderer::new(&ctx, &scene, huge, 10).err().unwrap();
     assert!(e.to_string().contains("max_texture_dimension_2d"), "{e}");
 }
+
+#[test]
+fn gpu_timings_cover_the_passes_that_ran() {
+    let Some(ctx) = gpu() else { return };
+    if !ctx.device.features().contains(wgpu::Features::TIMESTAMP_QUERY) {
+        assert!(!is_llvmpipe(&ctx), "lavapipe must offer TIMESTAMP_QUERY");
+        eprintln!("skipping: adapter without TIMESTAMP_QUERY");
+        return;
+    }
+    let scene = builtin_scene();
+    let camera = scene.default_camera(55.0);
+    let mut r = HeadlessRenderer::new(&ctx, &scene, W, H).unwrap();
+    let mut run = |view: DebugView| {
+        for _ in 0..4 {
+            r.render(&ctx, &frame(camera, WaterParams::default(), view)).unwrap();
+        }
+        r.renderer.pass_timings().expect("timings arrive within a few frames")
+    };
+    let full = run(DebugView::Final);
+    for (name, ms) in [
+        ("reflection", full.reflection_ms),
+        ("refraction", full.refraction_ms),
+        ("scene", full.scene_ms),
+        ("water", full.water_ms),
+    ] {
+        let ms = ms.unwrap_or_else(|| panic!("{name} was timed"));
+        assert!(ms > 0.0 && ms < 10_000.0, "{name}: {ms} ms");
+    }
+    let scene_only = run(DebugView::Scene);
+    assert!(scene_only.scene_ms.is_some());
+    assert_eq!(
+        (scene_only.reflection_ms, scene_only.water_ms),
+        (None, None),
+        "no water passes in the scene view"
+    );
+}

@@ -44,6 +44,7 @@
 pub mod blit;
 pub mod camera;
 pub mod culling;
+pub mod gpu_timer;
 pub mod gpu_types;
 pub mod headless;
 pub mod maps;
@@ -58,6 +59,7 @@ pub mod targets;
 pub mod terrain;
 
 pub use camera::{Camera, CameraError};
+pub use gpu_timer::PassTimings;
 pub use headless::{
     GpuContext, HEADLESS_FORMAT, HeadlessError, HeadlessOptions, HeadlessRenderer, read_texture, render_image,
 };

@@ -4,6 +4,7 @@
 use crate::blit::Blitter;
 use crate::camera::{Camera, CameraError};
 use crate::culling::{Frustum, reaches_positive_side};
+use crate::gpu_timer::{GpuTimer, Pass, PassTimings};
 use crate::gpu_types::*;
 use crate::maps;
 use crate::mirror::{NO_CLIP_PLANE, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
@@ -11,6 +12,7 @@ use crate::params::{ClipMode, ParamsError, WaterParams};
 use crate::scene::{Aabb, Chunk, Scene};
 use crate::shaders;
 use crate::targets::{DEPTH_FORMAT, OFFSCREEN_FORMAT, Targets};
+use bytemuck::Zeroable;
 use glam::{Mat4, Vec3, Vec4};
 use wgpu::util::DeviceExt;
 
@@ -154,6 +156,7 @@ pub struct WaterRenderer {
     clip_hardware: bool,
     view: DebugView,
     visibility: Visibility,
+    timer: Option<GpuTimer>,
 }
 
 fn uniform_entry(binding: u32, dynamic: bool, size: usize) -> wgpu::BindGroupLayoutEntry {
@@ -521,6 +524,7 @@ impl WaterRenderer {
             clip_hardware: hardware_clip_available,
             view: DebugView::Final,
             visibility: Visibility::default(),
+            timer: GpuTimer::new(device, queue),
         })
     }
 
@@ -823,7 +827,28 @@ impl WaterRenderer {
                 vis.reflection.push(i);
             }
         }
+        let passes = self.passes_to_run();
+        if let Some(timer) = &mut self.timer {
+            timer.begin_frame(device, passes);
+        }
         Ok(())
+    }
+
+    /// Which of (reflection, refraction, scene, water) this frame records.
+    fn passes_to_run(&self) -> [bool; 4] {
+        let water = self.visibility.water_in_view;
+        match self.view {
+            DebugView::Reflection | DebugView::Refraction => [true, true, false, false],
+            DebugView::Scene => [false, false, true, false],
+            DebugView::Final | DebugView::Fresnel => [water, water, true, water],
+        }
+    }
+
+    /// GPU time of each pass of a recent frame (a frame or two behind), where
+    /// the device has `Features::TIMESTAMP_QUERY`; `None` otherwise or until
+    /// the first results arrive.
+    pub fn pass_timings(&self) -> Option<PassTimings> {
+        self.timer.as_ref().and_then(GpuTimer::latest)
     }
 
     fn draw_chunks(&self, pass: &mut wgpu::RenderPass<'_>, scene: &GpuScene, visible: &[u32]) {
@@ -856,6 +881,11 @@ impl WaterRenderer {
         offscreen: bool,
         sky: bool,
     ) {
+        let pass_kind = match view_index {
+            VIEW_REFLECTION => Pass::Reflection,
+            VIEW_REFRACTION => Pass::Refraction,
+            _ => Pass::Scene,
+        };
         let (visible, clear) = match view_index {
             VIEW_REFLECTION => (
                 &self.visibility.reflection,
@@ -896,7 +926,7 @@ impl WaterRenderer {
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: None,
+            timestamp_writes: self.timer.as_ref().and_then(|t| t.pass_writes(pass_kind)),
             occlusion_query_set: None,
             multiview_mask: None,
         });
@@ -959,7 +989,7 @@ impl WaterRenderer {
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: None,
+            timestamp_writes: self.timer.as_ref().and_then(|t| t.pass_writes(Pass::Water)),
             occlusion_query_set: None,
             multiview_mask: None,
         });
@@ -973,9 +1003,8 @@ impl WaterRenderer {
     /// (of the renderer's format and size). Never submits.
     pub fn render(&self, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, target: &wgpu::TextureView) {
         let t = &self.targets;
-        let water = self.view != DebugView::Scene && self.visibility.water_in_view;
-        let sky_in_refraction = self.visibility.eye_below_water;
-        let offscreen = |encoder: &mut wgpu::CommandEncoder| {
+        let [offscreen, _, main, water] = self.passes_to_run();
+        if offscreen {
             self.scene_pass(
                 encoder,
                 "water::reflection pass",
@@ -994,39 +1023,31 @@ impl WaterRenderer {
                 VIEW_REFRACTION,
                 scene,
                 true,
-                sky_in_refraction,
+                self.visibility.eye_below_water,
             );
-        };
+        }
         match self.view {
-            DebugView::Reflection | DebugView::Refraction => {
-                offscreen(encoder);
-                let source = if self.view == DebugView::Reflection {
-                    &self.blit_reflection
-                } else {
-                    &self.blit_refraction
-                };
-                self.blit_pass(encoder, target, source);
-            }
-            DebugView::Scene | DebugView::Final | DebugView::Fresnel => {
-                if water {
-                    offscreen(encoder);
-                }
-                self.scene_pass(
-                    encoder,
-                    "water::main pass",
-                    target,
-                    &t.main_depth_view,
-                    VIEW_MAIN,
-                    scene,
-                    false,
-                    true,
-                );
-                if water {
-                    self.water_pass(encoder, target);
-                }
-            }
+            DebugView::Reflection => self.blit_pass(encoder, target, &self.blit_reflection),
+            DebugView::Refraction => self.blit_pass(encoder, target, &self.blit_refraction),
+            _ => {}
+        }
+        if main {
+            self.scene_pass(
+                encoder,
+                "water::main pass",
+                target,
+                &t.main_depth_view,
+                VIEW_MAIN,
+                scene,
+                false,
+                true,
+            );
+        }
+        if water {
+            self.water_pass(encoder, target);
+        }
+        if let Some(timer) = &self.timer {
+            timer.resolve(encoder);
         }
     }
 }
-
-use bytemuck::Zeroable;

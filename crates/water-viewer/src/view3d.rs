@@ -22,6 +22,8 @@ pub struct ViewStatus {
     /// CPU time of the last prepare + encode, in milliseconds.
     pub encode_ms: f32,
     pub size: (u32, u32),
+    /// GPU time per pass of a recent frame, where the adapter has timestamps.
+    pub gpu: Option<water_core::PassTimings>,
 }
 
 /// Lives in egui-wgpu's callback resources for the whole run.
@@ -145,6 +147,7 @@ impl CallbackTrait for WaterCallback {
                 s.active_clip = Some(res.renderer.active_clip_mode());
                 s.encode_ms = start.elapsed().as_secs_f32() * 1000.0;
                 s.size = self.size;
+                s.gpu = res.renderer.pass_timings();
             }
         }
         Vec::new()
