@@ -27,8 +27,19 @@ struct Frame {
     optics: vec4<f32>,
     // xy: min corner (x, z) of the water quad, zw: max corner.
     water_extent: vec4<f32>,
-    // x: debug view (0 final, 1 fresnel), yzw unused.
+    // x: debug view (0 final, 1 fresnel, 2 depth, 3 normals), y: 1 when the eye is under water.
     mode: vec4<f32>,
+    // x: shore softness (m), y: near, z: far, w: foreground rejection (0/1).
+    depth: vec4<f32>,
+    // rgb: absorption per metre, w: edge fade (uv).
+    absorption: vec4<f32>,
+    // rgb: deep colour, w: caustic strength.
+    deep_color: vec4<f32>,
+    // x: amplitude (m), y: wavelength (m), z: steepness, w: grid cells per side.
+    waves: vec4<f32>,
+    // x: normal map strength, y: Fresnel model (0 power, 1 Schlick),
+    // z: specular model (0 Phong, 1 Blinn), w: underwater fog per metre.
+    shading: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> view: View;
@@ -56,6 +67,24 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
     let lo = c / 12.92;
     let hi = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
     return select(hi, lo, c <= vec3<f32>(0.04045));
+}
+
+// Reflectance of water at normal incidence.
+const WATER_F0: f32 = 0.02;
+
+// Schlick's reflectance; the refraction weight is 1 minus it.
+fn schlick_reflectance(n_dot_v: f32) -> f32 {
+    let c = clamp(abs(n_dot_v), 0.0, 1.0);
+    return WATER_F0 + (1.0 - WATER_F0) * pow(1.0 - c, 5.0);
+}
+
+// A bright, moving network like light focused by a rippled surface, 0..~1.5.
+fn caustic_pattern(p: vec2<f32>, t: f32) -> f32 {
+    let q = p * 0.45;
+    let w1 = sin(q.x * 1.7 + sin(q.y * 1.3 + t * 0.9) * 1.5 + t * 0.7);
+    let w2 = sin(q.y * 1.9 + sin(q.x * 1.1 - t * 0.8) * 1.5 - t * 0.6);
+    let w3 = sin((q.x + q.y) * 1.2 + sin((q.x - q.y) * 0.9 + t) * 1.2 + t * 0.5);
+    return 1.5 * pow(clamp(1.0 - abs(w1 + w2 + w3) * 0.45, 0.0, 1.0), 8.0);
 }
 
 const SKY_ZENITH: vec3<f32> = vec3<f32>(0.09, 0.24, 0.62);

@@ -52,8 +52,24 @@ fn shade_scene(in: FragmentIn) -> vec3<f32> {
     let sun_color = frame.sun_color_specular.rgb;
     let diffuse = max(dot(n, sun), 0.0) * smoothstep(-0.05, 0.1, sun.y);
     let ambient = mix(vec3<f32>(0.22, 0.20, 0.17), vec3<f32>(0.36, 0.44, 0.58), n.y * 0.5 + 0.5);
-    let lit = albedo * (sun_color * diffuse + ambient);
-    return apply_haze(lit, length(to_eye));
+    var lit = albedo * (sun_color * diffuse + ambient);
+    let water_height = frame.water.x;
+    let depth = water_height - in.world.y;
+    if (depth > 0.0) {
+        // Caustics: the pattern where the sun's ray through this point crossed the surface.
+        let t = frame.sun_dir_time.w;
+        let at_surface = in.world.xz + sun.xz / max(sun.y, 0.15) * depth;
+        let fade = smoothstep(0.0, 0.5, depth) * exp(-depth * 0.3);
+        let caustics = caustic_pattern(at_surface, t) * frame.deep_color.w * fade;
+        lit += albedo * sun_color * caustics * diffuse;
+    }
+    let distance = length(to_eye);
+    if (frame.mode.y > 0.5 && depth > 0.0) {
+        // Seen from under the water: fog with the water's colour.
+        let k = 1.0 - exp(-distance * frame.shading.w);
+        return mix(lit, frame.deep_color.rgb + frame.water_tint.rgb * 0.15, k);
+    }
+    return apply_haze(lit, distance);
 }
 
 @vertex

@@ -1,6 +1,10 @@
 // The water surface (pass 4): projective reflection and refraction lookups
-// offset by a scrolling DU/DV map, Fresnel F = (N.V)^r, Phong specular from
-// the sun on the rippled normal, final mix(reflection, refraction, F) + L.
+// offset by a scrolling DU/DV map, Fresnel F = (N.V)^r (or Schlick),
+// Phong (or Blinn) specular from the sun on the rippled normal, final
+// mix(reflection, refraction, F) + L. On top of the paper, each switched off
+// by a zero parameter: detail normal maps, Gerstner waves, water depth from
+// the refraction depth (soft shore, Beer-Lambert absorption, damping in the
+// shallows), foreground rejection, edge fade, and the view from under water.
 // Needs common.wgsl before it.
 
 @group(1) @binding(0) var reflection_texture: texture_2d<f32>;
@@ -9,26 +13,68 @@
 @group(1) @binding(3) var dudv_map: texture_2d<f32>;
 @group(1) @binding(4) var normal_map: texture_2d<f32>;
 @group(1) @binding(5) var map_sampler: sampler;
+@group(1) @binding(6) var refraction_depth: texture_depth_2d;
+@group(1) @binding(7) var reflection_depth: texture_depth_2d;
 
 struct WaterOut {
     @builtin(position) position: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) clip: vec4<f32>,
+    @location(2) wave_normal: vec3<f32>,
 };
 
-// Two triangles spanning the water extent at the water height.
+// (direction x, direction z, wavelength factor, amplitude factor); twin of
+// params::WAVES.
+const WAVES = array<vec4<f32>, 4>(
+    vec4<f32>(0.8, -0.6, 1.0, 1.0),
+    vec4<f32>(-0.4, -0.92, 0.61, 0.55),
+    vec4<f32>(0.96, 0.28, 0.37, 0.3),
+    vec4<f32>(-0.7, 0.71, 0.23, 0.18),
+);
+
+struct Displaced {
+    position: vec3<f32>,
+    normal: vec3<f32>,
+};
+
+// A sum of Gerstner waves (GPU Gems 1, ch. 1) with its analytic normal.
+fn gerstner(xz: vec2<f32>, t: f32) -> Displaced {
+    let amplitude = frame.waves.x;
+    var p = vec3<f32>(xz.x, frame.water.x, xz.y);
+    var n = vec3<f32>(0.0, 1.0, 0.0);
+    if (amplitude <= 0.0) {
+        return Displaced(p, n);
+    }
+    for (var i = 0u; i < 4u; i++) {
+        let w = WAVES[i];
+        let d = normalize(w.xy);
+        let k = 6.2831853 / (frame.waves.y * w.z);
+        let a = amplitude * w.w;
+        let omega = sqrt(9.81 * k);
+        let phase = k * dot(d, xz) - omega * t;
+        let q = frame.waves.z / (k * a * 4.0);
+        let c = cos(phase);
+        let s = sin(phase);
+        p += vec3<f32>(q * a * d.x * c, a * s, q * a * d.y * c);
+        n -= vec3<f32>(d.x * k * a * c, q * k * a * s, d.y * k * a * c);
+    }
+    return Displaced(p, normalize(n));
+}
+
+// A grid of cells x cells quads spanning the water extent (one quad when flat).
 @vertex
 fn vs_water(@builtin(vertex_index) vertex_index: u32) -> WaterOut {
     var corners = array<vec2<f32>, 6>(
         vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
         vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0),
     );
-    let c = corners[vertex_index % 6u];
+    let cells = u32(frame.waves.w);
+    let cell = vertex_index / 6u;
+    let c = (vec2<f32>(f32(cell % cells), f32(cell / cells)) + corners[vertex_index % 6u]) / f32(cells);
     let e = frame.water_extent;
-    let xz = mix(e.xy, e.zw, c);
-    let world = vec3<f32>(xz.x, frame.water.x, xz.y);
-    let clip = view.clip_from_world * vec4<f32>(world, 1.0);
-    return WaterOut(clip, world, clip);
+    let d = gerstner(mix(e.xy, e.zw, c), frame.sun_dir_time.w);
+    let clip = view.clip_from_world * vec4<f32>(d.position, 1.0);
+    return WaterOut(clip, d.position, clip, d.normal);
 }
 
 struct Ripples {
@@ -38,7 +84,12 @@ struct Ripples {
     normal: vec3<f32>,
 };
 
-fn ripples(world: vec3<f32>) -> Ripples {
+fn map_normal(uv: vec2<f32>) -> vec3<f32> {
+    let m = textureSample(normal_map, map_sampler, uv).rgb * 2.0 - 1.0;
+    return vec3<f32>(m.r, m.b, m.g);
+}
+
+fn ripples(world: vec3<f32>, wave_normal: vec3<f32>) -> Ripples {
     let t = frame.sun_dir_time.w * frame.water.z;
     let tiling = frame.water.w;
     let tc = world.xz * tiling;
@@ -48,8 +99,15 @@ fn ripples(world: vec3<f32>) -> Ripples {
     let distorted = tc + vec2<f32>(first.x, first.y + t);
     let dv = (textureSample(dudv_map, map_sampler, distorted).rg * 2.0 - 1.0) * frame.water.y;
     let nm = textureSample(normal_map, map_sampler, distorted).rgb;
-    let n = normalize(vec3<f32>(nm.r * 2.0 - 1.0, nm.b * frame.optics.w, nm.g * 2.0 - 1.0));
-    return Ripples(dv, n);
+    var n = vec3<f32>(nm.r * 2.0 - 1.0, nm.b * frame.optics.w, nm.g * 2.0 - 1.0);
+    // Two detail layers of the normal map scrolled in different directions.
+    let strength = frame.shading.x;
+    let a = map_normal(tc * 2.3 + vec2<f32>(t * 1.7, -t * 0.9));
+    let b = map_normal(tc * 3.7 + vec2<f32>(-t * 1.1, t * 1.9));
+    n = normalize(n) + (vec3<f32>(a.x + b.x, 0.0, a.z + b.z)) * strength;
+    // Tilt by the waves' normal.
+    n = normalize(n + (wave_normal - vec3<f32>(0.0, 1.0, 0.0)) * 2.0 * frame.optics.w);
+    return Ripples(dv, normalize(n));
 }
 
 // Keeps a distorted lookup inside the texture.
@@ -57,28 +115,134 @@ fn keep_inside(uv: vec2<f32>) -> vec2<f32> {
     return clamp(uv, vec2<f32>(0.001), vec2<f32>(0.999));
 }
 
+// The view-space distances of the 2x2 texels a bilinear lookup at `uv`
+// reads, and the weights within them. Texels nothing was drawn into
+// (cleared to 1) count as `empty`.
+struct DepthQuad {
+    z: vec4<f32>,
+    f: vec2<f32>,
+};
+
+fn depth_quad(tex: texture_depth_2d, uv: vec2<f32>, empty: f32) -> DepthQuad {
+    let size = vec2<f32>(textureDimensions(tex));
+    let p = clamp(uv * size - 0.5, vec2<f32>(0.0), size - 1.0);
+    let i = vec2<i32>(floor(p));
+    let f = p - floor(p);
+    let j = min(i + 1, vec2<i32>(size) - 1);
+    let near = frame.depth.y;
+    let far = frame.depth.z;
+    let raw = vec4<f32>(
+        textureLoad(tex, i, 0),
+        textureLoad(tex, vec2<i32>(j.x, i.y), 0),
+        textureLoad(tex, vec2<i32>(i.x, j.y), 0),
+        textureLoad(tex, j, 0),
+    );
+    var z = vec4<f32>(0.0);
+    for (var k = 0; k < 4; k++) {
+        z[k] = select(linear_depth(raw[k], near, far), empty, raw[k] >= 1.0);
+    }
+    return DepthQuad(z, f);
+}
+
+// Bilinear view depth (depth textures cannot be filtered, so interpolate
+// after linearising).
+fn view_depth(tex: texture_depth_2d, uv: vec2<f32>, empty: f32) -> f32 {
+    let q = depth_quad(tex, uv, empty);
+    return mix(mix(q.z[0], q.z[1], q.f.x), mix(q.z[2], q.z[3], q.f.x), q.f.y);
+}
+
+// The nearest of the texels a colour lookup at `uv` blends: a lookup is
+// rejected if any of them lies in front of the water.
+fn nearest_depth(tex: texture_depth_2d, uv: vec2<f32>) -> f32 {
+    let z = depth_quad(tex, uv, 1e9).z;
+    return min(min(z[0], z[1]), min(z[2], z[3]));
+}
+
 @fragment
 fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     let uv = projective_uv(in.clip);
-    let r = ripples(in.world);
-    let reflection = textureSample(reflection_texture, screen_sampler, keep_inside(uv + r.offset)).rgb;
-    var refraction = textureSample(refraction_texture, screen_sampler, keep_inside(uv + r.offset)).rgb;
+    let below = frame.mode.y > 0.5;
+    let r = ripples(in.world, in.wave_normal);
+    let v = normalize(view.eye.xyz - in.world);
+    let eye_distance = length(view.eye.xyz - in.world);
+    // Seen from below, the surface faces down.
+    let n = select(r.normal, -r.normal, below);
+
+    // How far the view ray travels under water before it meets the terrain
+    // (from the refraction depth, linearised for 0..1 depth).
+    let surface_z = in.clip.w;
+    // Where the refraction holds nothing (the terrain clipped just past the
+    // waterline) the water counts as shallow, not bottomless.
+    let floor_z = view_depth(refraction_depth, uv, surface_z);
+    let water_depth = select(max(floor_z - surface_z, 0.0) * eye_distance / max(surface_z, 1e-4), 1e4, below);
+    let softness = frame.depth.x;
+    let shallow = select(1.0, smoothstep(0.0, softness, water_depth), softness > 0.0);
+
+    // Distortion: damped in the shallows and near the texture edges.
+    let edge = min(uv, 1.0 - uv);
+    let fade_width = frame.absorption.w;
+    let edge_fade = select(1.0, smoothstep(0.0, fade_width, min(edge.x, edge.y)), fade_width > 0.0);
+    let offset = r.offset * shallow * edge_fade;
+    var uv_refraction = keep_inside(uv + offset);
+    // Foreground rejection: a distorted lookup landing on something in front
+    // of the water falls back to the undistorted one.
+    if (frame.depth.w > 0.5 && !below && nearest_depth(refraction_depth, uv_refraction) < surface_z) {
+        uv_refraction = uv;
+    }
+    var uv_reflection = keep_inside(uv + offset);
+    // Likewise in the mirror: mirrored geometry nearer than the surface stands
+    // between the mirrored eye and the plane, so it is not what this pixel reflects.
+    if (frame.depth.w > 0.5 && nearest_depth(reflection_depth, uv_reflection) < surface_z) {
+        uv_reflection = uv;
+    }
+    let reflection = textureSample(reflection_texture, screen_sampler, uv_reflection).rgb;
+    var refraction = textureSample(refraction_texture, screen_sampler, uv_refraction).rgb;
+    let undisturbed = textureSample(refraction_texture, screen_sampler, uv).rgb;
+
+    // Beer-Lambert: light from the bed is absorbed per channel, the deep
+    // colour scattered in.
+    if (!below) {
+        let transmittance = exp(-frame.absorption.rgb * water_depth);
+        refraction = refraction * transmittance + frame.deep_color.rgb * (1.0 - transmittance);
+    }
     refraction = mix(refraction, frame.water_tint.rgb, frame.water_tint.w);
 
-    let v = normalize(view.eye.xyz - in.world);
-    // Seen from below, the surface faces down.
-    let n = select(r.normal, -r.normal, view.eye.y < frame.water.x);
-    let f = fresnel_power(dot(n, v), frame.optics.x);
-    if (frame.mode.x > 0.5) {
+    let n_dot_v = dot(n, v);
+    var f = select(fresnel_power(n_dot_v, frame.optics.x), 1.0 - schlick_reflectance(n_dot_v), frame.shading.y > 0.5);
+    if (below) {
+        // Snell's window: beyond the critical angle (sin > 1/1.33) total
+        // internal reflection shows only the mirrored underwater world.
+        let sin_t = 1.333 * sqrt(max(1.0 - n_dot_v * n_dot_v, 0.0));
+        f = select(f, 0.0, sin_t >= 1.0);
+    }
+
+    let view_mode = frame.mode.x;
+    if (view_mode > 0.5 && view_mode < 1.5) {
         return vec4<f32>(encode_output(vec3<f32>(f)), 1.0);
+    }
+    if (view_mode > 1.5 && view_mode < 2.5) {
+        return vec4<f32>(encode_output(vec3<f32>(min(water_depth / 10.0, 1.0))), 1.0);
+    }
+    if (view_mode > 2.5) {
+        return vec4<f32>(encode_output(n * 0.5 + 0.5), 1.0);
     }
 
     let l = frame.sun_dir_time.xyz;
-    let reflected = reflect(-l, n);
-    let phong = pow(max(dot(reflected, v), 0.0), frame.optics.y);
-    let sun_up = smoothstep(-0.02, 0.05, l.y);
-    let specular = frame.sun_color_specular.rgb * frame.sun_color_specular.w * phong * sun_up;
+    let shininess = frame.optics.y;
+    var highlight = pow(max(dot(reflect(-l, n), v), 0.0), shininess);
+    if (frame.shading.z > 0.5) {
+        highlight = pow(max(dot(n, normalize(l + v)), 0.0), shininess * 4.0);
+    }
+    let sun_up = smoothstep(-0.02, 0.05, l.y) * select(1.0, 0.0, below);
+    let specular = frame.sun_color_specular.rgb * frame.sun_color_specular.w * highlight * sun_up * shallow;
 
-    let color = mix(reflection, refraction, f) + specular;
+    var color = mix(reflection, refraction, f) + specular;
+    if (below) {
+        let k = 1.0 - exp(-eye_distance * frame.shading.w);
+        color = mix(color, frame.deep_color.rgb + frame.water_tint.rgb * 0.15, k);
+    } else {
+        // Soft shoreline: the surface fades into the undistorted refraction.
+        color = mix(undisturbed, color, shallow);
+    }
     return vec4<f32>(encode_output(color), 1.0);
 }

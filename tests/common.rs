@@ -38,14 +38,14 @@ pub fn is_llvmpipe(ctx: &GpuContext) -> bool {
     ctx.info.name.to_lowercase().contains("llvmpipe")
 }
 
-/// Parameters with nothing that moves or varies unless a test asks.
+/// The paper's water with nothing that moves or varies unless a test asks.
 pub fn calm_params() -> WaterParams {
     WaterParams {
         distortion_strength: 0.0,
         specular_strength: 0.0,
         tint_strength: 0.0,
         haze_density: 0.0,
-        ..Default::default()
+        ..WaterParams::paper()
     }
 }
 
@@ -208,4 +208,82 @@ pub fn out_dir() -> PathBuf {
     let d = PathBuf::from(option_env!("CARGO_TARGET_TMPDIR").unwrap_or("/tmp")).join("render-tests");
     std::fs::create_dir_all(&d).ok();
     d
+}
+
+/// A quad of one colour from four corners (counter-clockwise seen from above), its own chunk.
+pub fn push_quad(
+    v: &mut Vec<GpuVertex>,
+    idx: &mut Vec<u32>,
+    chunks: &mut Vec<Chunk>,
+    corners: [Vec3; 4],
+    color: [f32; 3],
+) {
+    let first = idx.len() as u32;
+    let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize();
+    let base = v.len() as u32;
+    for p in corners {
+        v.push(GpuVertex {
+            position: p.to_array(),
+            normal: GpuVertex::pack_normal(n),
+            color: GpuVertex::pack_color(color),
+            uv: [0.0, 0.0],
+        });
+    }
+    idx.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+    chunks.push(Chunk {
+        first_index: first,
+        index_count: 6,
+        bounds: Aabb::EMPTY,
+        material: 0,
+    });
+}
+
+pub const SAND: [f32; 3] = [0.8, 0.72, 0.5];
+
+/// A sandy beach sloping from 1 m above the water at z = 10 to 9 m below at z = -40.
+pub fn ramp_scene() -> Scene {
+    let (mut v, mut i, mut c) = (Vec::new(), Vec::new(), Vec::new());
+    // Split along z so the slope is sampled finely enough for per-vertex data.
+    let steps = 25;
+    for s in 0..steps {
+        let z0 = 10.0 - 50.0 * s as f32 / steps as f32;
+        let z1 = 10.0 - 50.0 * (s + 1) as f32 / steps as f32;
+        let y = |z: f32| 1.0 - (10.0 - z) * 0.2;
+        push_quad(
+            &mut v,
+            &mut i,
+            &mut c,
+            [
+                Vec3::new(-40.0, y(z0), z0),
+                Vec3::new(40.0, y(z0), z0),
+                Vec3::new(40.0, y(z1), z1),
+                Vec3::new(-40.0, y(z1), z1),
+            ],
+            SAND,
+        );
+    }
+    let mut s = Scene::from_parts(v, i, c, vec![Material::default()]);
+    s.water_height = Some(0.0);
+    s
+}
+
+/// Linear-ish luma of an sRGB pixel, 0..255.
+pub fn luma(p: &image::Rgba<u8>) -> f32 {
+    0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32
+}
+
+/// Mean colour over a rectangle.
+pub fn mean_color(img: &RgbaImage, x0: u32, y0: u32, x1: u32, y1: u32) -> [f32; 3] {
+    let mut s = [0.0f32; 3];
+    let mut n = 0.0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = img.get_pixel(x, y);
+            for c in 0..3 {
+                s[c] += p[c] as f32;
+            }
+            n += 1.0;
+        }
+    }
+    s.map(|v| v / n)
 }

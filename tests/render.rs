@@ -211,8 +211,10 @@ fn time_moves_the_ripples_but_not_the_scene() {
     let scene = builtin_scene();
     let camera = scene.default_camera(55.0);
     let mut r = HeadlessRenderer::new(&ctx, &scene, W, H).unwrap();
+    // The paper's water: its only animation is the ripples (caustics, which
+    // move the lake bed too, have their own test).
     let mut shot = |t: f32, view: DebugView| {
-        let mut f = frame(camera, WaterParams::default(), view);
+        let mut f = frame(camera, WaterParams::paper(), view);
         f.time_seconds = t;
         r.render(&ctx, &f).unwrap();
         r.read_image(&ctx).unwrap()

@@ -64,6 +64,11 @@ pub struct GpuFrame {
     pub optics: [f32; 4],
     pub water_extent: [f32; 4],
     pub mode: [f32; 4],
+    pub depth: [f32; 4],
+    pub absorption: [f32; 4],
+    pub deep_color: [f32; 4],
+    pub waves: [f32; 4],
+    pub shading: [f32; 4],
 }
 
 /// Uniform offsets must be multiples of this (the WebGPU minimum, which every

@@ -65,7 +65,7 @@ pub use headless::{
 };
 pub use maps::TextureError;
 pub use obj::{SceneError, load_obj};
-pub use params::{ClipMode, ParamsError, WaterParams};
+pub use params::{ClipMode, FresnelModel, ParamsError, SpecularModel, WaterParams};
 pub use renderer::{DebugView, Frame, GpuScene, RenderError, WaterRenderer};
 pub use scene::{Aabb, Scene};
 pub use terrain::builtin_scene;

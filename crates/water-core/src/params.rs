@@ -27,6 +27,28 @@ impl ClipMode {
     }
 }
 
+/// How the reflection/refraction weight is computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FresnelModel {
+    /// The paper's `F = (N·V)^r` (weight of the refraction).
+    #[default]
+    Power,
+    /// Schlick's approximation with water's `F0 = 0.02`.
+    Schlick,
+}
+
+/// The shape of the sun's highlight.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpecularModel {
+    /// The paper's Phong: `(R·V)^shininess`.
+    #[default]
+    Phong,
+    /// Blinn-Phong: `(N·H)^(4 shininess)`.
+    Blinn,
+}
+
 /// Every tunable of the water. JSON field names are part of the public
 /// contract; missing fields take their defaults, unknown fields are an error.
 ///
@@ -70,6 +92,38 @@ pub struct WaterParams {
     /// at the waterline (reflection keeps `y > h - offset`, refraction keeps
     /// `y < h + offset`). Range -10..=10.
     pub clip_offset: f32,
+    /// How much the two scrolling detail normal maps add to the ripple normal
+    /// (0: the paper's single lookup). Range 0..=2.
+    pub normal_map_strength: f32,
+    /// Phong (the paper's) or Blinn-Phong highlight.
+    pub specular_model: SpecularModel,
+    /// `(N·V)^r` (the paper's) or Schlick with F0 = 0.02.
+    pub fresnel_model: FresnelModel,
+    /// Metres of water over which the surface fades in from the shoreline
+    /// (0: a hard edge, the paper's). Also damps distortion and specular in
+    /// the shallows. Range 0..=20.
+    pub shore_softness: f32,
+    /// Per-channel Beer–Lambert absorption of light travelling through the
+    /// water, per metre (0: clear, the paper's). Each channel 0..=5.
+    pub absorption: [f32; 3],
+    /// Linear RGB colour that deep water scatters towards. Each channel 0..=1.
+    pub deep_color: [f32; 3],
+    /// Reject distorted refraction lookups that land on something in front
+    /// of the water (a post, a hill), using the refraction depth.
+    pub foreground_rejection: bool,
+    /// Width, in UV units, of the band at the offscreen textures' edges
+    /// where distortion fades out (0: only clamping). Range 0..=0.5.
+    pub edge_fade: f32,
+    /// Amplitude in metres of the largest Gerstner wave (0: the flat plane). Range 0..=10.
+    pub wave_amplitude: f32,
+    /// Wavelength in metres of the largest Gerstner wave. Range 0.5..=500.
+    pub wave_length: f32,
+    /// Gerstner steepness (0 round, 1 sharp crests). Range 0..=1.
+    pub wave_steepness: f32,
+    /// Strength of the caustic pattern on the terrain under water (0: none). Range 0..=5.
+    pub caustic_strength: f32,
+    /// Fog density per metre when the eye is under water. Range 0..=2.
+    pub underwater_fog: f32,
 }
 
 impl Default for WaterParams {
@@ -92,6 +146,19 @@ impl Default for WaterParams {
             refraction_scale: 0.5,
             clip_mode: ClipMode::Auto,
             clip_offset: 0.1,
+            normal_map_strength: 0.6,
+            specular_model: SpecularModel::Phong,
+            fresnel_model: FresnelModel::Power,
+            shore_softness: 1.2,
+            absorption: [0.45, 0.12, 0.08],
+            deep_color: [0.01, 0.07, 0.09],
+            foreground_rejection: true,
+            edge_fade: 0.04,
+            wave_amplitude: 0.0,
+            wave_length: 12.0,
+            wave_steepness: 0.5,
+            caustic_strength: 0.6,
+            underwater_fog: 0.12,
         }
     }
 }
@@ -124,6 +191,17 @@ pub enum ParamsError {
     File { path: String, source: Box<ParamsError> },
 }
 
+/// The Gerstner waves relative to the largest: (direction x, direction z,
+/// wavelength factor, amplitude factor). Twin of `WAVES` in `water.wgsl`.
+pub const WAVES: [[f32; 4]; 4] = [
+    [0.8, -0.6, 1.0, 1.0],
+    [-0.4, -0.92, 0.61, 0.55],
+    [0.96, 0.28, 0.37, 0.3],
+    [-0.7, 0.71, 0.23, 0.18],
+];
+/// The sum of the amplitude factors of [`WAVES`].
+pub const WAVE_AMPLITUDE_SUM: f32 = 1.0 + 0.55 + 0.3 + 0.18;
+
 /// The documented range of every scalar field, in one place.
 /// (field, min, max)
 pub const RANGES: &[(&str, f32, f32)] = &[
@@ -143,6 +221,16 @@ pub const RANGES: &[(&str, f32, f32)] = &[
     ("reflection_scale", 0.05, 2.0),
     ("refraction_scale", 0.05, 2.0),
     ("clip_offset", -10.0, 10.0),
+    ("normal_map_strength", 0.0, 2.0),
+    ("shore_softness", 0.0, 20.0),
+    ("absorption", 0.0, 5.0),
+    ("deep_color", 0.0, 1.0),
+    ("edge_fade", 0.0, 0.5),
+    ("wave_amplitude", 0.0, 10.0),
+    ("wave_length", 0.5, 500.0),
+    ("wave_steepness", 0.0, 1.0),
+    ("caustic_strength", 0.0, 5.0),
+    ("underwater_fog", 0.0, 2.0),
 ];
 
 /// The documented `(min, max)` of a field of [`WaterParams`] (vectors: of each component).
@@ -167,7 +255,7 @@ fn check(field: &'static str, value: f32) -> Result<(), ParamsError> {
 impl WaterParams {
     /// Checks every field against its documented range; the error names the field.
     pub fn validate(&self) -> Result<(), ParamsError> {
-        let scalars: [(&'static str, f32); 13] = [
+        let scalars: [(&'static str, f32); 21] = [
             ("water_height", self.water_height),
             ("distortion_strength", self.distortion_strength),
             ("wave_speed", self.wave_speed),
@@ -181,14 +269,24 @@ impl WaterParams {
             ("reflection_scale", self.reflection_scale),
             ("refraction_scale", self.refraction_scale),
             ("clip_offset", self.clip_offset),
+            ("normal_map_strength", self.normal_map_strength),
+            ("shore_softness", self.shore_softness),
+            ("edge_fade", self.edge_fade),
+            ("wave_amplitude", self.wave_amplitude),
+            ("wave_length", self.wave_length),
+            ("wave_steepness", self.wave_steepness),
+            ("caustic_strength", self.caustic_strength),
+            ("underwater_fog", self.underwater_fog),
         ];
         for (field, value) in scalars {
             check(field, value)?;
         }
-        let vectors: [(&'static str, [f32; 3]); 3] = [
+        let vectors: [(&'static str, [f32; 3]); 5] = [
             ("sun_direction", self.sun_direction),
             ("sun_color", self.sun_color),
             ("water_tint", self.water_tint),
+            ("absorption", self.absorption),
+            ("deep_color", self.deep_color),
         ];
         for (field, v) in vectors {
             for c in v {
@@ -200,6 +298,28 @@ impl WaterParams {
             return Err(ParamsError::ZeroVector { field: "sun_direction" });
         }
         Ok(())
+    }
+
+    /// The paper's look: every addition beyond the paper switched off.
+    pub fn paper() -> Self {
+        Self {
+            normal_map_strength: 0.0,
+            specular_model: SpecularModel::Phong,
+            fresnel_model: FresnelModel::Power,
+            shore_softness: 0.0,
+            absorption: [0.0; 3],
+            foreground_rejection: false,
+            edge_fade: 0.0,
+            wave_amplitude: 0.0,
+            caustic_strength: 0.0,
+            underwater_fog: 0.0,
+            ..Self::default()
+        }
+    }
+
+    /// Height of the highest Gerstner crest above the plane (the sum of the wave amplitudes).
+    pub fn max_wave_height(&self) -> f32 {
+        self.wave_amplitude * crate::params::WAVE_AMPLITUDE_SUM
     }
 
     /// The unit vector towards the sun.

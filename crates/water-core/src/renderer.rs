@@ -8,7 +8,7 @@ use crate::gpu_timer::{GpuTimer, Pass, PassTimings};
 use crate::gpu_types::*;
 use crate::maps;
 use crate::mirror::{NO_CLIP_PLANE, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
-use crate::params::{ClipMode, ParamsError, WaterParams};
+use crate::params::{ClipMode, FresnelModel, ParamsError, SpecularModel, WaterParams};
 use crate::scene::{Aabb, Chunk, Scene};
 use crate::shaders;
 use crate::targets::{DEPTH_FORMAT, OFFSCREEN_FORMAT, Targets};
@@ -30,15 +30,21 @@ pub enum DebugView {
     Refraction,
     /// The Fresnel term F on the water, as grey.
     Fresnel,
+    /// Water depth along the view ray, grey from 0 (black) to 10 m (white).
+    Depth,
+    /// The rippled water normal as RGB (`n * 0.5 + 0.5`).
+    Normals,
 }
 
 impl DebugView {
-    pub const ALL: [DebugView; 5] = [
+    pub const ALL: [DebugView; 7] = [
         DebugView::Final,
         DebugView::Scene,
         DebugView::Reflection,
         DebugView::Refraction,
         DebugView::Fresnel,
+        DebugView::Depth,
+        DebugView::Normals,
     ];
 
     pub fn name(self) -> &'static str {
@@ -48,6 +54,8 @@ impl DebugView {
             DebugView::Reflection => "reflection",
             DebugView::Refraction => "refraction",
             DebugView::Fresnel => "fresnel",
+            DebugView::Depth => "depth",
+            DebugView::Normals => "normals",
         }
     }
 
@@ -157,7 +165,11 @@ pub struct WaterRenderer {
     view: DebugView,
     visibility: Visibility,
     timer: Option<GpuTimer>,
+    water_grid_cells: u32,
 }
+
+/// Cells per side of the water grid when Gerstner waves are on.
+pub const WAVE_GRID_CELLS: u32 = 192;
 
 fn uniform_entry(binding: u32, dynamic: bool, size: usize) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
@@ -178,6 +190,19 @@ fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
         visibility: wgpu::ShaderStages::FRAGMENT,
         ty: wgpu::BindingType::Texture {
             sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn depth_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Depth,
             view_dimension: wgpu::TextureViewDimension::D2,
             multisampled: false,
         },
@@ -352,6 +377,8 @@ impl WaterRenderer {
                 texture_entry(3),
                 texture_entry(4),
                 sampler_entry(5),
+                depth_texture_entry(6),
+                depth_texture_entry(7),
             ],
         });
         let scene_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -525,6 +552,7 @@ impl WaterRenderer {
             view: DebugView::Final,
             visibility: Visibility::default(),
             timer: GpuTimer::new(device, queue),
+            water_grid_cells: 1,
         })
     }
 
@@ -566,6 +594,15 @@ impl WaterRenderer {
                 wgpu::BindGroupEntry {
                     binding: 5,
                     resource: wgpu::BindingResource::Sampler(map_sampler),
+                },
+                // The offscreen passes' own depths, never attachments of the water pass.
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::TextureView(&targets.refraction.depth_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 7,
+                    resource: wgpu::BindingResource::TextureView(&targets.reflection.depth_view),
                 },
             ],
         });
@@ -761,18 +798,24 @@ impl WaterRenderer {
             self.rebuild_size_dependent(device, self.targets.output_size, p.reflection_scale, p.refraction_scale);
         }
         self.view = frame.view;
+        // Flat water is one quad; waves need a grid.
+        self.water_grid_cells = if p.wave_amplitude > 0.0 { WAVE_GRID_CELLS } else { 1 };
 
         let (w, h) = self.targets.output_size;
         let camera = &frame.camera;
         let clip_from_world = camera.clip_from_world(w as f32 / h as f32);
         let water = p.water_height;
         let mirror = world_from_mirror(water);
-        let eye_below = camera.eye.y < water;
+        // Exactly at the surface counts as below: the half under water is fogged.
+        let eye_below = camera.eye.y <= water;
+        // Crests must never be cut by the clip planes: reach past the highest.
+        let wave_height = p.max_wave_height();
+        let clip_offset = p.clip_offset + wave_height;
         // Above water the mirror shows the world above and the window the
         // world below; from below the roles swap.
         let (above, below) = (
-            reflection_clip_plane(water, p.clip_offset),
-            refraction_clip_plane(water, p.clip_offset),
+            reflection_clip_plane(water, clip_offset),
+            refraction_clip_plane(water, clip_offset),
         );
         let (reflect_plane, refract_plane) = if eye_below { (below, above) } else { (above, below) };
         let reflection_matrix = clip_from_world * mirror;
@@ -798,7 +841,45 @@ impl WaterRenderer {
             water: [water, p.distortion_strength, p.wave_speed, p.dudv_tiling],
             optics: [p.fresnel_power, p.specular_shininess, p.haze_density, p.normal_flatness],
             water_extent: extent,
-            mode: [if frame.view == DebugView::Fresnel { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+            mode: [
+                match frame.view {
+                    DebugView::Fresnel => 1.0,
+                    DebugView::Depth => 2.0,
+                    DebugView::Normals => 3.0,
+                    _ => 0.0,
+                },
+                if eye_below { 1.0 } else { 0.0 },
+                0.0,
+                0.0,
+            ],
+            depth: [
+                p.shore_softness,
+                camera.near,
+                camera.far,
+                if p.foreground_rejection { 1.0 } else { 0.0 },
+            ],
+            absorption: Vec3::from(p.absorption).extend(p.edge_fade).to_array(),
+            deep_color: Vec3::from(p.deep_color).extend(p.caustic_strength).to_array(),
+            waves: [
+                p.wave_amplitude,
+                p.wave_length,
+                p.wave_steepness,
+                self.water_grid_cells as f32,
+            ],
+            shading: [
+                p.normal_map_strength,
+                if p.fresnel_model == FresnelModel::Schlick {
+                    1.0
+                } else {
+                    0.0
+                },
+                if p.specular_model == SpecularModel::Blinn {
+                    1.0
+                } else {
+                    0.0
+                },
+                p.underwater_fog,
+            ],
         };
         queue.write_buffer(&self.uniform_buffer, 0, bytemuck::bytes_of(&self.uniforms));
 
@@ -806,8 +887,8 @@ impl WaterRenderer {
         let main_frustum = Frustum::from_clip_from_world(&clip_from_world);
         let mirror_frustum = Frustum::from_clip_from_world(&reflection_matrix);
         let water_box = Aabb::new(
-            Vec3::new(extent[0], water, extent[1]),
-            Vec3::new(extent[2], water, extent[3]),
+            Vec3::new(extent[0], water - wave_height, extent[1]),
+            Vec3::new(extent[2], water + wave_height, extent[3]),
         );
         let vis = &mut self.visibility;
         vis.eye_below_water = eye_below;
@@ -840,7 +921,9 @@ impl WaterRenderer {
         match self.view {
             DebugView::Reflection | DebugView::Refraction => [true, true, false, false],
             DebugView::Scene => [false, false, true, false],
-            DebugView::Final | DebugView::Fresnel => [water, water, true, water],
+            DebugView::Final | DebugView::Fresnel | DebugView::Depth | DebugView::Normals => {
+                [water, water, true, water]
+            }
         }
     }
 
@@ -996,7 +1079,7 @@ impl WaterRenderer {
         pass.set_pipeline(&self.pipelines.water);
         pass.set_bind_group(0, &self.frame_bind_group, &[(VIEW_MAIN * UNIFORM_ALIGN) as u32]);
         pass.set_bind_group(1, &self.water_bind_group, &[]);
-        pass.draw(0..6, 0..1);
+        pass.draw(0..6 * self.water_grid_cells * self.water_grid_cells, 0..1);
     }
 
     /// Records the frame's passes into `encoder`, drawing into `target`

@@ -8,7 +8,7 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use water_core::params::range_of;
-use water_core::{Aabb, ClipMode, DebugView, Frame, Scene, WaterParams};
+use water_core::{Aabb, ClipMode, DebugView, Frame, FresnelModel, Scene, SpecularModel, WaterParams};
 
 /// What the window is started with.
 #[derive(Clone, Debug, Default)]
@@ -202,6 +202,21 @@ impl WaterApp {
             Self::color(ui, &mut self.params.water_tint, "Water tint");
             Self::slider(ui, &mut self.params.tint_strength, "tint_strength", "Tint strength", "");
             Self::slider(ui, &mut self.params.haze_density, "haze_density", "Haze density", " /m");
+            let p = &mut self.params;
+            Self::slider(ui, &mut p.shore_softness, "shore_softness", "Shore softness", " m");
+            for (i, channel) in ["red", "green", "blue"].iter().enumerate() {
+                let label = format!("Absorption {channel}");
+                Self::slider(ui, &mut p.absorption[i], "absorption", &label, " /m");
+            }
+            Self::color(ui, &mut p.deep_color, "Deep colour");
+            Self::slider(ui, &mut p.caustic_strength, "caustic_strength", "Caustic strength", "");
+            Self::slider(ui, &mut p.underwater_fog, "underwater_fog", "Underwater fog", " /m");
+        });
+        egui::CollapsingHeader::new("Waves").default_open(true).show(ui, |ui| {
+            let p = &mut self.params;
+            Self::slider(ui, &mut p.wave_amplitude, "wave_amplitude", "Wave amplitude", " m");
+            Self::slider(ui, &mut p.wave_length, "wave_length", "Wave length", " m");
+            Self::slider(ui, &mut p.wave_steepness, "wave_steepness", "Wave steepness", "");
         });
         egui::CollapsingHeader::new("Ripples")
             .default_open(true)
@@ -217,6 +232,15 @@ impl WaterApp {
                 Self::slider(ui, &mut p.wave_speed, "wave_speed", "Wave speed", " /s");
                 Self::slider(ui, &mut p.dudv_tiling, "dudv_tiling", "DU/DV tiling", " /m");
                 Self::slider(ui, &mut p.normal_flatness, "normal_flatness", "Normal flatness", "");
+                Self::slider(
+                    ui,
+                    &mut p.normal_map_strength,
+                    "normal_map_strength",
+                    "Normal map strength",
+                    "",
+                );
+                Self::slider(ui, &mut p.edge_fade, "edge_fade", "Edge fade", " uv");
+                ui.checkbox(&mut p.foreground_rejection, "Foreground rejection");
             });
         egui::CollapsingHeader::new("Fresnel and specular")
             .default_open(true)
@@ -237,6 +261,24 @@ impl WaterApp {
                     "Specular shininess",
                     "",
                 );
+                egui::ComboBox::from_label("Fresnel model")
+                    .selected_text(match p.fresnel_model {
+                        FresnelModel::Power => "(N·V)^r",
+                        FresnelModel::Schlick => "Schlick",
+                    })
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut p.fresnel_model, FresnelModel::Power, "(N·V)^r");
+                        ui.selectable_value(&mut p.fresnel_model, FresnelModel::Schlick, "Schlick");
+                    });
+                egui::ComboBox::from_label("Specular model")
+                    .selected_text(match p.specular_model {
+                        SpecularModel::Phong => "Phong",
+                        SpecularModel::Blinn => "Blinn-Phong",
+                    })
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut p.specular_model, SpecularModel::Phong, "Phong");
+                        ui.selectable_value(&mut p.specular_model, SpecularModel::Blinn, "Blinn-Phong");
+                    });
             });
         egui::CollapsingHeader::new("Sun").default_open(true).show(ui, |ui| {
             let (mut az, mut el) = sun_angles(self.params.sun_direction);
@@ -272,9 +314,17 @@ impl WaterApp {
                         ui.selectable_value(&mut p.clip_mode, ClipMode::Discard, "discard");
                     });
             });
-        if ui.button("Reset to defaults").clicked() {
-            self.params = self.defaults;
-        }
+        ui.horizontal(|ui| {
+            if ui.button("Reset to defaults").clicked() {
+                self.params = self.defaults;
+            }
+            if ui.button("Paper's look").clicked() {
+                self.params = WaterParams {
+                    water_height: self.params.water_height,
+                    ..WaterParams::paper()
+                };
+            }
+        });
 
         ui.separator();
         ui.horizontal(|ui| {

@@ -76,7 +76,8 @@ OPTIONS:
     --eye X,Y,Z         camera position (default: framed from the scene)
     --target X,Y,Z      point the camera looks at (default: framed from the scene)
     --fov-deg DEGREES   vertical field of view, 1..170 (default: 55)
-    --view VIEW         final | scene | reflection | refraction | fresnel (default: final)
+    --view VIEW         final | scene | reflection | refraction | fresnel | depth | normals
+                        (default: final)
     --frames N          render N frames, time advancing 1/60 s each, waiting for the GPU
                         each frame; write the last and print one JSON line with
                         frames, width, height, view, median_ms, p95_ms, adapter

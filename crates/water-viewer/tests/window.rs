@@ -92,15 +92,29 @@ fn every_parameter_has_a_control_found_by_its_label() {
         "Refraction scale",
         "Clip offset",
         "Speed",
+        "Shore softness",
+        "Absorption red",
+        "Absorption green",
+        "Absorption blue",
+        "Caustic strength",
+        "Underwater fog",
+        "Wave amplitude",
+        "Wave length",
+        "Wave steepness",
+        "Normal map strength",
+        "Edge fade",
     ] {
         h.get_by_role_and_label(Role::Slider, label);
     }
-    for label in ["Clip mode", "View"] {
+    for label in ["Clip mode", "View", "Fresnel model", "Specular model"] {
         h.get_by_role_and_label(Role::ComboBox, label);
     }
     for label in [
         "Water tint",
         "Sun colour",
+        "Deep colour",
+        "Foreground rejection",
+        "Paper's look",
         "Reset to defaults",
         "Load OBJ",
         "Save preset",
