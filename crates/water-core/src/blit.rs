@@ -3,6 +3,21 @@
 
 use crate::shaders;
 
+/// The `color.wgsl` overrides for a target format: sRGB formats are encoded
+/// by the hardware, other 8-bit formats in the shader, float formats get
+/// unclamped linear colour.
+pub fn output_constants(format: wgpu::TextureFormat) -> [(&'static str, f64); 2] {
+    let float = matches!(
+        format,
+        wgpu::TextureFormat::Rgba16Float | wgpu::TextureFormat::Rgba32Float | wgpu::TextureFormat::Rg11b10Ufloat
+    );
+    let encode = !format.is_srgb() && !float;
+    [
+        ("ENCODE_SRGB", f64::from(u8::from(encode))),
+        ("LINEAR_FLOAT", f64::from(u8::from(float))),
+    ]
+}
+
 /// A fullscreen-triangle pipeline for one target format.
 pub struct Blitter {
     pipeline: wgpu::RenderPipeline,
@@ -44,7 +59,7 @@ impl Blitter {
             label: Some("water::blit shader"),
             source: wgpu::ShaderSource::Wgsl(shaders::BLIT.into()),
         });
-        let constants = [("ENCODE_SRGB", if format.is_srgb() { 0.0 } else { 1.0 })];
+        let constants = output_constants(format);
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("water::blit"),
             layout: Some(&pipeline_layout),

@@ -163,11 +163,23 @@ pub struct HeadlessRenderer {
 }
 
 impl HeadlessRenderer {
+    /// Renders into RGBA8 sRGB, what PNG files hold.
     pub fn new(ctx: &GpuContext, scene: &Scene, width: u32, height: u32) -> Result<Self, HeadlessError> {
+        Self::with_format(ctx, scene, width, height, HEADLESS_FORMAT)
+    }
+
+    /// Renders into another format, e.g. `Rgba32Float` for unclamped linear colour.
+    pub fn with_format(
+        ctx: &GpuContext,
+        scene: &Scene,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+    ) -> Result<Self, HeadlessError> {
         check_size(&ctx.device, width, height)?;
         ctx.checked(|| {
-            let renderer = WaterRenderer::new(&ctx.device, &ctx.queue, HEADLESS_FORMAT, (width, height))?;
-            let gpu_scene = renderer.upload_scene(&ctx.device, &ctx.queue, scene);
+            let renderer = WaterRenderer::new(&ctx.device, &ctx.queue, format, (width, height))?;
+            let gpu_scene = renderer.upload_scene(&ctx.device, &ctx.queue, scene)?;
             let target = ctx.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("water::headless target"),
                 size: wgpu::Extent3d {
@@ -178,7 +190,7 @@ impl HeadlessRenderer {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: HEADLESS_FORMAT,
+                format,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
                 view_formats: &[],
             });
@@ -204,9 +216,21 @@ impl HeadlessRenderer {
         })
     }
 
-    /// Copies the last frame back as RGBA8 (sRGB).
+    /// Copies the last frame back as RGBA8 (sRGB); for an RGBA8 format.
     pub fn read_image(&self, ctx: &GpuContext) -> Result<image::RgbaImage, HeadlessError> {
         ctx.checked(|| read_texture(&ctx.device, &ctx.queue, &self.target))
+    }
+
+    /// Copies the last frame back as linear RGBA floats; for `Rgba32Float`.
+    pub fn read_floats(&self, ctx: &GpuContext) -> Result<Vec<[f32; 4]>, HeadlessError> {
+        if self.target.format() != wgpu::TextureFormat::Rgba32Float {
+            return Err(HeadlessError::Readback(format!(
+                "{:?} is not Rgba32Float",
+                self.target.format()
+            )));
+        }
+        let bytes = ctx.checked(|| read_texture_bytes(&ctx.device, &ctx.queue, &self.target, 16))?;
+        Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes))
     }
 }
 
@@ -217,8 +241,21 @@ pub fn read_texture(
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
 ) -> Result<image::RgbaImage, HeadlessError> {
+    let pixels = read_texture_bytes(device, queue, texture, 4)?;
+    image::RgbaImage::from_raw(texture.width(), texture.height(), pixels)
+        .ok_or_else(|| HeadlessError::Readback("short buffer".into()))
+}
+
+/// The rows of a texture of `bytes_per_pixel`, without row padding.
+fn read_texture_bytes(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    bytes_per_pixel: u32,
+) -> Result<Vec<u8>, HeadlessError> {
     let (width, height) = (texture.width(), texture.height());
-    let padded_row = (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let row = width * bytes_per_pixel;
+    let padded_row = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let readback = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("water::readback"),
         size: padded_row as u64 * height as u64,
@@ -255,17 +292,17 @@ pub fn read_texture(
     rx.recv()
         .map_err(|e| HeadlessError::Readback(e.to_string()))?
         .map_err(|e| HeadlessError::Readback(e.to_string()))?;
-    let mut pixels = Vec::with_capacity((width * height * 4) as usize);
+    let mut pixels = Vec::with_capacity((row * height) as usize);
     {
         let data = slice
             .get_mapped_range()
             .map_err(|e| HeadlessError::Readback(e.to_string()))?;
-        for row in data.chunks_exact(padded_row as usize) {
-            pixels.extend_from_slice(&row[..(width * 4) as usize]);
+        for padded in data.chunks_exact(padded_row as usize) {
+            pixels.extend_from_slice(&padded[..row as usize]);
         }
     }
     readback.unmap();
-    image::RgbaImage::from_raw(width, height, pixels).ok_or_else(|| HeadlessError::Readback("short buffer".into()))
+    Ok(pixels)
 }
 
 /// Creates a device, renders one frame of `scene` and returns it as RGBA.

@@ -24,7 +24,7 @@
 //! #     -> Result<(), water_core::RenderError> {
 //! let scene = builtin_scene();
 //! let mut renderer = WaterRenderer::new(device, queue, wgpu::TextureFormat::Rgba8UnormSrgb, (1280, 720))?;
-//! let gpu_scene = renderer.upload_scene(device, queue, &scene);
+//! let gpu_scene = renderer.upload_scene(device, queue, &scene)?;
 //! let frame = Frame {
 //!     camera: scene.default_camera(55.0),
 //!     params: WaterParams::default(),

@@ -24,6 +24,112 @@ pub enum SceneError {
 /// Most vertices accepted from one file (keeps memory bounded).
 pub const MAX_VERTICES: usize = 1 << 25;
 
+/// How many problems of one kind are listed by line before they are counted.
+const LISTED: usize = 3;
+
+fn note(list: &mut Vec<String>, count: &mut usize, message: impl FnOnce() -> String) {
+    if *count < LISTED {
+        list.push(message());
+    }
+    *count += 1;
+}
+
+/// One pass over the OBJ text before tobj sees it: vertices must have three
+/// coordinates (an error naming the line), and faces with fewer than three
+/// vertices or with an index out of range (negative ones counted from the
+/// end, as OBJ says) are dropped with a warning naming their lines. Also
+/// bounds the vertex count before anything is allocated for it.
+fn sanitize(text: &str, path: &str, warnings: &mut Vec<String>) -> Result<String, SceneError> {
+    let parse_err = |line: usize, message: String| SceneError::Parse {
+        path: path.to_string(),
+        message: format!("line {line}: {message}"),
+    };
+    let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    let mut out = String::with_capacity(text.len());
+    let mut dropped = Vec::new();
+    let mut dropped_count = 0usize;
+    for (i, line) in text.lines().enumerate() {
+        let number = i + 1;
+        let mut words = line.split_whitespace();
+        let keep = match words.next() {
+            Some("v") => {
+                let coords = words.take(3).filter(|w| w.parse::<f32>().is_ok()).count();
+                if coords < 3 {
+                    return Err(parse_err(
+                        number,
+                        format!("vertex needs 3 coordinates: `{}`", line.trim()),
+                    ));
+                }
+                v += 1;
+                if v as usize > MAX_VERTICES {
+                    return Err(SceneError::TooLarge {
+                        path: path.to_string(),
+                        count: v as usize,
+                        limit: MAX_VERTICES,
+                    });
+                }
+                true
+            }
+            Some("vt") => {
+                vt += 1;
+                true
+            }
+            Some("vn") => {
+                vn += 1;
+                true
+            }
+            Some("f") => {
+                let refs: Vec<&str> = words.collect();
+                let resolve = |s: &str, count: i64| -> bool {
+                    match s.parse::<i64>() {
+                        Ok(i) if i > 0 => i <= count,
+                        Ok(i) if i < 0 => -i <= count,
+                        _ => false,
+                    }
+                };
+                let valid = |r: &&str| {
+                    let mut parts = r.split('/');
+                    let pos = parts.next().is_some_and(|p| resolve(p, v));
+                    let tex = parts.next().is_none_or(|t| t.is_empty() || resolve(t, vt));
+                    let nor = parts.next().is_none_or(|n| n.is_empty() || resolve(n, vn));
+                    pos && tex && nor
+                };
+                if refs.len() < 3 {
+                    note(&mut dropped, &mut dropped_count, || {
+                        format!("line {number}: face with fewer than 3 vertices")
+                    });
+                    false
+                } else if !refs.iter().all(valid) {
+                    note(&mut dropped, &mut dropped_count, || {
+                        format!("line {number}: face index out of range")
+                    });
+                    false
+                } else {
+                    true
+                }
+            }
+            _ => true,
+        };
+        if keep {
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    if dropped_count > 0 {
+        let more = dropped_count.saturating_sub(LISTED);
+        let tail = if more > 0 {
+            format!(" and {more} more")
+        } else {
+            String::new()
+        };
+        warnings.push(format!(
+            "{path}: skipped {dropped_count} faces ({}{tail})",
+            dropped.join("; ")
+        ));
+    }
+    Ok(out)
+}
+
 /// Loads an OBJ file (and its MTL and textures, relative to their files).
 /// A missing MTL or texture is a warning in [`Scene::warnings`], not an error.
 pub fn load_obj(path: &Path) -> Result<Scene, SceneError> {
@@ -51,6 +157,9 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
         };
         parse_err(format!("not UTF-8 text at byte {}{hint}", e.valid_up_to()))
     })?;
+    let mut warnings = Vec::new();
+    let cleaned = sanitize(text, shown_path, &mut warnings)?;
+    let text = cleaned.as_str();
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
@@ -69,7 +178,6 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
     })
     .map_err(|e| parse_err(e.to_string()))?;
 
-    let mut warnings = Vec::new();
     let tex_dir = mtl_dirs.borrow().first().cloned().unwrap_or_else(|| dir.to_path_buf());
     let materials = match materials {
         Ok(m) => m,

@@ -183,6 +183,9 @@ pub enum ParamsError {
     /// The JSON text is malformed, has a wrong type or an unknown field.
     #[error("{0}")]
     Json(#[from] serde_json::Error),
+    /// A field that does not exist, with the nearest name that does.
+    #[error("{message}")]
+    UnknownField { message: String },
     /// A parameter file could not be read.
     #[error("{path}: {source}")]
     Io { path: String, source: std::io::Error },
@@ -239,6 +242,34 @@ pub fn range_of(field: &str) -> Option<(f32, f32)> {
         .iter()
         .find(|(name, _, _)| *name == field)
         .map(|&(_, min, max)| (min, max))
+}
+
+/// Edit distance between two short names.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// The known field nearest to the unknown one a serde message names.
+fn suggestion(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let unknown = &rest[..rest.find('`')?];
+    WaterParams::field_names()
+        .into_iter()
+        .map(|name| (edit_distance(unknown, &name), name))
+        .filter(|(d, name)| *d <= (name.len() / 3).max(2))
+        .min()
+        .map(|(_, name)| name)
 }
 
 fn check(field: &'static str, value: f32) -> Result<(), ParamsError> {
@@ -327,11 +358,28 @@ impl WaterParams {
         glam::Vec3::from(self.sun_direction).normalize_or(glam::Vec3::Y)
     }
 
-    /// Parses and validates parameters from JSON text.
+    /// Parses and validates parameters from JSON text. An unknown field is
+    /// an error that suggests the nearest known name.
     pub fn from_json(text: &str) -> Result<Self, ParamsError> {
-        let params: WaterParams = serde_json::from_str(text)?;
+        let params: WaterParams = serde_json::from_str(text).map_err(|e| {
+            let message = e.to_string();
+            match suggestion(&message) {
+                Some(s) => ParamsError::UnknownField {
+                    message: format!("{message} (did you mean `{s}`?)"),
+                },
+                None => ParamsError::Json(e),
+            }
+        })?;
         params.validate()?;
         Ok(params)
+    }
+
+    /// Every JSON field name.
+    pub fn field_names() -> Vec<String> {
+        match serde_json::to_value(WaterParams::default()) {
+            Ok(serde_json::Value::Object(map)) => map.keys().cloned().collect(),
+            _ => Vec::new(),
+        }
     }
 
     /// Pretty JSON of every field.
@@ -409,6 +457,12 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("unknown field `fresnel_pwr`"), "{err}");
+        assert!(err.contains("did you mean `fresnel_power`?"), "{err}");
+        let err = WaterParams::from_json(r#"{"colour": 2.0}"#).unwrap_err().to_string();
+        assert!(
+            err.contains("unknown field `colour`") && !err.contains("did you mean"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -89,6 +89,26 @@ pub enum RenderError {
     ZeroSize { width: u32, height: u32 },
     #[error("output size {width}x{height} exceeds the device's max_texture_dimension_2d of {limit}")]
     TooLarge { width: u32, height: u32, limit: u32 },
+    #[error("the scene's {what} need {bytes} bytes, more than the device's max_buffer_size of {limit}")]
+    SceneTooLarge { what: &'static str, bytes: u64, limit: u64 },
+    #[error("the scene has no triangles")]
+    EmptyScene,
+}
+
+/// Checks that a scene's buffers fit the device.
+pub fn check_scene(device: &wgpu::Device, scene: &Scene) -> Result<(), RenderError> {
+    let limit = device.limits().max_buffer_size;
+    let vertex_bytes = std::mem::size_of_val(scene.vertices.as_slice()) as u64;
+    let index_bytes = std::mem::size_of_val(scene.indices.as_slice()) as u64;
+    if scene.indices.is_empty() || scene.vertices.is_empty() {
+        return Err(RenderError::EmptyScene);
+    }
+    for (what, bytes) in [("vertices", vertex_bytes), ("indices", index_bytes)] {
+        if bytes > limit {
+            return Err(RenderError::SceneTooLarge { what, bytes, limit });
+        }
+    }
+    Ok(())
 }
 
 /// Checks an output size against the device.
@@ -277,7 +297,7 @@ fn create_pipeline(
     layout: &wgpu::PipelineLayout,
     spec: PipelineSpec<'_>,
 ) -> wgpu::RenderPipeline {
-    let constants = [("ENCODE_SRGB", if spec.format.is_srgb() { 0.0 } else { 1.0 })];
+    let constants = crate::blit::output_constants(spec.format);
     let buffers = [Some(GpuVertex::layout())];
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(spec.label),
@@ -698,8 +718,15 @@ impl WaterRenderer {
         self.rebuild_size_dependent(device, self.targets.output_size, a, b);
     }
 
-    /// Uploads a scene's buffers and material textures for this renderer.
-    pub fn upload_scene(&self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) -> GpuScene {
+    /// Uploads a scene's buffers and material textures for this renderer
+    /// (textures larger than the device allows are downscaled).
+    pub fn upload_scene(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> Result<GpuScene, RenderError> {
+        check_scene(device, scene)?;
         let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("water::scene vertices"),
             contents: bytemuck::cast_slice(&scene.vertices),
@@ -762,14 +789,14 @@ impl WaterRenderer {
                 ..*c
             })
             .collect();
-        GpuScene {
+        Ok(GpuScene {
             vertex_buffer,
             index_buffer,
             chunks,
             material_bind_groups,
             bounds: scene.bounds,
             water_extent: scene.water_extent(),
-        }
+        })
     }
 
     /// Writes every uniform of the frame (one buffer write) and decides what

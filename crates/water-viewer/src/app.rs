@@ -128,7 +128,16 @@ impl WaterApp {
 
     /// Loads an OBJ; on failure the current scene stays and the error is shown.
     pub fn load_scene(&mut self, path: &Path, frame: &eframe::Frame) {
-        match water_core::load_obj(path) {
+        let loaded =
+            water_core::load_obj(path)
+                .map_err(|e| e.to_string())
+                .and_then(|scene| match frame.wgpu_render_state() {
+                    Some(rs) => water_core::renderer::check_scene(&rs.device, &scene)
+                        .map(|_| scene)
+                        .map_err(|e| format!("{}: {e}", path.display())),
+                    None => Ok(scene),
+                });
+        match loaded {
             Ok(scene) => {
                 self.scene_error = None;
                 self.scene_warnings = scene.warnings.clone();
@@ -144,7 +153,7 @@ impl WaterApp {
                     res.set_scene(scene);
                 }
             }
-            Err(e) => self.scene_error = Some(e.to_string()),
+            Err(e) => self.scene_error = Some(e),
         }
     }
 

@@ -68,7 +68,7 @@ impl ViewResources {
     ) -> Result<Self, water_core::RenderError> {
         let size = (64, 64);
         let renderer = WaterRenderer::new(device, queue, VIEW_FORMAT, size)?;
-        let gpu_scene = renderer.upload_scene(device, queue, scene);
+        let gpu_scene = renderer.upload_scene(device, queue, scene)?;
         let blitter = Blitter::new(device, egui_format);
         let target = create_target(device, size);
         let target_view = target.create_view(&Default::default());
@@ -128,10 +128,13 @@ impl CallbackTrait for WaterCallback {
             return Vec::new();
         };
         let start = Instant::now();
-        if let Some(scene) = res.pending_scene.take() {
-            res.scene = res.renderer.upload_scene(device, queue, &scene);
-        }
         let mut result = Ok(());
+        if let Some(scene) = res.pending_scene.take() {
+            match res.renderer.upload_scene(device, queue, &scene) {
+                Ok(s) => res.scene = s,
+                Err(e) => result = Err(e),
+            }
+        }
         if (res.target.width(), res.target.height()) != self.size {
             result = res.resize(device, self.size);
         }

@@ -1,0 +1,421 @@
+//! Bad input gives clean errors, extremes keep the picture finite, odd
+//! cameras and sizes work, and long runs stay flat.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use std::path::Path;
+use water_core::params::RANGES;
+use water_core::{Camera, DebugView, HeadlessRenderer, WaterParams, builtin_scene, load_obj};
+
+fn dir(name: &str) -> std::path::PathBuf {
+    let d = out_dir().join("reliability").join(name);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const TRIANGLE: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+
+enum Expect {
+    /// Loads (with a warning containing this, if not empty).
+    Loads(&'static str),
+    /// Fails with a message containing this.
+    Fails(&'static str),
+}
+
+#[test]
+fn obj_files_from_the_wild_load_or_fail_cleanly() {
+    use Expect::*;
+    let d = dir("obj");
+    let cases: Vec<(&str, Vec<u8>, Expect)> = vec![
+        ("empty.obj", b"".to_vec(), Fails("no triangles")),
+        (
+            "garbage.obj",
+            vec![0x00, 0xff, 0x13, 0x37, 0xfe, 0x80, 0x81],
+            Fails("not UTF-8"),
+        ),
+        (
+            "utf16.obj",
+            "v 0 0 0\n"
+                .encode_utf16()
+                .flat_map(|u| u.to_le_bytes())
+                .fold(vec![0xff, 0xfe], |mut v, b| {
+                    v.push(b);
+                    v
+                }),
+            Fails("UTF-16"),
+        ),
+        (
+            "truncated.obj",
+            b"v 0 0 0\nv 1 0 0\nv 0 1".to_vec(),
+            Fails("line 3: vertex needs 3 coordinates"),
+        ),
+        (
+            "short-vertex.obj",
+            b"v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".to_vec(),
+            Fails("line 1"),
+        ),
+        (
+            "out-of-range.obj",
+            format!("{TRIANGLE}f 1 2 3\nf 1 2 99\n").into_bytes(),
+            Loads("line 5: face index out of range"),
+        ),
+        (
+            "negative.obj",
+            format!("{TRIANGLE}f -3 -2 -1\nf -1 -2 -9\n").into_bytes(),
+            Loads("line 5: face index out of range"),
+        ),
+        (
+            "two-vertex-face.obj",
+            format!("{TRIANGLE}f 1 2 3\nf 1 2\n").into_bytes(),
+            Loads("fewer than 3 vertices"),
+        ),
+        (
+            "only-bad-faces.obj",
+            format!("{TRIANGLE}f 1 2 7\n").into_bytes(),
+            Fails("no triangles"),
+        ),
+        (
+            "non-finite.obj",
+            format!("{TRIANGLE}v inf 0 0\nv 1e30 5 5\nf 1 2 3\nf 1 2 4\nf 1 5 2\n").into_bytes(),
+            Loads("skipped 2 degenerate or invalid triangles"),
+        ),
+        (
+            "degenerate.obj",
+            b"v 0 0 0\nv 1 1 1\nv 2 2 2\nf 1 2 3\n".to_vec(),
+            Fails("no triangles"),
+        ),
+        (
+            "lines-and-points.obj",
+            format!("{TRIANGLE}l 1 2\np 3\n").into_bytes(),
+            Fails("no triangles"),
+        ),
+        (
+            "missing-mtl.obj",
+            format!("mtllib nowhere.mtl\nusemtl stone\n{TRIANGLE}f 1 2 3\n").into_bytes(),
+            Loads("material library not loaded"),
+        ),
+        (
+            "missing-texture.obj",
+            format!("mtllib tex.mtl\nusemtl painted\n{TRIANGLE}f 1 2 3\n").into_bytes(),
+            Loads("texture skipped"),
+        ),
+    ];
+    std::fs::write(d.join("tex.mtl"), "newmtl painted\nKd 1 1 1\nmap_Kd no-such.png\n").unwrap();
+    for (name, bytes, expect) in cases {
+        let path = d.join(name);
+        std::fs::write(&path, &bytes).unwrap();
+        let result = load_obj(&path);
+        match (expect, result) {
+            (Loads(warning), Ok(scene)) => {
+                assert!(scene.triangle_count() > 0, "{name}");
+                if !warning.is_empty() {
+                    assert!(
+                        scene.warnings.iter().any(|w| w.contains(warning)),
+                        "{name}: {:?}",
+                        scene.warnings
+                    );
+                }
+            }
+            (Fails(msg), Err(e)) => {
+                let e = e.to_string();
+                assert!(e.contains(msg) && e.contains(name), "{name}: {e}");
+                assert_eq!(e.lines().count(), 1, "{name}: one line: {e}");
+            }
+            (Loads(_), Err(e)) => panic!("{name} should load: {e}"),
+            (Fails(_), Ok(_)) => panic!("{name} should fail"),
+        }
+    }
+    // Not files at all.
+    let e = load_obj(&d).unwrap_err().to_string();
+    assert!(e.contains(&d.display().to_string()), "{e}");
+    let e = load_obj(Path::new("/no/such/scene.obj")).unwrap_err().to_string();
+    assert!(e.contains("/no/such/scene.obj"), "{e}");
+    // A broken MTL is a warning, the mesh still loads.
+    std::fs::write(d.join("broken.mtl"), "newmtl x\nKd one two three\n").unwrap();
+    std::fs::write(
+        d.join("broken-mtl.obj"),
+        format!("mtllib broken.mtl\nusemtl x\n{TRIANGLE}f 1 2 3\n"),
+    )
+    .unwrap();
+    let s = load_obj(&d.join("broken-mtl.obj")).unwrap();
+    assert!(
+        s.warnings.iter().any(|w| w.contains("material library")),
+        "{:?}",
+        s.warnings
+    );
+}
+
+#[test]
+fn textures_of_every_kind_decode_or_fail_cleanly() {
+    use water_core::maps::decode_image;
+    let png = |img: image::DynamicImage| {
+        let mut bytes = Vec::new();
+        img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+            .unwrap();
+        bytes
+    };
+    let grey16 = png(image::DynamicImage::ImageLuma16(image::ImageBuffer::from_pixel(
+        5,
+        3,
+        image::Luma([40000u16]),
+    )));
+    let img = decode_image(&grey16, "grey16.png").unwrap();
+    assert_eq!(img.dimensions(), (5, 3));
+    assert!(img.get_pixel(0, 0)[0].abs_diff((40000.0f32 * 255.0 / 65535.0).round() as u8) <= 1);
+    let rgba = png(image::DynamicImage::ImageRgba8(image::RgbaImage::from_pixel(
+        7,
+        13,
+        image::Rgba([1, 2, 3, 4]),
+    )));
+    assert_eq!(decode_image(&rgba, "npot.png").unwrap().dimensions(), (7, 13));
+    let mut corrupt = rgba.clone();
+    corrupt.truncate(corrupt.len() / 2);
+    let e = decode_image(&corrupt, "corrupt.png").unwrap_err().to_string();
+    assert!(e.starts_with("corrupt.png: "), "{e}");
+    let mut jpeg = Vec::new();
+    image::DynamicImage::ImageRgb8(image::RgbImage::from_pixel(9, 9, image::Rgb([200, 10, 10])))
+        .write_to(&mut std::io::Cursor::new(&mut jpeg), image::ImageFormat::Jpeg)
+        .unwrap();
+    assert!(decode_image(&jpeg, "red.jpg").unwrap().get_pixel(4, 4)[0] > 150);
+    // A decompression bomb: tiny file, huge picture.
+    let bomb = png(image::DynamicImage::ImageLuma8(image::GrayImage::new(20000, 1)));
+    assert!(bomb.len() < 2000);
+    let e = decode_image(&bomb, "bomb.png").unwrap_err().to_string();
+    assert!(e.contains("bomb.png") && e.to_lowercase().contains("limit"), "{e}");
+}
+
+#[test]
+fn a_texture_larger_than_the_device_allows_is_downscaled() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let mut r = HeadlessRenderer::new(&ctx, &scene, 32, 32).unwrap();
+    let max = ctx.device.limits().max_texture_dimension_2d;
+    let wide = image::RgbaImage::from_pixel(max + 1, 2, image::Rgba([128, 128, 255, 255]));
+    ctx.checked(|| {
+        r.renderer.set_normal_map(&ctx.device, &ctx.queue, &wide);
+        Ok(())
+    })
+    .unwrap();
+    r.render(
+        &ctx,
+        &frame(scene.default_camera(55.0), WaterParams::default(), DebugView::Final),
+    )
+    .unwrap();
+}
+
+#[test]
+fn parameter_files_fail_with_the_field_named() {
+    for (json, needle) in [
+        ("{", "EOF"),
+        (r#"{"fresnel_power": "high"}"#, "invalid type"),
+        (r#"{"specular_shinyness": 10}"#, "did you mean `specular_shininess`?"),
+        (r#"{"fresnel_power": NaN}"#, "expected value"),
+        (r#"{"fresnel_power": 1e9}"#, "fresnel_power"),
+        (r#"{"sun_direction": [0, 0, 0]}"#, "sun_direction"),
+        (r#"{"reflection_scale": 0}"#, "reflection_scale"),
+        (r#"{"refraction_scale": 1e12}"#, "refraction_scale"),
+        (
+            r#"{"sun_direction": [1, 2]}"#,
+            "expected an array of length 3 at line 1",
+        ),
+        // serde reads a sequence positionally; validation still names the field.
+        (r#"[1, 2, 3]"#, "distortion_strength"),
+    ] {
+        let e = WaterParams::from_json(json).unwrap_err().to_string();
+        assert!(e.contains(needle), "{json}: {e}");
+    }
+}
+
+#[test]
+fn gpu_errors_are_values_not_panics() {
+    let Some(ctx) = gpu() else { return };
+    let e = ctx
+        .checked(|| {
+            let _ = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("too big"),
+                size: ctx.device.limits().max_buffer_size + 4,
+                usage: wgpu::BufferUsages::VERTEX,
+                mapped_at_creation: false,
+            });
+            Ok(())
+        })
+        .unwrap_err();
+    assert!(matches!(e, water_core::HeadlessError::Gpu(_)), "{e}");
+}
+
+/// Renders into Rgba32Float, where colour is not clamped, and checks every value.
+fn assert_finite(ctx: &water_core::GpuContext, r: &mut HeadlessRenderer, f: &water_core::Frame, what: &str) {
+    r.render(ctx, f).unwrap_or_else(|e| panic!("{what}: {e}"));
+    let px = r.read_floats(ctx).unwrap();
+    let bad = px.iter().filter(|p| p.iter().any(|c| !c.is_finite())).count();
+    assert_eq!(bad, 0, "{what}: {bad} pixels are NaN or infinite");
+}
+
+fn field_at(field: &str, value: f32) -> WaterParams {
+    let mut json = serde_json::to_value(WaterParams::default()).unwrap();
+    json[field] = match json[field] {
+        serde_json::Value::Array(_) => serde_json::json!([value, value, value]),
+        _ => serde_json::json!(value),
+    };
+    serde_json::from_value(json).unwrap()
+}
+
+#[test]
+fn every_parameter_at_its_limits_keeps_the_frame_finite() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let camera = scene.default_camera(55.0);
+    let mut r = HeadlessRenderer::with_format(&ctx, &scene, 48, 32, wgpu::TextureFormat::Rgba32Float).unwrap();
+    for &(field, min, max) in RANGES {
+        for value in [min, max] {
+            // A zero sun direction is invalid by design; use the smallest valid one.
+            let value = if field == "sun_direction" && value == 0.0 {
+                0.01
+            } else {
+                value
+            };
+            let p = field_at(field, value);
+            assert_finite(
+                &ctx,
+                &mut r,
+                &frame(camera, p, DebugView::Final),
+                &format!("{field} = {value}"),
+            );
+        }
+    }
+    for pick in [0usize, 1] {
+        let mut json = serde_json::to_value(WaterParams::default()).unwrap();
+        for &(field, min, max) in RANGES {
+            let v = if pick == 0 { min } else { max };
+            json[field] = match json[field] {
+                serde_json::Value::Array(_) => serde_json::json!([v, v.max(0.01), v]),
+                _ => serde_json::json!(v),
+            };
+        }
+        let p: WaterParams = serde_json::from_value(json).unwrap();
+        p.validate().unwrap();
+        for view in DebugView::ALL {
+            assert_finite(
+                &ctx,
+                &mut r,
+                &frame(camera, p, view),
+                &format!("all at {}", ["min", "max"][pick]),
+            );
+        }
+    }
+}
+
+#[test]
+fn odd_cameras_render_finite_frames() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let mut r = HeadlessRenderer::with_format(&ctx, &scene, 48, 32, wgpu::TextureFormat::Rgba32Float).unwrap();
+    let base = scene.default_camera(55.0);
+    let waves = WaterParams {
+        wave_amplitude: 0.5,
+        ..WaterParams::default()
+    };
+    let cases = [
+        (
+            "below the water",
+            Vec3::new(0.0, -3.0, 10.0),
+            Vec3::new(0.0, 2.0, -20.0),
+        ),
+        ("at the water", Vec3::new(0.0, 0.0, 10.0), Vec3::new(0.0, 0.0, -20.0)),
+        ("straight down", Vec3::new(0.0, 20.0, 0.0), Vec3::new(0.0, 0.0, 0.0)),
+        ("straight up", Vec3::new(0.0, -2.0, 0.0), Vec3::new(0.0, 10.0, 0.0)),
+        ("very near", Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 1.0, -0.001)),
+        ("very far", Vec3::new(0.0, 5000.0, 90000.0), Vec3::new(0.0, 0.0, 0.0)),
+    ];
+    for (what, eye, target) in cases {
+        let mut camera = Camera { eye, target, ..base };
+        camera.fit_depth_range(&scene.bounds);
+        camera.validate().unwrap();
+        for p in [WaterParams::default(), waves] {
+            assert_finite(&ctx, &mut r, &frame(camera, p, DebugView::Final), what);
+        }
+    }
+}
+
+#[test]
+fn odd_output_sizes_render_and_read_back_unsheared() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let camera = scene.default_camera(55.0);
+    let f = frame(camera, WaterParams::paper(), DebugView::Final);
+    for (w, h) in [(1, 1), (37, 23), (2048, 8), (8, 2048)] {
+        let mut r = HeadlessRenderer::new(&ctx, &scene, w, h).unwrap();
+        r.render(&ctx, &f).unwrap();
+        let img = r.read_image(&ctx).unwrap();
+        assert_eq!(img.dimensions(), (w, h));
+        // The same frame through a format with another row padding agrees.
+        let mut rf = HeadlessRenderer::with_format(&ctx, &scene, w, h, wgpu::TextureFormat::Rgba32Float).unwrap();
+        rf.render(&ctx, &f).unwrap();
+        let floats = rf.read_floats(&ctx).unwrap();
+        let encode = |c: f32| {
+            let c = c.clamp(0.0, 1.0);
+            let s = if c <= 0.0031308 {
+                c * 12.92
+            } else {
+                1.055 * c.powf(1.0 / 2.4) - 0.055
+            };
+            (s * 255.0).round()
+        };
+        let worst = img
+            .pixels()
+            .zip(&floats)
+            .map(|(p, q)| (0..3).map(|c| (p[c] as f32 - encode(q[c])).abs()).fold(0.0, f32::max))
+            .fold(0.0, f32::max);
+        assert!(worst <= 2.0, "{w}x{h}: RGBA8 and float readbacks differ by {worst}");
+    }
+}
+
+/// Resident memory in bytes, from /proc.
+fn rss_bytes() -> Option<u64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096)
+}
+
+/// `cargo test --release -p water-core --test reliability soak -- --ignored --nocapture`
+#[test]
+#[ignore = "a 10,000-frame soak; run by hand, figures in the README"]
+fn soak_ten_thousand_frames_stays_flat() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let base = scene.default_camera(55.0);
+    let mut r = HeadlessRenderer::new(&ctx, &scene, 64, 64).unwrap();
+    let start = std::time::Instant::now();
+    let mut after_100 = 0;
+    for i in 0..10_000u32 {
+        let t = i as f32 / 60.0;
+        let p = WaterParams {
+            fresnel_power: 0.3 + (t * 0.7).sin().abs() * 3.0,
+            distortion_strength: 0.01 + 0.02 * (t * 1.3).cos().abs(),
+            wave_amplitude: if i % 500 < 250 { 0.0 } else { 0.3 },
+            sun_direction: [(t * 0.1).cos(), 0.3, (t * 0.1).sin()],
+            ..WaterParams::default()
+        };
+        let camera = Camera {
+            eye: base.eye + Vec3::new((t * 0.2).sin() * 10.0, (t * 0.3).sin() * 6.0, 0.0),
+            ..base
+        };
+        r.render(&ctx, &frame(camera, p, DebugView::ALL[(i / 1000) as usize % 2 * 4]))
+            .unwrap();
+        if i == 99 {
+            after_100 = rss_bytes().unwrap_or(0);
+        }
+    }
+    let end = rss_bytes().unwrap_or(0);
+    let growth = end as f64 / after_100 as f64 - 1.0;
+    println!(
+        "soak: 10000 frames in {:.1} s; RSS after 100 frames {:.1} MiB, at the end {:.1} MiB ({:+.2}%)",
+        start.elapsed().as_secs_f64(),
+        after_100 as f64 / 1048576.0,
+        end as f64 / 1048576.0,
+        growth * 100.0
+    );
+    assert!(growth.abs() <= 0.05, "resident memory grew {:.2}%", growth * 100.0);
+}
