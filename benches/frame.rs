@@ -54,6 +54,18 @@ fn main() {
             }
         }
     }
+    // GPU time per pass of the full frame, from the renderer's timestamp queries.
+    let mut gpu = None;
+    for i in 0..4 {
+        let frame = Frame {
+            camera,
+            params: WaterParams::default(),
+            time_seconds: i as f32 / 60.0,
+            view: DebugView::Final,
+        };
+        r.render(&ctx, &frame).expect("frame");
+        gpu = r.renderer.pass_timings();
+    }
     let full = median(&mut times[0]);
     let scene_only = median(&mut times[1]);
     println!("adapter: {}", ctx.adapter_description());
@@ -63,4 +75,14 @@ fn main() {
     println!("| full water frame | {full:.2} |");
     println!("| scene only | {scene_only:.2} |");
     println!("ratio full / scene: {:.2}x", full / scene_only);
+    if let Some(g) = gpu {
+        let ms = |v: Option<f32>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
+        println!(
+            "GPU ms per pass (full frame): reflection {}, refraction {}, scene {}, water {}",
+            ms(g.reflection_ms),
+            ms(g.refraction_ms),
+            ms(g.scene_ms),
+            ms(g.water_ms)
+        );
+    }
 }

@@ -146,6 +146,18 @@ fn bad_input_exits_2_with_one_error_line() {
     );
     assert_input_error(&["render", "--out", "/no/such/dir/x.png", "--size", "8x8"], "--out");
     assert_input_error(&["render", "--frobnicate"], "--frobnicate");
+    assert_input_error(&["render", "--out", o, "--eye", "nan,1,2"], "--eye");
+    assert_input_error(&["render", "--out", o, "--time", "soon"], "--time");
+    assert_input_error(&["render", "--out", o, "--fov-deg", "wide"], "--fov-deg");
+    assert_input_error(&["render", "--out", o, "--frames", "-3"], "--frames");
+    assert_input_error(
+        &["render", "--out", o, "--dudv", garbage.to_str().unwrap()],
+        "garbage.obj",
+    );
+    assert_input_error(
+        &["render", "--out", o, "--scene", tmp("").to_str().unwrap()],
+        "render-cli",
+    );
 }
 
 #[test]
