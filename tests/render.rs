@@ -400,3 +400,31 @@ fn gpu_timings_cover_the_passes_that_ran() {
         "no water passes in the scene view"
     );
 }
+
+#[test]
+fn replacing_the_maps_replaces_the_ripples() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let camera = scene.default_camera(55.0);
+    let mut r = HeadlessRenderer::new(&ctx, &scene, W, H).unwrap();
+    let shot = |r: &mut HeadlessRenderer, t: f32| {
+        let mut f = frame(camera, WaterParams::paper(), DebugView::Final);
+        f.time_seconds = t;
+        r.render(&ctx, &f).unwrap();
+        r.read_image(&ctx).unwrap()
+    };
+    let procedural = shot(&mut r, 1.0);
+    assert_ne!(procedural, shot(&mut r, 2.0), "procedural ripples move");
+    // Uniform maps: a constant offset and a constant normal, so nothing moves.
+    let dudv = image::RgbaImage::from_pixel(8, 8, image::Rgba([160, 100, 0, 255]));
+    let normal = image::RgbaImage::from_pixel(8, 8, image::Rgba([128, 128, 255, 255]));
+    r.renderer.set_dudv_map(&ctx.device, &ctx.queue, &dudv);
+    r.renderer.set_normal_map(&ctx.device, &ctx.queue, &normal);
+    let flat = shot(&mut r, 1.0);
+    assert!(mean_diff(&flat, &procedural, 0, H / 2, W, H) > 1.0, "the maps are used");
+    assert_eq!(
+        flat,
+        shot(&mut r, 2.0),
+        "constant maps: the water no longer changes with time"
+    );
+}

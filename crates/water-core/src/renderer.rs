@@ -641,6 +641,11 @@ impl WaterRenderer {
         refraction_scale: f32,
     ) {
         self.targets = Targets::new(device, size, reflection_scale, refraction_scale);
+        self.rebuild_bind_groups(device);
+    }
+
+    /// Rebuilds the bind groups that point at the targets and the maps.
+    fn rebuild_bind_groups(&mut self, device: &wgpu::Device) {
         let (w, r, f) = Self::size_bind_groups(
             device,
             &self.water_layout,
@@ -700,8 +705,7 @@ impl WaterRenderer {
     pub fn set_dudv_map(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, image: &image::RgbaImage) {
         let t = texture_from_image(device, queue, "water::dudv map", image, wgpu::TextureFormat::Rgba8Unorm);
         self.dudv_view = t.create_view(&Default::default());
-        let (a, b) = (self.targets.reflection_scale, self.targets.refraction_scale);
-        self.rebuild_size_dependent(device, self.targets.output_size, a, b);
+        self.rebuild_bind_groups(device);
     }
 
     /// Replaces the normal map (tangent-space, B up; tileable).
@@ -714,8 +718,7 @@ impl WaterRenderer {
             wgpu::TextureFormat::Rgba8Unorm,
         );
         self.normal_view = t.create_view(&Default::default());
-        let (a, b) = (self.targets.reflection_scale, self.targets.refraction_scale);
-        self.rebuild_size_dependent(device, self.targets.output_size, a, b);
+        self.rebuild_bind_groups(device);
     }
 
     /// Uploads a scene's buffers and material textures for this renderer
