@@ -131,16 +131,7 @@ pub fn push_box(
         ),
     ];
     for (n, quad) in faces {
-        let base = v.len() as u32;
-        for p in quad {
-            v.push(GpuVertex {
-                position: p.to_array(),
-                normal: GpuVertex::pack_normal(n),
-                color: GpuVertex::pack_color(color),
-                uv: [0.0, 0.0],
-            });
-        }
-        idx.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+        push_quad_vertices(v, idx, quad, n, color);
     }
     chunks.push(Chunk {
         first_index: first,
@@ -210,16 +201,8 @@ pub fn out_dir() -> PathBuf {
     d
 }
 
-/// A quad of one colour from four corners (counter-clockwise seen from above), its own chunk.
-pub fn push_quad(
-    v: &mut Vec<GpuVertex>,
-    idx: &mut Vec<u32>,
-    chunks: &mut Vec<Chunk>,
-    corners: [Vec3; 4],
-    color: [f32; 3],
-) {
-    let first = idx.len() as u32;
-    let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize();
+/// Appends the four vertices and two triangles of a flat quad.
+fn push_quad_vertices(v: &mut Vec<GpuVertex>, idx: &mut Vec<u32>, corners: [Vec3; 4], n: Vec3, color: [f32; 3]) {
     let base = v.len() as u32;
     for p in corners {
         v.push(GpuVertex {
@@ -230,9 +213,22 @@ pub fn push_quad(
         });
     }
     idx.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+}
+
+/// A quad of one colour from four corners (counter-clockwise seen from above), its own chunk.
+pub fn push_quad(
+    v: &mut Vec<GpuVertex>,
+    idx: &mut Vec<u32>,
+    chunks: &mut Vec<Chunk>,
+    corners: [Vec3; 4],
+    color: [f32; 3],
+) {
+    let first = idx.len() as u32;
+    let n = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize();
+    push_quad_vertices(v, idx, corners, n, color);
     chunks.push(Chunk {
         first_index: first,
-        index_count: 6,
+        index_count: idx.len() as u32 - first,
         bounds: Aabb::EMPTY,
         material: 0,
     });
