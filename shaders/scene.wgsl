@@ -64,12 +64,11 @@ fn shade_scene(in: FragmentIn) -> vec3<f32> {
         lit += albedo * sun_color * caustics * diffuse;
     }
     let distance = length(to_eye);
-    if (frame.mode.y > 0.5 && depth > 0.0) {
-        // Seen from under the water: fog with the water's colour.
-        let k = 1.0 - exp(-distance * frame.shading.w);
-        return mix(lit, frame.deep_color.rgb + frame.water_tint.rgb * 0.15, k);
-    }
-    return apply_haze(lit, distance);
+    // Seen from under the water: fog with the water's colour (a select, not
+    // an `if` on a uniform: see water.wgsl).
+    let k = 1.0 - exp(-distance * frame.shading.w);
+    let fogged = mix(lit, frame.deep_color.rgb + frame.water_tint.rgb * 0.15, k);
+    return select(apply_haze(lit, distance), fogged, (frame.mode.y > 0.5) & (depth > 0.0));
 }
 
 @vertex

@@ -6,6 +6,12 @@
 // the refraction depth (soft shore, Beer-Lambert absorption, damping in the
 // shallows), foreground rejection, edge fade, and the view from under water.
 // Needs common.wgsl before it.
+//
+// No `if` or loop here has a condition made only of uniforms: Mesa's
+// lavapipe (22.x, Debian 12) inlines such uniforms and recompiles the
+// shader each time the pipeline is bound, leaking the old one. Switches
+// on parameters are `select`s (a CPU rasterizer runs both sides of a
+// branch anyway); tests/reliability.rs and shaders.rs check this.
 
 @group(1) @binding(0) var reflection_texture: texture_2d<f32>;
 @group(1) @binding(1) var refraction_texture: texture_2d<f32>;
@@ -42,9 +48,7 @@ fn gerstner(xz: vec2<f32>, t: f32) -> Displaced {
     let amplitude = frame.waves.x;
     var p = vec3<f32>(xz.x, frame.water.x, xz.y);
     var n = vec3<f32>(0.0, 1.0, 0.0);
-    if (amplitude <= 0.0) {
-        return Displaced(p, n);
-    }
+    // With no amplitude every term below is zero: a flat plane.
     for (var i = 0u; i < 4u; i++) {
         let w = WAVES[i];
         let d = normalize(w.xy);
@@ -52,7 +56,7 @@ fn gerstner(xz: vec2<f32>, t: f32) -> Displaced {
         let a = amplitude * w.w;
         let omega = sqrt(9.81 * k);
         let phase = k * dot(d, xz) - omega * t;
-        let q = frame.waves.z / (k * a * 4.0);
+        let q = frame.waves.z / max(k * a * 4.0, 1e-6);
         let c = cos(phase);
         let s = sin(phase);
         p += vec3<f32>(q * a * d.x * c, a * s, q * a * d.y * c);
@@ -183,66 +187,53 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     let fade_width = frame.absorption.w;
     let edge_fade = select(1.0, smoothstep(0.0, fade_width, min(edge.x, edge.y)), fade_width > 0.0);
     let offset = r.offset * shallow * edge_fade;
-    var uv_refraction = keep_inside(uv + offset);
+    let distorted_uv = keep_inside(uv + offset);
     // Foreground rejection: a distorted lookup landing on something in front
     // of the water falls back to the undistorted one.
-    if (frame.depth.w > 0.5 && !below && nearest_depth(refraction_depth, uv_refraction) < surface_z) {
-        uv_refraction = uv;
-    }
-    var uv_reflection = keep_inside(uv + offset);
+    let reject = frame.depth.w > 0.5;
+    let refraction_blocked = nearest_depth(refraction_depth, distorted_uv) < surface_z;
+    let uv_refraction = select(distorted_uv, uv, reject & !below & refraction_blocked);
     // Likewise in the mirror: mirrored geometry nearer than the surface stands
     // between the mirrored eye and the plane, so it is not what this pixel reflects.
-    if (frame.depth.w > 0.5 && nearest_depth(reflection_depth, uv_reflection) < surface_z) {
-        uv_reflection = uv;
-    }
+    let reflection_blocked = nearest_depth(reflection_depth, distorted_uv) < surface_z;
+    let uv_reflection = select(distorted_uv, uv, reject & reflection_blocked);
     let reflection = textureSample(reflection_texture, screen_sampler, uv_reflection).rgb;
     var refraction = textureSample(refraction_texture, screen_sampler, uv_refraction).rgb;
     let undisturbed = textureSample(refraction_texture, screen_sampler, uv).rgb;
 
     // Beer-Lambert: light from the bed is absorbed per channel, the deep
     // colour scattered in.
-    if (!below) {
-        let transmittance = exp(-frame.absorption.rgb * water_depth);
-        refraction = refraction * transmittance + frame.deep_color.rgb * (1.0 - transmittance);
-    }
+    // (From below, water_depth is "bottomless" and the fog does this instead.)
+    let transmittance = select(exp(-frame.absorption.rgb * water_depth), vec3<f32>(1.0), below);
+    refraction = refraction * transmittance + frame.deep_color.rgb * (1.0 - transmittance);
     refraction = mix(refraction, frame.water_tint.rgb, frame.water_tint.w);
 
     let n_dot_v = dot(n, v);
-    var f = select(fresnel_power(n_dot_v, frame.optics.x), 1.0 - schlick_reflectance(n_dot_v), frame.shading.y > 0.5);
-    if (below) {
-        // Snell's window: beyond the critical angle (sin > 1/1.33) total
-        // internal reflection shows only the mirrored underwater world.
-        let sin_t = 1.333 * sqrt(max(1.0 - n_dot_v * n_dot_v, 0.0));
-        f = select(f, 0.0, sin_t >= 1.0);
-    }
-
-    let view_mode = frame.mode.x;
-    if (view_mode > 0.5 && view_mode < 1.5) {
-        return vec4<f32>(encode_output(vec3<f32>(f)), 1.0);
-    }
-    if (view_mode > 1.5 && view_mode < 2.5) {
-        return vec4<f32>(encode_output(vec3<f32>(min(water_depth / 10.0, 1.0))), 1.0);
-    }
-    if (view_mode > 2.5) {
-        return vec4<f32>(encode_output(n * 0.5 + 0.5), 1.0);
-    }
+    let f_above = select(fresnel_power(n_dot_v, frame.optics.x), 1.0 - schlick_reflectance(n_dot_v), frame.shading.y > 0.5);
+    // Snell's window: from below, beyond the critical angle (sin > 1/1.33)
+    // total internal reflection shows only the mirrored underwater world.
+    let sin_t = 1.333 * sqrt(max(1.0 - n_dot_v * n_dot_v, 0.0));
+    let f = select(f_above, 0.0, below & (sin_t >= 1.0));
 
     let l = frame.sun_dir_time.xyz;
     let shininess = frame.optics.y;
-    var highlight = pow(max(dot(reflect(-l, n), v), 0.0), shininess);
-    if (frame.shading.z > 0.5) {
-        highlight = pow(max(dot(n, normalize(l + v)), 0.0), shininess * 4.0);
-    }
+    let phong = pow(max(dot(reflect(-l, n), v), 0.0), shininess);
+    let blinn = pow(max(dot(n, normalize(l + v)), 0.0), shininess * 4.0);
+    let highlight = select(phong, blinn, frame.shading.z > 0.5);
     let sun_up = smoothstep(-0.02, 0.05, l.y) * select(1.0, 0.0, below);
     let specular = frame.sun_color_specular.rgb * frame.sun_color_specular.w * highlight * sun_up * shallow;
 
-    var color = mix(reflection, refraction, f) + specular;
-    if (below) {
-        let k = 1.0 - exp(-eye_distance * frame.shading.w);
-        color = mix(color, frame.deep_color.rgb + frame.water_tint.rgb * 0.15, k);
-    } else {
-        // Soft shoreline: the surface fades into the undistorted refraction.
-        color = mix(undisturbed, color, shallow);
-    }
+    let lit = mix(reflection, refraction, f) + specular;
+    let fog = 1.0 - exp(-eye_distance * frame.shading.w);
+    let from_below = mix(lit, frame.deep_color.rgb + frame.water_tint.rgb * 0.15, fog);
+    // Soft shoreline: the surface fades into the undistorted refraction.
+    let from_above = mix(undisturbed, lit, shallow);
+    var color = select(from_above, from_below, below);
+
+    // Debug views (0 final, 1 Fresnel, 2 depth, 3 normals).
+    let view_mode = frame.mode.x;
+    color = select(color, vec3<f32>(f), (view_mode > 0.5) & (view_mode < 1.5));
+    color = select(color, vec3<f32>(min(water_depth / 10.0, 1.0)), (view_mode > 1.5) & (view_mode < 2.5));
+    color = select(color, n * 0.5 + 0.5, view_mode > 2.5);
     return vec4<f32>(encode_output(color), 1.0);
 }

@@ -97,4 +97,210 @@ mod tests {
             }
         }
     }
+
+    /// What a value depends on, from least to most.
+    #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Debug)]
+    enum Dep {
+        Constant,
+        Uniform,
+        Varying,
+    }
+
+    struct DepScan<'a> {
+        module: &'a naga::Module,
+        function: &'a naga::Function,
+        locals: std::collections::HashMap<naga::Handle<naga::LocalVariable>, Dep>,
+    }
+
+    impl DepScan<'_> {
+        fn expr(&self, h: naga::Handle<naga::Expression>) -> Dep {
+            use naga::Expression as E;
+            let all =
+                |hs: &[naga::Handle<naga::Expression>]| hs.iter().map(|&h| self.expr(h)).max().unwrap_or(Dep::Constant);
+            match &self.function.expressions[h] {
+                E::Literal(_) | E::Constant(_) | E::Override(_) | E::ZeroValue(_) => Dep::Constant,
+                E::GlobalVariable(g) => match self.module.global_variables[*g].space {
+                    naga::AddressSpace::Uniform => Dep::Uniform,
+                    _ => Dep::Varying,
+                },
+                E::LocalVariable(l) => self.locals.get(l).copied().unwrap_or(Dep::Constant),
+                E::Load { pointer } => self.expr(*pointer),
+                E::AccessIndex { base, .. } => self.expr(*base),
+                E::Access { base, index } => all(&[*base, *index]),
+                E::Splat { value, .. } => self.expr(*value),
+                E::Swizzle { vector, .. } => self.expr(*vector),
+                E::Compose { components, .. } => all(components),
+                E::Unary { expr, .. } | E::As { expr, .. } => self.expr(*expr),
+                E::Binary { left, right, .. } => all(&[*left, *right]),
+                E::Select {
+                    condition,
+                    accept,
+                    reject,
+                } => all(&[*condition, *accept, *reject]),
+                E::Relational { argument, .. } => self.expr(*argument),
+                E::Math {
+                    arg, arg1, arg2, arg3, ..
+                } => {
+                    let rest: Vec<_> = [arg1, arg2, arg3].into_iter().flatten().copied().collect();
+                    self.expr(*arg).max(all(&rest))
+                }
+                // Arguments, call results, texture reads, builtins...
+                _ => Dep::Varying,
+            }
+        }
+
+        /// A local depends on its initialiser and on everything stored into it.
+        fn settle_locals(&mut self) {
+            loop {
+                let mut changed = false;
+                let mut stores = Vec::new();
+                collect_stores(&self.function.body, &mut stores);
+                for (l, var) in self.function.local_variables.iter() {
+                    let mut d = var.init.map_or(Dep::Constant, |i| self.expr(i));
+                    for &(pointer, value) in &stores {
+                        if self.root_local(pointer) == Some(l) {
+                            d = d.max(self.expr(value));
+                        }
+                    }
+                    if self.locals.get(&l) != Some(&d) {
+                        self.locals.insert(l, d);
+                        changed = true;
+                    }
+                }
+                if !changed {
+                    return;
+                }
+            }
+        }
+
+        fn root_local(&self, mut h: naga::Handle<naga::Expression>) -> Option<naga::Handle<naga::LocalVariable>> {
+            loop {
+                match &self.function.expressions[h] {
+                    naga::Expression::LocalVariable(l) => return Some(*l),
+                    naga::Expression::Access { base, .. } | naga::Expression::AccessIndex { base, .. } => h = *base,
+                    _ => return None,
+                }
+            }
+        }
+
+        fn branches(&self, block: &naga::Block, out: &mut Vec<naga::Handle<naga::Expression>>) {
+            for s in block.iter() {
+                match s {
+                    naga::Statement::Block(b) => self.branches(b, out),
+                    naga::Statement::If {
+                        condition,
+                        accept,
+                        reject,
+                    } => {
+                        out.push(*condition);
+                        self.branches(accept, out);
+                        self.branches(reject, out);
+                    }
+                    naga::Statement::Switch { selector, cases } => {
+                        out.push(*selector);
+                        for c in cases {
+                            self.branches(&c.body, out);
+                        }
+                    }
+                    naga::Statement::Loop {
+                        body,
+                        continuing,
+                        break_if,
+                    } => {
+                        out.extend(*break_if);
+                        self.branches(body, out);
+                        self.branches(continuing, out);
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+
+    fn collect_stores(
+        block: &naga::Block,
+        out: &mut Vec<(naga::Handle<naga::Expression>, naga::Handle<naga::Expression>)>,
+    ) {
+        for s in block.iter() {
+            match s {
+                naga::Statement::Store { pointer, value } => out.push((*pointer, *value)),
+                naga::Statement::Block(b) => collect_stores(b, out),
+                naga::Statement::If { accept, reject, .. } => {
+                    collect_stores(accept, out);
+                    collect_stores(reject, out);
+                }
+                naga::Statement::Switch { cases, .. } => cases.iter().for_each(|c| collect_stores(&c.body, out)),
+                naga::Statement::Loop { body, continuing, .. } => {
+                    collect_stores(body, out);
+                    collect_stores(continuing, out);
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Branch and loop conditions made only of uniform buffer values (and
+    /// constants), per function. Mesa's lavapipe 22.x inlines such uniforms
+    /// and recompiles the shader at every bind without freeing the old one
+    /// (1.6 MiB per frame here), so switches on parameters must be `select`s.
+    /// Conditions reached through a function argument are not followed.
+    fn uniform_only_branches(module: &naga::Module) -> Vec<String> {
+        let functions = module
+            .functions
+            .iter()
+            .map(|(_, f)| f)
+            .chain(module.entry_points.iter().map(|e| &e.function));
+        let mut found = Vec::new();
+        for function in functions {
+            let mut scan = DepScan {
+                module,
+                function,
+                locals: Default::default(),
+            };
+            scan.settle_locals();
+            let mut conditions = Vec::new();
+            scan.branches(&function.body, &mut conditions);
+            for c in conditions {
+                if scan.expr(c) == Dep::Uniform {
+                    found.push(format!(
+                        "{}: {:?}",
+                        function.name.as_deref().unwrap_or("?"),
+                        function.expressions[c]
+                    ));
+                }
+            }
+        }
+        found
+    }
+
+    #[test]
+    fn no_branch_or_loop_depends_only_on_uniforms() {
+        for (name, src) in ALL {
+            let (module, _) = validate(name, src);
+            let found = uniform_only_branches(&module);
+            assert!(found.is_empty(), "{name}: conditions on uniforms alone: {found:?}");
+        }
+    }
+
+    #[test]
+    fn the_uniform_branch_check_finds_them() {
+        let src = concat!(
+            include_str!("../shaders/common.wgsl"),
+            "
+@fragment fn a(@location(0) x: f32) -> @location(0) vec4<f32> {
+    var c = x;
+    if (frame.mode.x > 0.5 && x > 0.0) { c = 1.0; }
+    for (var i = 0u; i < u32(frame.waves.w); i++) { c += 1.0; }
+    if (x > frame.mode.y) { c = 2.0; }
+    var m = frame.mode.z;
+    if (m > 1.0) { c = 3.0; }
+    return vec4<f32>(c);
+}"
+        );
+        let (module, _) = validate("probe", src);
+        let found = uniform_only_branches(&module);
+        // The `&&`'s left side, the loop bound and the local holding a uniform;
+        // not the comparison with the varying.
+        assert_eq!(found.len(), 3, "{found:#?}");
+    }
 }
