@@ -250,6 +250,7 @@ fn normal_maps_break_the_highlight_into_glints() {
         underwater_fog: 0.0,
         normal_map_strength: 0.0,
         normal_flatness: WaterParams::default().normal_flatness,
+        offscreen_detail: water_core::OffscreenDetail::Full,
         ..still(WaterParams::default())
     });
     assert_eq!(paper_look, zero);

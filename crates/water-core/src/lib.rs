@@ -7,10 +7,15 @@
 //!    water plane `y = h`, clipped to keep `y > h`, into its own colour + depth;
 //! 2. a **refraction** pass: the scene clipped to keep `y < h`, into its own
 //!    colour + depth;
-//! 3. the **main** pass: the scene and sky into the caller's target;
-//! 4. the **water** pass: projective lookups of both textures offset by a
+//! 3. the **water** pass: projective lookups of both textures offset by a
 //!    scrolling DU/DV map, `F = (N·V)^r`, a Phong highlight `L`, and
-//!    `mix(reflection, refraction, F) + L`, depth-tested against the scene.
+//!    `mix(reflection, refraction, F) + L`, into the caller's target,
+//!    writing depth;
+//! 4. the **main** pass: the scene and sky, depth-tested against the water
+//!    (so what lies under the surface is never shaded twice).
+//!
+//! The offscreen passes draw a coarser mesh ([`OffscreenDetail`], [`lod`]),
+//! and every pass draws only the chunks it can see, nearest first.
 //!
 //! Clipping uses hardware clip distances where the device has
 //! `Features::CLIP_DISTANCES`, else `discard` ([`ClipMode`]).
@@ -47,6 +52,7 @@ pub mod culling;
 pub mod gpu_timer;
 pub mod gpu_types;
 pub mod headless;
+pub mod lod;
 pub mod maps;
 pub mod mirror;
 mod noise;
@@ -65,7 +71,7 @@ pub use headless::{
 };
 pub use maps::TextureError;
 pub use obj::{SceneError, load_obj};
-pub use params::{ClipMode, FresnelModel, ParamsError, SpecularModel, WaterParams};
-pub use renderer::{DebugView, Frame, GpuScene, RenderError, WaterRenderer};
+pub use params::{ClipMode, FresnelModel, OffscreenDetail, ParamsError, SpecularModel, WaterParams};
+pub use renderer::{DebugView, Frame, GpuScene, RenderError, RenderTuning, WaterRenderer};
 pub use scene::{Aabb, Scene};
 pub use terrain::builtin_scene;

@@ -3,7 +3,7 @@
 
 use crate::gpu_types::GpuVertex;
 use crate::maps::{TextureError, decode_image};
-use crate::scene::{Aabb, Chunk, Material, Scene};
+use crate::scene::{Aabb, Chunk, Material, Scene, TRIANGLES_PER_CHUNK, split_spatially};
 use crate::terrain::terrain_color;
 use glam::Vec3;
 use std::path::{Path, PathBuf};
@@ -331,16 +331,19 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
                 uv,
             });
         }
-        let first = indices.len() as u32;
-        for t in &tris {
-            indices.extend(t.iter().map(|&i| base + i));
+        // Chunks of nearby triangles, so each pass culls what it cannot see.
+        for group in split_spatially(|i| pos(i as usize), &tris, TRIANGLES_PER_CHUNK) {
+            let first = indices.len() as u32;
+            for t in &group {
+                indices.extend(t.iter().map(|&i| base + i));
+            }
+            chunks.push(Chunk {
+                first_index: first,
+                index_count: indices.len() as u32 - first,
+                bounds: Aabb::EMPTY,
+                material: material_index,
+            });
         }
-        chunks.push(Chunk {
-            first_index: first,
-            index_count: indices.len() as u32 - first,
-            bounds: Aabb::EMPTY,
-            material: material_index,
-        });
     }
     if skipped > 0 {
         warnings.push(format!(
@@ -417,5 +420,37 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("oob.obj"), "{e}");
+    }
+
+    #[test]
+    fn large_meshes_are_split_into_spatial_chunks_with_their_levels() {
+        // A 100 x 100 grid: 20,000 triangles in one object.
+        let n = 100;
+        let mut text = String::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                text += &format!("v {i} {} {j}\n", ((i * 7 + j * 3) % 5) as f32 * 0.1);
+            }
+        }
+        for j in 0..n {
+            for i in 0..n {
+                let a = j * (n + 1) + i + 1;
+                let (b, c, d) = (a + 1, a + n + 1, a + n + 2);
+                text += &format!("f {a} {c} {b}\nf {b} {c} {d}\n");
+            }
+        }
+        let s = load_obj_bytes(text.as_bytes(), "grid.obj", Path::new(".")).unwrap();
+        assert_eq!(s.triangle_count(), 20_000);
+        assert!(s.chunks.len() >= 4, "{} chunks", s.chunks.len());
+        let total: u32 = s.chunks.iter().map(|c| c.index_count).sum();
+        assert_eq!(total as usize, s.indices.len());
+        for c in &s.chunks {
+            assert!(c.bounds.size().x < 60.0 && c.bounds.size().z < 60.0, "{:?}", c.bounds);
+        }
+        // Coarser levels exist for every chunk and have fewer triangles.
+        for level in &s.lods {
+            assert_eq!(level.ranges.len(), s.chunks.len());
+            assert!(level.indices.len() < s.indices.len() / 2);
+        }
     }
 }

@@ -49,6 +49,43 @@ pub enum SpecularModel {
     Blinn,
 }
 
+/// Mesh detail of the reflection and refraction passes (their pictures are
+/// distorted and blurred by the water, so a coarser mesh rarely shows).
+/// The main pass always draws the full mesh. See [`crate::lod`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OffscreenDetail {
+    /// The full mesh (the paper's).
+    Full,
+    /// Vertices clustered in cubes two mean edges wide: about a quarter of the triangles.
+    #[default]
+    Half,
+    /// Cubes four mean edges wide: about a sixteenth of the triangles.
+    Quarter,
+}
+
+impl OffscreenDetail {
+    pub const ALL: [OffscreenDetail; 3] = [OffscreenDetail::Full, OffscreenDetail::Half, OffscreenDetail::Quarter];
+
+    /// The JSON / command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            OffscreenDetail::Full => "full",
+            OffscreenDetail::Half => "half",
+            OffscreenDetail::Quarter => "quarter",
+        }
+    }
+
+    /// The level of detail: 0 for the full mesh.
+    pub fn level(self) -> usize {
+        match self {
+            OffscreenDetail::Full => 0,
+            OffscreenDetail::Half => 1,
+            OffscreenDetail::Quarter => 2,
+        }
+    }
+}
+
 /// Every tunable of the water. JSON field names are part of the public
 /// contract; missing fields take their defaults, unknown fields are an error.
 ///
@@ -88,6 +125,8 @@ pub struct WaterParams {
     pub refraction_scale: f32,
     /// Clipping strategy of the offscreen passes.
     pub clip_mode: ClipMode,
+    /// Mesh detail of the offscreen passes.
+    pub offscreen_detail: OffscreenDetail,
     /// Metres the clip planes are moved past the water plane to hide the seam
     /// at the waterline (reflection keeps `y > h - offset`, refraction keeps
     /// `y < h + offset`). Range -10..=10.
@@ -145,6 +184,7 @@ impl Default for WaterParams {
             reflection_scale: 0.5,
             refraction_scale: 0.5,
             clip_mode: ClipMode::Auto,
+            offscreen_detail: OffscreenDetail::Half,
             clip_offset: 0.1,
             normal_map_strength: 0.6,
             specular_model: SpecularModel::Phong,
@@ -344,6 +384,7 @@ impl WaterParams {
             wave_amplitude: 0.0,
             caustic_strength: 0.0,
             underwater_fog: 0.0,
+            offscreen_detail: OffscreenDetail::Full,
             ..Self::default()
         }
     }

@@ -6,6 +6,7 @@ use crate::camera::{Camera, CameraError};
 use crate::culling::{Frustum, reaches_positive_side};
 use crate::gpu_timer::{GpuTimer, Pass, PassTimings};
 use crate::gpu_types::*;
+use crate::lod::LOD_LEVELS;
 use crate::maps;
 use crate::mirror::{NO_CLIP_PLANE, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
 use crate::params::{ClipMode, FresnelModel, ParamsError, SpecularModel, WaterParams};
@@ -99,7 +100,8 @@ pub enum RenderError {
 pub fn check_scene(device: &wgpu::Device, scene: &Scene) -> Result<(), RenderError> {
     let limit = device.limits().max_buffer_size;
     let vertex_bytes = std::mem::size_of_val(scene.vertices.as_slice()) as u64;
-    let index_bytes = std::mem::size_of_val(scene.indices.as_slice()) as u64;
+    let lod_indices: usize = scene.lods.iter().map(|l| l.indices.len()).sum();
+    let index_bytes = ((scene.indices.len() + lod_indices) * std::mem::size_of::<u32>()) as u64;
     if scene.indices.is_empty() || scene.vertices.is_empty() {
         return Err(RenderError::EmptyScene);
     }
@@ -128,6 +130,8 @@ pub struct GpuScene {
     vertex_buffer: wgpu::Buffer,
     index_buffer: wgpu::Buffer,
     chunks: Vec<Chunk>,
+    /// Each chunk's `(first index, count)` in `index_buffer` at every level of detail.
+    chunk_ranges: Vec<[(u32, u32); LOD_LEVELS]>,
     material_bind_groups: Vec<wgpu::BindGroup>,
     bounds: Aabb,
     water_extent: [f32; 4],
@@ -141,6 +145,32 @@ impl GpuScene {
     pub fn chunk_count(&self) -> usize {
         self.chunks.len()
     }
+
+    /// Triangles drawn for the whole scene at a level of detail (0: full).
+    pub fn triangles_at_level(&self, level: usize) -> u64 {
+        let level = level.min(LOD_LEVELS - 1);
+        self.chunk_ranges.iter().map(|r| u64::from(r[level].1 / 3)).sum()
+    }
+}
+
+/// The scene's index list followed by each coarser level's, and each
+/// chunk's range in it per level. A level that is missing or does not match
+/// the chunks falls back to the full mesh.
+fn concatenated_indices(scene: &Scene) -> (Vec<u32>, Vec<[(u32, u32); LOD_LEVELS]>) {
+    let full: Vec<(u32, u32)> = scene.chunks.iter().map(|c| (c.first_index, c.index_count)).collect();
+    let mut indices = scene.indices.clone();
+    let mut ranges: Vec<[(u32, u32); LOD_LEVELS]> = full.iter().map(|&r| [r; LOD_LEVELS]).collect();
+    for level in 1..LOD_LEVELS {
+        let Some(lod) = scene.lods.get(level - 1).filter(|l| l.ranges.len() == full.len()) else {
+            continue;
+        };
+        let base = indices.len() as u32;
+        indices.extend_from_slice(&lod.indices);
+        for (chunk, &(first, count)) in ranges.iter_mut().zip(&lod.ranges) {
+            chunk[level] = (base + first, count);
+        }
+    }
+    (indices, ranges)
 }
 
 struct Pipelines {
@@ -160,6 +190,29 @@ struct Visibility {
     main: Vec<u32>,
     water_in_view: bool,
     eye_below_water: bool,
+}
+
+/// Switches for the renderer's optimisations, so benchmarks and tests can
+/// compare a frame with and without each. The defaults (all on) are what
+/// an application wants; none changes the picture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderTuning {
+    /// Draw only the chunks each pass can see (its frustum, its side of the plane).
+    pub cull_chunks: bool,
+    /// Draw each pass's chunks nearest first, so hidden terrain fails the depth test before shading.
+    pub front_to_back: bool,
+    /// Draw the water before the scene in the main target, so the lake bed under it is not shaded.
+    pub water_first: bool,
+}
+
+impl Default for RenderTuning {
+    fn default() -> Self {
+        Self {
+            cull_chunks: true,
+            front_to_back: true,
+            water_first: true,
+        }
+    }
 }
 
 /// The planar water renderer. See the crate docs for the frame it draws.
@@ -186,6 +239,8 @@ pub struct WaterRenderer {
     visibility: Visibility,
     timer: Option<GpuTimer>,
     water_grid_cells: u32,
+    offscreen_level: usize,
+    tuning: RenderTuning,
 }
 
 /// Cells per side of the water grid when Gerstner waves are on.
@@ -500,7 +555,7 @@ impl WaterRenderer {
                     fs: "fs_water",
                     format: output_format,
                     vertex: false,
-                    depth: Some((wgpu::CompareFunction::Less, false)),
+                    depth: Some((wgpu::CompareFunction::Less, true)),
                 },
             ),
         };
@@ -573,6 +628,8 @@ impl WaterRenderer {
             visibility: Visibility::default(),
             timer: GpuTimer::new(device, queue),
             water_grid_cells: 1,
+            offscreen_level: 0,
+            tuning: RenderTuning::default(),
         })
     }
 
@@ -730,6 +787,7 @@ impl WaterRenderer {
         scene: &Scene,
     ) -> Result<GpuScene, RenderError> {
         check_scene(device, scene)?;
+        let (indices, chunk_ranges) = concatenated_indices(scene);
         let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("water::scene vertices"),
             contents: bytemuck::cast_slice(&scene.vertices),
@@ -737,7 +795,7 @@ impl WaterRenderer {
         });
         let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("water::scene indices"),
-            contents: bytemuck::cast_slice(&scene.indices),
+            contents: bytemuck::cast_slice(&indices),
             usage: wgpu::BufferUsages::INDEX,
         });
         let white = image::RgbaImage::from_pixel(1, 1, image::Rgba([255; 4]));
@@ -796,6 +854,7 @@ impl WaterRenderer {
             vertex_buffer,
             index_buffer,
             chunks,
+            chunk_ranges,
             material_bind_groups,
             bounds: scene.bounds,
             water_extent: scene.water_extent(),
@@ -828,6 +887,7 @@ impl WaterRenderer {
             self.rebuild_size_dependent(device, self.targets.output_size, p.reflection_scale, p.refraction_scale);
         }
         self.view = frame.view;
+        self.offscreen_level = p.offscreen_detail.level();
         // Flat water is one quad; waves need a grid.
         self.water_grid_cells = if p.wave_amplitude > 0.0 { WAVE_GRID_CELLS } else { 1 };
 
@@ -926,8 +986,15 @@ impl WaterRenderer {
         vis.reflection.clear();
         vis.refraction.clear();
         vis.main.clear();
+        let cull = self.tuning.cull_chunks;
         for (i, c) in scene.chunks.iter().enumerate() {
             let i = i as u32;
+            if !cull {
+                vis.main.push(i);
+                vis.refraction.push(i);
+                vis.reflection.push(i);
+                continue;
+            }
             if main_frustum.intersects(&c.bounds) {
                 vis.main.push(i);
                 if reaches_positive_side(refract_plane, &c.bounds) {
@@ -938,11 +1005,34 @@ impl WaterRenderer {
                 vis.reflection.push(i);
             }
         }
+        // Front to back, so the depth test rejects hidden terrain before it is shaded.
+        let mirrored_eye = mirror.transform_point3(camera.eye);
+        let by_distance = |eye: Vec3| {
+            move |a: &u32, b: &u32| {
+                let d = |i: &u32| scene.chunks[*i as usize].bounds.center().distance_squared(eye);
+                d(a).total_cmp(&d(b))
+            }
+        };
+        if self.tuning.front_to_back {
+            vis.main.sort_unstable_by(by_distance(camera.eye));
+            vis.refraction.sort_unstable_by(by_distance(camera.eye));
+            vis.reflection.sort_unstable_by(by_distance(mirrored_eye));
+        }
         let passes = self.passes_to_run();
         if let Some(timer) = &mut self.timer {
             timer.begin_frame(device, passes);
         }
         Ok(())
+    }
+
+    /// The optimisations in use.
+    pub fn tuning(&self) -> RenderTuning {
+        self.tuning
+    }
+
+    /// Switches optimisations on or off (from the next `prepare`).
+    pub fn set_tuning(&mut self, tuning: RenderTuning) {
+        self.tuning = tuning;
     }
 
     /// Which of (reflection, refraction, scene, water) this frame records.
@@ -964,7 +1054,7 @@ impl WaterRenderer {
         self.timer.as_ref().and_then(GpuTimer::latest)
     }
 
-    fn draw_chunks(&self, pass: &mut wgpu::RenderPass<'_>, scene: &GpuScene, visible: &[u32]) {
+    fn draw_chunks(&self, pass: &mut wgpu::RenderPass<'_>, scene: &GpuScene, visible: &[u32], level: usize) {
         pass.set_vertex_buffer(0, scene.vertex_buffer.slice(..));
         pass.set_index_buffer(scene.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
         let mut bound = u32::MAX;
@@ -978,7 +1068,10 @@ impl WaterRenderer {
                 }
                 bound = c.material;
             }
-            pass.draw_indexed(c.first_index..c.first_index + c.index_count, 0, 0..1);
+            let (first, count) = scene.chunk_ranges.get(i as usize).map_or((0, 0), |r| r[level]);
+            if count > 0 {
+                pass.draw_indexed(first..first + count, 0, 0..1);
+            }
         }
     }
 
@@ -993,6 +1086,7 @@ impl WaterRenderer {
         scene: &GpuScene,
         offscreen: bool,
         sky: bool,
+        keep: bool,
     ) {
         let pass_kind = match view_index {
             VIEW_REFLECTION => Pass::Reflection,
@@ -1027,14 +1121,22 @@ impl WaterRenderer {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
+                    load: if keep {
+                        wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(clear)
+                    },
                     store: wgpu::StoreOp::Store,
                 },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: depth,
                 depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
+                    load: if keep {
+                        wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(1.0)
+                    },
                     store: wgpu::StoreOp::Store,
                 }),
                 stencil_ops: None,
@@ -1051,7 +1153,8 @@ impl WaterRenderer {
         let offset = (view_index * UNIFORM_ALIGN) as u32;
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &self.frame_bind_group, &[offset]);
-        self.draw_chunks(&mut pass, scene, visible);
+        let level = if offscreen { self.offscreen_level } else { 0 };
+        self.draw_chunks(&mut pass, scene, visible, level);
         if sky {
             pass.set_pipeline(if offscreen {
                 &self.pipelines.sky_offscreen
@@ -1082,7 +1185,10 @@ impl WaterRenderer {
         self.blitter.draw(&mut pass, source);
     }
 
-    fn water_pass(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView) {
+    /// The water surface, first into the cleared main target: it writes
+    /// depth, so the scene drawn after it is not shaded where the water
+    /// hides it (the lake bed).
+    fn water_pass(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView, keep: bool) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("water::water pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -1090,14 +1196,22 @@ impl WaterRenderer {
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
+                    load: if keep {
+                        wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(wgpu::Color::BLACK)
+                    },
                     store: wgpu::StoreOp::Store,
                 },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.targets.main_depth_view,
                 depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
+                    load: if keep {
+                        wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(1.0)
+                    },
                     store: wgpu::StoreOp::Store,
                 }),
                 stencil_ops: None,
@@ -1127,6 +1241,7 @@ impl WaterRenderer {
                 scene,
                 true,
                 true,
+                false,
             );
             self.scene_pass(
                 encoder,
@@ -1137,12 +1252,18 @@ impl WaterRenderer {
                 scene,
                 true,
                 self.visibility.eye_below_water,
+                false,
             );
         }
         match self.view {
             DebugView::Reflection => self.blit_pass(encoder, target, &self.blit_reflection),
             DebugView::Refraction => self.blit_pass(encoder, target, &self.blit_refraction),
             _ => {}
+        }
+        // Water first: the scene after it is depth-tested against the surface.
+        let water_first = self.tuning.water_first;
+        if water && water_first {
+            self.water_pass(encoder, target, false);
         }
         if main {
             self.scene_pass(
@@ -1154,10 +1275,11 @@ impl WaterRenderer {
                 scene,
                 false,
                 true,
+                water && water_first,
             );
         }
-        if water {
-            self.water_pass(encoder, target);
+        if water && !water_first {
+            self.water_pass(encoder, target, main);
         }
         if let Some(timer) = &self.timer {
             timer.resolve(encoder);

@@ -2,6 +2,7 @@
 
 use crate::camera::Camera;
 use crate::gpu_types::GpuVertex;
+use crate::lod::{self, LodLevel};
 use glam::Vec3;
 
 /// Axis-aligned bounding box.
@@ -58,6 +59,36 @@ impl Aabb {
     }
 }
 
+/// Triangles per chunk that [`split_spatially`] aims for.
+pub const TRIANGLES_PER_CHUNK: usize = 4096;
+
+/// Splits triangles into groups by where their centroids fall on a square
+/// grid over their XZ extent, about `target` triangles per group (at most
+/// 32 x 32 groups), so culling can skip what a pass cannot see. Empty
+/// groups are left out; the order within a group is kept.
+pub fn split_spatially(position: impl Fn(u32) -> Vec3, tris: &[[u32; 3]], target: usize) -> Vec<Vec<[u32; 3]>> {
+    let centroid = |t: &[u32; 3]| (position(t[0]) + position(t[1]) + position(t[2])) / 3.0;
+    let cells = ((tris.len() as f64 / target.max(1) as f64).sqrt().ceil() as usize).clamp(1, 32);
+    if cells == 1 {
+        return vec![tris.to_vec()];
+    }
+    let mut bounds = Aabb::EMPTY;
+    for t in tris {
+        bounds.include(centroid(t));
+    }
+    let size = bounds.size().max(Vec3::splat(1e-6));
+    let cell_of = |p: Vec3| {
+        let f = |v: f32, lo: f32, len: f32| (((v - lo) / len * cells as f32) as usize).min(cells - 1);
+        f(p.z, bounds.min.z, size.z) * cells + f(p.x, bounds.min.x, size.x)
+    };
+    let mut groups = vec![Vec::new(); cells * cells];
+    for t in tris {
+        groups[cell_of(centroid(t))].push(*t);
+    }
+    groups.retain(|g| !g.is_empty());
+    groups
+}
+
 /// A contiguous range of the index buffer drawn with one material.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Chunk {
@@ -90,6 +121,9 @@ pub struct Scene {
     pub water_height: Option<f32>,
     /// What was skipped or replaced while loading (a missing texture, bad faces).
     pub warnings: Vec<String>,
+    /// Coarser meshes for the offscreen passes: `lods[k - 1]` is level `k`
+    /// (see [`lod`]); filled by [`Scene::from_parts`] and [`Scene::rebuild_lods`].
+    pub lods: Vec<LodLevel>,
 }
 
 impl Scene {
@@ -118,7 +152,7 @@ impl Scene {
         } else {
             materials
         };
-        Scene {
+        let mut scene = Scene {
             vertices,
             indices,
             chunks,
@@ -127,7 +161,16 @@ impl Scene {
             camera: None,
             water_height: None,
             warnings: Vec::new(),
-        }
+            lods: Vec::new(),
+        };
+        scene.rebuild_lods();
+        scene
+    }
+
+    /// Recomputes the coarser levels from the full mesh (after editing it).
+    pub fn rebuild_lods(&mut self) {
+        let ranges: Vec<(u32, u32)> = self.chunks.iter().map(|c| (c.first_index, c.index_count)).collect();
+        self.lods = lod::build_levels(&self.vertices, &self.indices, &ranges);
     }
 
     pub fn triangle_count(&self) -> usize {
@@ -155,5 +198,62 @@ impl Scene {
             self.bounds.max.x + margin,
             self.bounds.max.z + margin,
         ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two triangles per unit square of an n x n grid in XZ.
+    fn grid(n: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let side = n + 1;
+        let points = (0..side * side)
+            .map(|k| Vec3::new((k % side) as f32, 0.0, (k / side) as f32))
+            .collect();
+        let mut tris = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let a = j * side + i;
+                tris.push([a, a + side, a + 1]);
+                tris.push([a + 1, a + side, a + side + 1]);
+            }
+        }
+        (points, tris)
+    }
+
+    #[test]
+    fn spatial_split_covers_every_triangle_once_in_compact_groups() {
+        let (points, tris) = grid(128); // 32,768 triangles
+        let groups = split_spatially(|i| points[i as usize], &tris, 2048);
+        // ceil(sqrt(16)) = 4 cells a side.
+        assert_eq!(groups.len(), 16);
+        let mut all: Vec<[u32; 3]> = groups.concat();
+        all.sort();
+        let mut expected = tris.clone();
+        expected.sort();
+        assert_eq!(all, expected);
+        for g in &groups {
+            let mut b = Aabb::EMPTY;
+            for t in g {
+                for &i in t {
+                    b.include(points[i as usize]);
+                }
+            }
+            // A quarter of the 128-unit grid each way, plus the triangles straddling a border.
+            assert!(b.size().x <= 33.0 && b.size().z <= 33.0, "group spans {:?}", b.size());
+        }
+    }
+
+    #[test]
+    fn small_meshes_stay_one_chunk() {
+        let (points, tris) = grid(8);
+        let groups = split_spatially(|i| points[i as usize], &tris, 4096);
+        assert_eq!(groups, vec![tris]);
+        assert!(
+            split_spatially(|i| points[i as usize], &[], 4096)
+                .iter()
+                .all(|g| g.is_empty())
+        );
     }
 }

@@ -8,7 +8,7 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use water_core::params::range_of;
-use water_core::{Aabb, ClipMode, DebugView, Frame, FresnelModel, Scene, SpecularModel, WaterParams};
+use water_core::{Aabb, ClipMode, DebugView, Frame, FresnelModel, OffscreenDetail, Scene, SpecularModel, WaterParams};
 
 /// What the window is started with.
 #[derive(Clone, Debug, Default)]
@@ -322,6 +322,15 @@ impl WaterApp {
                         });
                         ui.selectable_value(&mut p.clip_mode, ClipMode::Discard, "discard");
                     });
+                egui::ComboBox::from_label("Offscreen detail")
+                    .selected_text(p.offscreen_detail.name())
+                    .show_ui(ui, |ui| {
+                        for d in OffscreenDetail::ALL {
+                            ui.selectable_value(&mut p.offscreen_detail, d, d.name());
+                        }
+                    })
+                    .response
+                    .on_hover_text("Mesh detail of the reflection and refraction passes");
             });
         ui.horizontal(|ui| {
             if ui.button("Reset to defaults").clicked() {

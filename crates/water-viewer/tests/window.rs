@@ -106,7 +106,13 @@ fn every_parameter_has_a_control_found_by_its_label() {
     ] {
         h.get_by_role_and_label(Role::Slider, label);
     }
-    for label in ["Clip mode", "View", "Fresnel model", "Specular model"] {
+    for label in [
+        "Clip mode",
+        "Offscreen detail",
+        "View",
+        "Fresnel model",
+        "Specular model",
+    ] {
         h.get_by_role_and_label(Role::ComboBox, label);
     }
     for label in [

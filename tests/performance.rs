@@ -1,0 +1,98 @@
+//! What the performance work must not change: the coarser offscreen mesh
+//! stays close to the full one, culling and ordering change no pixel.
+
+mod common;
+
+use common::*;
+use water_core::{DebugView, Frame, HeadlessRenderer, OffscreenDetail, RenderTuning, WaterParams, builtin_scene};
+
+fn at(params: WaterParams, view: DebugView) -> Frame {
+    let scene = builtin_scene();
+    Frame {
+        time_seconds: 1.25,
+        ..frame(scene.default_camera(55.0), params, view)
+    }
+}
+
+#[test]
+fn coarser_offscreen_detail_stays_close_to_full_detail() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let (w, h) = (320, 180);
+    let d = out_dir().join("lod");
+    std::fs::create_dir_all(&d).unwrap();
+    // (view, bound on the mean absolute difference per channel, 0..255, for half and quarter detail)
+    for (view, half_bound, quarter_bound) in [
+        (DebugView::Reflection, 1.5, 3.0),
+        (DebugView::Refraction, 1.5, 3.0),
+        (DebugView::Final, 0.75, 1.5),
+    ] {
+        let image = |detail| {
+            let params = WaterParams {
+                offscreen_detail: detail,
+                ..WaterParams::default()
+            };
+            render(&ctx, &scene, &at(params, view), w, h)
+        };
+        let full = image(OffscreenDetail::Full);
+        let half = image(OffscreenDetail::Half);
+        let quarter = image(OffscreenDetail::Quarter);
+        for (name, img) in [("full", &full), ("half", &half), ("quarter", &quarter)] {
+            img.save(d.join(format!("{}-{name}.png", view.name()))).unwrap();
+        }
+        let dh = mean_diff(&full, &half, 0, 0, w, h);
+        let dq = mean_diff(&full, &quarter, 0, 0, w, h);
+        println!("{}: full vs half {dh:.2}, vs quarter {dq:.2}", view.name());
+        // The coarser mesh is really drawn, and stays close.
+        assert!(dh > 0.0 && dq > dh, "{}: half {dh}, quarter {dq}", view.name());
+        assert!(
+            dh <= half_bound,
+            "{}: half detail differs by {dh:.2} > {half_bound}",
+            view.name()
+        );
+        assert!(
+            dq <= quarter_bound,
+            "{}: quarter detail differs by {dq:.2} > {quarter_bound}",
+            view.name()
+        );
+    }
+}
+
+#[test]
+fn culling_ordering_and_water_first_change_no_pixel() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let (w, h) = (320, 180);
+    let params = WaterParams {
+        wave_amplitude: 0.4,
+        ..WaterParams::default()
+    };
+    let render_with = |tuning: RenderTuning, view: DebugView| {
+        let mut r = HeadlessRenderer::new(&ctx, &scene, w, h).unwrap();
+        r.renderer.set_tuning(tuning);
+        r.render(&ctx, &at(params, view)).unwrap();
+        r.read_image(&ctx).unwrap()
+    };
+    let none = RenderTuning {
+        cull_chunks: false,
+        front_to_back: false,
+        water_first: false,
+    };
+    for view in [
+        DebugView::Final,
+        DebugView::Reflection,
+        DebugView::Refraction,
+        DebugView::Scene,
+    ] {
+        let on = render_with(RenderTuning::default(), view);
+        let off = render_with(none, view);
+        let differing = on.pixels().zip(off.pixels()).filter(|(a, b)| a != b).count();
+        println!("{}: {differing} of {} pixels differ", view.name(), w * h);
+        // Only where the water meets the terrain at equal depth may the two orders pick differently.
+        assert!(
+            differing * 1000 <= (w * h) as usize,
+            "{}: {differing} pixels differ with the optimisations off",
+            view.name()
+        );
+    }
+}
