@@ -1,15 +1,257 @@
-//! Frame time of the full water frame and of the scene alone, same run.
+//! Frame times of the water renderer, printed as tables with ratios from one run.
 //!
-//! `cargo bench -p water-core --bench frame [-- --frames N --size WxH]`
-//! Each frame is prepared, encoded, submitted and waited for; the two views
-//! alternate frame by frame so machine noise hits both alike.
+//! `cargo bench -p water-core --bench frame [-- --frames N --size WxH --series-frames N --no-series]`
+//!
+//! 1. At 1280x720 and 640x360 (or `--size`): the full water frame, the scene
+//!    alone, and the full frame with each optimisation switched off, one
+//!    frame of each in turn so machine noise hits all alike. Each frame is
+//!    prepared, encoded, submitted and waited for.
+//! 2. The CPU side of a frame: `prepare` + recording the passes + `finish`.
+//! 3. The built-in terrain at 64k, 256k, 1M and 4M triangles.
 
 use std::time::Instant;
-use water_core::{DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, WaterParams, builtin_scene};
+use water_core::terrain::{TerrainOptions, terrain_scene};
+use water_core::{
+    DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, OffscreenDetail, RenderTuning, Scene, WaterParams,
+    builtin_scene,
+};
 
-fn median(v: &mut [f64]) -> f64 {
+fn percentile(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+struct Variant {
+    name: &'static str,
+    view: DebugView,
+    params: WaterParams,
+    tuning: RenderTuning,
+}
+
+fn variants() -> Vec<Variant> {
+    let on = RenderTuning::default();
+    let p = WaterParams::default();
+    let full_detail = WaterParams {
+        offscreen_detail: OffscreenDetail::Full,
+        ..p
+    };
+    let v = |name, view, params, tuning| Variant {
+        name,
+        view,
+        params,
+        tuning,
+    };
+    vec![
+        v("full water frame", DebugView::Final, p, on),
+        v("scene only", DebugView::Scene, p, on),
+        v("  offscreen detail full (no LOD)", DebugView::Final, full_detail, on),
+        v(
+            "  water drawn after the scene",
+            DebugView::Final,
+            p,
+            RenderTuning {
+                water_first: false,
+                ..on
+            },
+        ),
+        v(
+            "  chunks nearest first",
+            DebugView::Final,
+            p,
+            RenderTuning {
+                front_to_back: true,
+                ..on
+            },
+        ),
+        v(
+            "  with GPU timestamps",
+            DebugView::Final,
+            p,
+            RenderTuning {
+                gpu_timestamps: true,
+                ..on
+            },
+        ),
+        v(
+            "  no chunk culling",
+            DebugView::Final,
+            p,
+            RenderTuning {
+                cull_chunks: false,
+                ..on
+            },
+        ),
+        v(
+            "  no LOD, culling or water first",
+            DebugView::Final,
+            full_detail,
+            RenderTuning {
+                cull_chunks: false,
+                water_first: false,
+                ..on
+            },
+        ),
+    ]
+}
+
+/// Median and p95 ms of each variant, rendered in turns.
+fn measure(ctx: &GpuContext, scene: &Scene, size: (u32, u32), variants: &[Variant], frames: usize) -> Vec<(f64, f64)> {
+    let camera = scene.default_camera(55.0);
+    let mut r = HeadlessRenderer::new(ctx, scene, size.0, size.1).expect("renderer");
+    let mut times = vec![Vec::new(); variants.len()];
+    for i in 0..frames + 3 {
+        for (k, v) in variants.iter().enumerate() {
+            r.renderer.set_tuning(v.tuning);
+            let frame = Frame {
+                camera,
+                params: v.params,
+                time_seconds: i as f32 / 60.0,
+                view: v.view,
+            };
+            let start = Instant::now();
+            r.render(ctx, &frame).expect("frame");
+            if i >= 3 {
+                times[k].push(start.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+    }
+    times
+        .iter_mut()
+        .map(|t| (percentile(t, 0.5), percentile(t, 0.95)))
+        .collect()
+}
+
+fn frame_tables(ctx: &GpuContext, sizes: &[(u32, u32)], frames: usize) {
+    let scene = builtin_scene();
+    let vs = variants();
+    for &(w, h) in sizes {
+        let m = measure(ctx, &scene, (w, h), &vs, frames);
+        let (full, scene_ms) = (m[0].0, m[1].0);
+        println!(
+            "\n{w}x{h}, built-in scene ({} triangles), {frames} frames each",
+            scene.triangle_count()
+        );
+        println!("| frame | median ms | p95 ms | / scene only | / full frame |");
+        println!("|---|---|---|---|---|");
+        for (v, (median, p95)) in vs.iter().zip(&m) {
+            println!(
+                "| {} | {median:.2} | {p95:.2} | {:.2}x | {:.2}x |",
+                v.name,
+                median / scene_ms,
+                median / full
+            );
+        }
+        println!(
+            "P1 (full / scene only): {:.2}x; P2 (full frame): {full:.2} ms",
+            full / scene_ms
+        );
+        gpu_passes(ctx, &scene, (w, h));
+    }
+}
+
+/// GPU time per pass of the default full frame, from the renderer's timestamp queries.
+fn gpu_passes(ctx: &GpuContext, scene: &Scene, (w, h): (u32, u32)) {
+    let mut r = HeadlessRenderer::new(ctx, scene, w, h).expect("renderer");
+    r.renderer.set_tuning(RenderTuning {
+        gpu_timestamps: true,
+        ..RenderTuning::default()
+    });
+    let mut gpu = None;
+    for i in 0..6 {
+        let frame = Frame {
+            camera: scene.default_camera(55.0),
+            params: WaterParams::default(),
+            time_seconds: i as f32 / 60.0,
+            view: DebugView::Final,
+        };
+        r.render(ctx, &frame).expect("frame");
+        gpu = r.renderer.pass_timings().or(gpu);
+    }
+    if let Some(g) = gpu {
+        let ms = |v: Option<f32>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
+        println!(
+            "GPU ms per pass: reflection {}, refraction {}, water {}, scene {}",
+            ms(g.reflection_ms),
+            ms(g.refraction_ms),
+            ms(g.water_ms),
+            ms(g.scene_ms)
+        );
+    }
+}
+
+/// CPU time of `prepare` + recording + `finish`, without submitting.
+fn cpu_side(ctx: &GpuContext, frames: usize) {
+    let scene = builtin_scene();
+    let mut r = HeadlessRenderer::new(ctx, &scene, 1280, 720).expect("renderer");
+    let mut prepare = Vec::new();
+    let mut record = Vec::new();
+    let mut finish = Vec::new();
+    for i in 0..frames + 10 {
+        let frame = Frame {
+            camera: scene.default_camera(55.0),
+            params: WaterParams::default(),
+            time_seconds: i as f32 / 60.0,
+            view: DebugView::Final,
+        };
+        let t0 = Instant::now();
+        r.renderer
+            .prepare(&ctx.device, &ctx.queue, &r.scene, &frame)
+            .expect("prepare");
+        let t1 = Instant::now();
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        r.renderer.render(&mut encoder, &r.scene, r.target_view());
+        let t2 = Instant::now();
+        let commands = encoder.finish();
+        let t3 = Instant::now();
+        ctx.queue.submit([commands]);
+        ctx.wait().expect("wait");
+        if i >= 10 {
+            prepare.push((t1 - t0).as_secs_f64() * 1e3);
+            record.push((t2 - t1).as_secs_f64() * 1e3);
+            finish.push((t3 - t2).as_secs_f64() * 1e3);
+        }
+    }
+    let (p, r, f) = (
+        percentile(&mut prepare, 0.5),
+        percentile(&mut record, 0.5),
+        percentile(&mut finish, 0.5),
+    );
+    println!("\nCPU side of a frame (built-in scene, 1280x720), median of {frames}:");
+    println!("| part | ms |");
+    println!("|---|---|");
+    println!("| prepare (culling, uniforms) | {p:.3} |");
+    println!("| recording the passes | {r:.3} |");
+    println!("| encoder.finish | {f:.3} |");
+    println!("| prepare + encoding | {:.3} |", p + r + f);
+}
+
+fn triangle_series(ctx: &GpuContext, frames: usize) {
+    println!("\nTerrain triangle series at 1280x720, {frames} frames each:");
+    println!("| triangles | chunks | full ms | scene ms | full ms per M triangles | full / first |");
+    println!("|---|---|---|---|---|---|");
+    let mut first = None;
+    for target in [64_000u64, 256_000, 1_000_000, 4_000_000] {
+        let cells = ((target / 2) as f64).sqrt().round() as u32;
+        let scene = terrain_scene(&TerrainOptions {
+            cells,
+            chunk_cells: cells.div_ceil(12),
+            ..TerrainOptions::default()
+        });
+        let vs = variants();
+        let m = measure(ctx, &scene, (1280, 720), &vs[..2], frames);
+        let tris = scene.triangle_count() as f64;
+        let full = m[0].0;
+        let base = *first.get_or_insert((tris, full));
+        println!(
+            "| {} | {} | {full:.1} | {:.1} | {:.1} | {:.2}x for {:.1}x the triangles |",
+            scene.triangle_count(),
+            scene.chunks.len(),
+            m[1].0,
+            full / (tris / 1e6),
+            full / base.1,
+            tris / base.0
+        );
+    }
 }
 
 fn main() {
@@ -20,13 +262,15 @@ fn main() {
             .and_then(|i| args.get(i + 1))
             .cloned()
     };
-    let frames: usize = arg("--frames").and_then(|s| s.parse().ok()).unwrap_or(40);
-    let (w, h) = arg("--size")
-        .and_then(|s| {
-            s.split_once('x')
-                .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)))
-        })
-        .unwrap_or((1280u32, 720u32));
+    let frames: usize = arg("--frames").and_then(|s| s.parse().ok()).unwrap_or(20);
+    let series_frames: usize = arg("--series-frames").and_then(|s| s.parse().ok()).unwrap_or(4);
+    let sizes: Vec<(u32, u32)> = match arg("--size").and_then(|s| {
+        s.split_once('x')
+            .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)))
+    }) {
+        Some(size) => vec![size],
+        None => vec![(1280, 720), (640, 360)],
+    };
     let ctx = match GpuContext::new(&HeadlessOptions::default()) {
         Ok(c) => c,
         Err(e) => {
@@ -34,55 +278,10 @@ fn main() {
             return;
         }
     };
-    let scene = builtin_scene();
-    let camera = scene.default_camera(55.0);
-    let mut r = HeadlessRenderer::new(&ctx, &scene, w, h).expect("renderer");
-    let views = [DebugView::Final, DebugView::Scene];
-    let mut times = [Vec::new(), Vec::new()];
-    for i in 0..frames + 4 {
-        for (k, view) in views.into_iter().enumerate() {
-            let frame = Frame {
-                camera,
-                params: WaterParams::default(),
-                time_seconds: i as f32 / 60.0,
-                view,
-            };
-            let start = Instant::now();
-            r.render(&ctx, &frame).expect("frame");
-            if i >= 4 {
-                times[k].push(start.elapsed().as_secs_f64() * 1e3);
-            }
-        }
-    }
-    // GPU time per pass of the full frame, from the renderer's timestamp queries.
-    let mut gpu = None;
-    for i in 0..4 {
-        let frame = Frame {
-            camera,
-            params: WaterParams::default(),
-            time_seconds: i as f32 / 60.0,
-            view: DebugView::Final,
-        };
-        r.render(&ctx, &frame).expect("frame");
-        gpu = r.renderer.pass_timings();
-    }
-    let full = median(&mut times[0]);
-    let scene_only = median(&mut times[1]);
     println!("adapter: {}", ctx.adapter_description());
-    println!("{w}x{h}, {} triangles, {frames} frames each", scene.triangle_count());
-    println!("| frame | median ms |");
-    println!("|---|---|");
-    println!("| full water frame | {full:.2} |");
-    println!("| scene only | {scene_only:.2} |");
-    println!("ratio full / scene: {:.2}x", full / scene_only);
-    if let Some(g) = gpu {
-        let ms = |v: Option<f32>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
-        println!(
-            "GPU ms per pass (full frame): reflection {}, refraction {}, scene {}, water {}",
-            ms(g.reflection_ms),
-            ms(g.refraction_ms),
-            ms(g.scene_ms),
-            ms(g.water_ms)
-        );
+    frame_tables(&ctx, &sizes, frames);
+    cpu_side(&ctx, frames.max(50));
+    if !args.iter().any(|a| a == "--no-series") {
+        triangle_series(&ctx, series_frames);
     }
 }

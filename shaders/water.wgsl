@@ -21,6 +21,7 @@
 @group(1) @binding(5) var map_sampler: sampler;
 @group(1) @binding(6) var refraction_depth: texture_depth_2d;
 @group(1) @binding(7) var reflection_depth: texture_depth_2d;
+@group(1) @binding(8) var depth_sampler: sampler;
 
 struct WaterOut {
     @builtin(position) position: vec4<f32>,
@@ -129,22 +130,20 @@ struct DepthQuad {
 
 fn depth_quad(tex: texture_depth_2d, uv: vec2<f32>, empty: f32) -> DepthQuad {
     let size = vec2<f32>(textureDimensions(tex));
-    let p = clamp(uv * size - 0.5, vec2<f32>(0.0), size - 1.0);
-    let i = vec2<i32>(floor(p));
-    let f = p - floor(p);
-    let j = min(i + 1, vec2<i32>(size) - 1);
+    let f = fract(uv * size - 0.5);
+    // One gather reads the footprint: x (i, j+1), y (i+1, j+1), z (i+1, j), w (i, j);
+    // the edge texels repeat past the border.
+    let g = textureGather(tex, depth_sampler, uv);
+    let raw = vec4<f32>(g.w, g.z, g.x, g.y);
     let near = frame.depth.y;
     let far = frame.depth.z;
-    let raw = vec4<f32>(
-        textureLoad(tex, i, 0),
-        textureLoad(tex, vec2<i32>(j.x, i.y), 0),
-        textureLoad(tex, vec2<i32>(i.x, j.y), 0),
-        textureLoad(tex, j, 0),
+    let linear = vec4<f32>(
+        linear_depth(raw.x, near, far),
+        linear_depth(raw.y, near, far),
+        linear_depth(raw.z, near, far),
+        linear_depth(raw.w, near, far),
     );
-    var z = vec4<f32>(0.0);
-    for (var k = 0; k < 4; k++) {
-        z[k] = select(linear_depth(raw[k], near, far), empty, raw[k] >= 1.0);
-    }
+    let z = select(linear, vec4<f32>(empty), raw >= vec4<f32>(1.0));
     return DepthQuad(z, f);
 }
 
@@ -197,9 +196,10 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     // between the mirrored eye and the plane, so it is not what this pixel reflects.
     let reflection_blocked = nearest_depth(reflection_depth, distorted_uv) < surface_z;
     let uv_reflection = select(distorted_uv, uv, reject & reflection_blocked);
-    let reflection = textureSample(reflection_texture, screen_sampler, uv_reflection).rgb;
-    var refraction = textureSample(refraction_texture, screen_sampler, uv_refraction).rgb;
-    let undisturbed = textureSample(refraction_texture, screen_sampler, uv).rgb;
+    // The offscreen targets have one mip level: no derivatives needed.
+    let reflection = textureSampleLevel(reflection_texture, screen_sampler, uv_reflection, 0.0).rgb;
+    var refraction = textureSampleLevel(refraction_texture, screen_sampler, uv_refraction, 0.0).rgb;
+    let undisturbed = textureSampleLevel(refraction_texture, screen_sampler, uv, 0.0).rgb;
 
     // Beer-Lambert: light from the bed is absorbed per channel, the deep
     // colour scattered in.

@@ -73,10 +73,13 @@ fn culling_ordering_and_water_first_change_no_pixel() {
         r.render(&ctx, &at(params, view)).unwrap();
         r.read_image(&ctx).unwrap()
     };
+    // Every switch the other way from its default.
+    let defaults = RenderTuning::default();
     let none = RenderTuning {
-        cull_chunks: false,
-        front_to_back: false,
-        water_first: false,
+        cull_chunks: !defaults.cull_chunks,
+        front_to_back: !defaults.front_to_back,
+        water_first: !defaults.water_first,
+        gpu_timestamps: !defaults.gpu_timestamps,
     };
     for view in [
         DebugView::Final,
@@ -95,4 +98,46 @@ fn culling_ordering_and_water_first_change_no_pixel() {
             view.name()
         );
     }
+}
+
+#[test]
+fn adjacent_chunks_share_draw_calls_and_culling_keeps_what_each_pass_sees() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let mut r = HeadlessRenderer::new(&ctx, &scene, 64, 64).unwrap();
+    let mut stats = |tuning: RenderTuning| {
+        r.renderer.set_tuning(tuning);
+        r.render(&ctx, &at(WaterParams::default(), DebugView::Final)).unwrap();
+        r.renderer.frame_stats(&r.scene)
+    };
+    let merged = stats(RenderTuning::default());
+    let sorted = stats(RenderTuning {
+        front_to_back: true,
+        ..RenderTuning::default()
+    });
+    let all = stats(RenderTuning {
+        cull_chunks: false,
+        ..RenderTuning::default()
+    });
+    println!("merged {merged:?}\nsorted {sorted:?}\nunculled {all:?}");
+    for (m, s, a) in [
+        (merged.reflection, sorted.reflection, all.reflection),
+        (merged.refraction, sorted.refraction, all.refraction),
+        (merged.scene, sorted.scene, all.scene),
+    ] {
+        assert!(m.recorded && m.triangles > 0);
+        // The same triangles in fewer calls.
+        assert_eq!(m.triangles, s.triangles);
+        assert!(m.draws * 2 <= s.draws, "merged {} draws, sorted {}", m.draws, s.draws);
+        // Culling leaves out a good part of the terrain in every pass.
+        assert!(
+            m.triangles * 10 < a.triangles * 9,
+            "culled {} of {}",
+            m.triangles,
+            a.triangles
+        );
+    }
+    // The offscreen passes draw the coarser mesh: unculled, a quarter or so of the full one.
+    assert!(all.reflection.triangles * 2 < all.scene.triangles);
+    assert_eq!(merged.water.draws, 1);
 }

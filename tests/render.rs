@@ -376,6 +376,16 @@ fn gpu_timings_cover_the_passes_that_ran() {
     let scene = builtin_scene();
     let camera = scene.default_camera(55.0);
     let mut r = HeadlessRenderer::new(&ctx, &scene, W, H).unwrap();
+    // Off by default: no queries, no timings.
+    for _ in 0..4 {
+        r.render(&ctx, &frame(camera, WaterParams::default(), DebugView::Final))
+            .unwrap();
+    }
+    assert_eq!(r.renderer.pass_timings(), None);
+    r.renderer.set_tuning(water_core::RenderTuning {
+        gpu_timestamps: true,
+        ..Default::default()
+    });
     let mut run = |view: DebugView| {
         for _ in 0..4 {
             r.render(&ctx, &frame(camera, WaterParams::default(), view)).unwrap();

@@ -111,12 +111,12 @@ impl GpuTimer {
         let _ = device.poll(wgpu::PollType::Poll);
         for slot in &mut self.slots {
             if slot.state == SlotState::Mapping && slot.mapped.load(Ordering::Acquire) {
-                let ticks: Option<Vec<u64>> = slot
-                    .buffer
-                    .slice(..)
-                    .get_mapped_range()
-                    .ok()
-                    .map(|data| bytemuck::pod_collect_to_vec(&data));
+                // Copied out without allocating: nothing per frame on the heap.
+                let ticks = slot.buffer.slice(..).get_mapped_range().ok().map(|data| {
+                    let mut t = [0u64; QUERIES as usize];
+                    bytemuck::cast_slice_mut::<u64, u8>(&mut t).copy_from_slice(&data[..QUERIES as usize * 8]);
+                    t
+                });
                 slot.buffer.unmap();
                 slot.mapped.store(false, Ordering::Release);
                 slot.state = SlotState::Free;
@@ -150,6 +150,16 @@ impl GpuTimer {
             self.slots[i].ran = ran;
             self.slots[i].state = SlotState::Written;
         }
+    }
+
+    /// This frame records no timestamps, and no timings are reported until
+    /// timing resumes. A slot written by the last frame is given up (its
+    /// copy is ordered before any later write into it).
+    pub fn pause(&mut self) {
+        if let Some(i) = self.current.take() {
+            self.slots[i].state = SlotState::Free;
+        }
+        self.latest = None;
     }
 
     /// Timestamp writes for a pass, or `None` when no slot is free this frame.

@@ -217,6 +217,11 @@ impl HeadlessRenderer {
     }
 
     /// Copies the last frame back as RGBA8 (sRGB); for an RGBA8 format.
+    /// The texture frames are rendered into.
+    pub fn target_view(&self) -> &wgpu::TextureView {
+        &self.target_view
+    }
+
     pub fn read_image(&self, ctx: &GpuContext) -> Result<image::RgbaImage, HeadlessError> {
         ctx.checked(|| read_texture(&ctx.device, &ctx.queue, &self.target))
     }

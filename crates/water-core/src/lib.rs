@@ -72,6 +72,6 @@ pub use headless::{
 pub use maps::TextureError;
 pub use obj::{SceneError, load_obj};
 pub use params::{ClipMode, FresnelModel, OffscreenDetail, ParamsError, SpecularModel, WaterParams};
-pub use renderer::{DebugView, Frame, GpuScene, RenderError, RenderTuning, WaterRenderer};
+pub use renderer::{DebugView, Frame, FrameStats, GpuScene, PassStats, RenderError, RenderTuning, WaterRenderer};
 pub use scene::{Aabb, Scene};
 pub use terrain::builtin_scene;

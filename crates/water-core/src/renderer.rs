@@ -153,6 +153,41 @@ impl GpuScene {
     }
 }
 
+/// One draw call: consecutive visible chunks whose index ranges touch and
+/// whose material is the same are drawn together.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct DrawRun {
+    material: u32,
+    first: u32,
+    count: u32,
+}
+
+fn draw_runs<'a>(scene: &'a GpuScene, visible: &'a [u32], level: usize) -> impl Iterator<Item = DrawRun> + 'a {
+    let mut chunks = visible.iter().filter_map(move |&i| {
+        let c = scene.chunks.get(i as usize)?;
+        let (first, count) = scene.chunk_ranges.get(i as usize)?[level];
+        (count > 0).then_some(DrawRun {
+            material: c.material,
+            first,
+            count,
+        })
+    });
+    let mut pending = chunks.next();
+    std::iter::from_fn(move || {
+        let mut run = pending?;
+        pending = None;
+        for next in chunks.by_ref() {
+            if next.material == run.material && next.first == run.first + run.count {
+                run.count += next.count;
+            } else {
+                pending = Some(next);
+                break;
+            }
+        }
+        Some(run)
+    })
+}
+
 /// The scene's index list followed by each coarser level's, and each
 /// chunk's range in it per level. A level that is missing or does not match
 /// the chunks falls back to the full mesh.
@@ -192,25 +227,60 @@ struct Visibility {
     eye_below_water: bool,
 }
 
-/// Switches for the renderer's optimisations, so benchmarks and tests can
-/// compare a frame with and without each. The defaults (all on) are what
-/// an application wants; none changes the picture.
+/// What one pass of the prepared frame records.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PassStats {
+    pub recorded: bool,
+    /// `set_pipeline` calls.
+    pub pipelines: u32,
+    /// `set_bind_group` calls: the frame's, then the water's or one per
+    /// change of material between draws.
+    pub bind_groups: u32,
+    /// Whether the scene's vertex and index buffers are bound.
+    pub scene_buffers: bool,
+    /// Draw calls: runs of adjacent chunks, and the sky or the water surface.
+    pub draws: u32,
+    /// Triangles submitted, the sky's and the water's included.
+    pub triangles: u64,
+}
+
+/// What the prepared frame records, pass by pass (see [`WaterRenderer::frame_stats`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    pub reflection: PassStats,
+    pub refraction: PassStats,
+    pub water: PassStats,
+    pub scene: PassStats,
+}
+
+/// Switches for the renderer's optimisations and its GPU timer, so
+/// benchmarks and tests can compare a frame with and without each. None
+/// changes the picture. The defaults are what measured fastest on lavapipe.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RenderTuning {
-    /// Draw only the chunks each pass can see (its frustum, its side of the plane).
+    /// Draw only the chunks each pass can see (its frustum, its side of the plane). Default on.
     pub cull_chunks: bool,
-    /// Draw each pass's chunks nearest first, so hidden terrain fails the depth test before shading.
+    /// Draw each pass's chunks nearest first, so hidden terrain fails the
+    /// depth test before it is shaded. Default off: it splits the draw calls
+    /// that adjacent chunks otherwise share (4x as many), and bought nothing
+    /// measurable on lavapipe; try it on a GPU with early depth rejection
+    /// and much overdraw.
     pub front_to_back: bool,
-    /// Draw the water before the scene in the main target, so the lake bed under it is not shaded.
+    /// Draw the water before the scene in the main target, so the lake bed under it is not shaded. Default on.
     pub water_first: bool,
+    /// Time each pass with timestamp queries, where the device has
+    /// `Features::TIMESTAMP_QUERY` ([`WaterRenderer::pass_timings`]). Default
+    /// off: it costs queries, a resolve and a readback every frame.
+    pub gpu_timestamps: bool,
 }
 
 impl Default for RenderTuning {
     fn default() -> Self {
         Self {
             cull_chunks: true,
-            front_to_back: true,
+            front_to_back: false,
             water_first: true,
+            gpu_timestamps: false,
         }
     }
 }
@@ -226,8 +296,7 @@ pub struct WaterRenderer {
     water_layout: wgpu::BindGroupLayout,
     blitter: Blitter,
     pipelines: Pipelines,
-    screen_sampler: wgpu::Sampler,
-    map_sampler: wgpu::Sampler,
+    samplers: WaterSamplers,
     dudv_view: wgpu::TextureView,
     normal_view: wgpu::TextureView,
     targets: Targets,
@@ -282,6 +351,47 @@ fn depth_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
             multisampled: false,
         },
         count: None,
+    }
+}
+
+/// The samplers of the water pass, made once.
+struct WaterSamplers {
+    /// Bilinear, clamped: the reflection and refraction colours.
+    screen: wgpu::Sampler,
+    /// Trilinear, repeating: the DU/DV and normal maps.
+    map: wgpu::Sampler,
+    /// Nearest, clamped, for gathering depth texels.
+    depth: wgpu::Sampler,
+}
+
+impl WaterSamplers {
+    fn new(device: &wgpu::Device) -> Self {
+        let clamp = wgpu::AddressMode::ClampToEdge;
+        Self {
+            screen: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("water::screen sampler"),
+                address_mode_u: clamp,
+                address_mode_v: clamp,
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                ..Default::default()
+            }),
+            map: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("water::map sampler"),
+                address_mode_u: wgpu::AddressMode::Repeat,
+                address_mode_v: wgpu::AddressMode::Repeat,
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                mipmap_filter: wgpu::MipmapFilterMode::Linear,
+                ..Default::default()
+            }),
+            depth: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("water::depth sampler"),
+                address_mode_u: clamp,
+                address_mode_v: clamp,
+                ..Default::default()
+            }),
+        }
     }
 }
 
@@ -454,6 +564,12 @@ impl WaterRenderer {
                 sampler_entry(5),
                 depth_texture_entry(6),
                 depth_texture_entry(7),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 8,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::NonFiltering),
+                    count: None,
+                },
             ],
         });
         let scene_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -560,23 +676,7 @@ impl WaterRenderer {
             ),
         };
 
-        let screen_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("water::screen sampler"),
-            address_mode_u: wgpu::AddressMode::ClampToEdge,
-            address_mode_v: wgpu::AddressMode::ClampToEdge,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
-        let map_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("water::map sampler"),
-            address_mode_u: wgpu::AddressMode::Repeat,
-            address_mode_v: wgpu::AddressMode::Repeat,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            mipmap_filter: wgpu::MipmapFilterMode::Linear,
-            ..Default::default()
-        });
+        let samplers = WaterSamplers::new(device);
         let dudv = texture_from_image(
             device,
             queue,
@@ -600,10 +700,9 @@ impl WaterRenderer {
             &water_layout,
             &blitter,
             &targets,
-            &screen_sampler,
+            &samplers,
             &dudv_view,
             &normal_view,
-            &map_sampler,
         );
         Ok(Self {
             output_format,
@@ -615,8 +714,7 @@ impl WaterRenderer {
             water_layout,
             blitter,
             pipelines,
-            screen_sampler,
-            map_sampler,
+            samplers,
             dudv_view,
             normal_view,
             targets,
@@ -639,10 +737,9 @@ impl WaterRenderer {
         water_layout: &wgpu::BindGroupLayout,
         blitter: &Blitter,
         targets: &Targets,
-        screen_sampler: &wgpu::Sampler,
+        samplers: &WaterSamplers,
         dudv: &wgpu::TextureView,
         normal: &wgpu::TextureView,
-        map_sampler: &wgpu::Sampler,
     ) -> (wgpu::BindGroup, wgpu::BindGroup, wgpu::BindGroup) {
         let water = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("water::water bind group"),
@@ -658,7 +755,7 @@ impl WaterRenderer {
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: wgpu::BindingResource::Sampler(screen_sampler),
+                    resource: wgpu::BindingResource::Sampler(&samplers.screen),
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
@@ -670,7 +767,7 @@ impl WaterRenderer {
                 },
                 wgpu::BindGroupEntry {
                     binding: 5,
-                    resource: wgpu::BindingResource::Sampler(map_sampler),
+                    resource: wgpu::BindingResource::Sampler(&samplers.map),
                 },
                 // The offscreen passes' own depths, never attachments of the water pass.
                 wgpu::BindGroupEntry {
@@ -680,6 +777,10 @@ impl WaterRenderer {
                 wgpu::BindGroupEntry {
                     binding: 7,
                     resource: wgpu::BindingResource::TextureView(&targets.reflection.depth_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: wgpu::BindingResource::Sampler(&samplers.depth),
                 },
             ],
         });
@@ -708,10 +809,9 @@ impl WaterRenderer {
             &self.water_layout,
             &self.blitter,
             &self.targets,
-            &self.screen_sampler,
+            &self.samplers,
             &self.dudv_view,
             &self.normal_view,
-            &self.map_sampler,
         );
         self.water_bind_group = w;
         self.blit_reflection = r;
@@ -1020,9 +1120,66 @@ impl WaterRenderer {
         }
         let passes = self.passes_to_run();
         if let Some(timer) = &mut self.timer {
-            timer.begin_frame(device, passes);
+            if self.tuning.gpu_timestamps {
+                timer.begin_frame(device, passes);
+            } else {
+                timer.pause();
+            }
         }
         Ok(())
+    }
+
+    /// What `render` will record for the frame last prepared: passes, draw
+    /// calls and triangles. Costs a walk over the visible chunks; allocates nothing.
+    pub fn frame_stats(&self, scene: &GpuScene) -> FrameStats {
+        let [offscreen, _, main, water] = self.passes_to_run();
+        let chunks = |visible: &[u32], level: usize, sky: bool, recorded: bool| {
+            if !recorded {
+                return PassStats::default();
+            }
+            let mut s = PassStats {
+                recorded,
+                pipelines: 1,
+                bind_groups: 1,
+                scene_buffers: true,
+                ..Default::default()
+            };
+            let mut bound = u32::MAX;
+            for run in draw_runs(scene, visible, level) {
+                s.draws += 1;
+                s.triangles += u64::from(run.count / 3);
+                if run.material != bound && (run.material as usize) < scene.material_bind_groups.len() {
+                    s.bind_groups += 1;
+                }
+                bound = run.material;
+            }
+            if sky {
+                s.pipelines += 1;
+                s.draws += 1;
+                s.triangles += 1;
+            }
+            s
+        };
+        let v = &self.visibility;
+        let level = self.offscreen_level;
+        let cells = u64::from(self.water_grid_cells);
+        FrameStats {
+            reflection: chunks(&v.reflection, level, true, offscreen),
+            refraction: chunks(&v.refraction, level, v.eye_below_water, offscreen),
+            water: if water {
+                PassStats {
+                    recorded: true,
+                    pipelines: 1,
+                    bind_groups: 2,
+                    scene_buffers: false,
+                    draws: 1,
+                    triangles: 2 * cells * cells,
+                }
+            } else {
+                PassStats::default()
+            },
+            scene: chunks(&v.main, 0, true, main),
+        }
     }
 
     /// The optimisations in use.
@@ -1048,8 +1205,9 @@ impl WaterRenderer {
     }
 
     /// GPU time of each pass of a recent frame (a frame or two behind), where
-    /// the device has `Features::TIMESTAMP_QUERY`; `None` otherwise or until
-    /// the first results arrive.
+    /// the device has `Features::TIMESTAMP_QUERY` and
+    /// [`RenderTuning::gpu_timestamps`] is on; `None` otherwise or until the
+    /// first results arrive.
     pub fn pass_timings(&self) -> Option<PassTimings> {
         self.timer.as_ref().and_then(GpuTimer::latest)
     }
@@ -1058,20 +1216,14 @@ impl WaterRenderer {
         pass.set_vertex_buffer(0, scene.vertex_buffer.slice(..));
         pass.set_index_buffer(scene.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
         let mut bound = u32::MAX;
-        for &i in visible {
-            let Some(c) = scene.chunks.get(i as usize) else {
-                continue;
-            };
-            if c.material != bound {
-                if let Some(bg) = scene.material_bind_groups.get(c.material as usize) {
+        for run in draw_runs(scene, visible, level) {
+            if run.material != bound {
+                if let Some(bg) = scene.material_bind_groups.get(run.material as usize) {
                     pass.set_bind_group(1, bg, &[]);
                 }
-                bound = c.material;
+                bound = run.material;
             }
-            let (first, count) = scene.chunk_ranges.get(i as usize).map_or((0, 0), |r| r[level]);
-            if count > 0 {
-                pass.draw_indexed(first..first + count, 0, 0..1);
-            }
+            pass.draw_indexed(run.first..run.first + run.count, 0, 0..1);
         }
     }
 

@@ -67,7 +67,12 @@ impl ViewResources {
         status: Arc<Mutex<ViewStatus>>,
     ) -> Result<Self, water_core::RenderError> {
         let size = (64, 64);
-        let renderer = WaterRenderer::new(device, queue, VIEW_FORMAT, size)?;
+        let mut renderer = WaterRenderer::new(device, queue, VIEW_FORMAT, size)?;
+        // The readout shows GPU time per pass.
+        renderer.set_tuning(water_core::RenderTuning {
+            gpu_timestamps: true,
+            ..Default::default()
+        });
         let gpu_scene = renderer.upload_scene(device, queue, scene)?;
         let blitter = Blitter::new(device, egui_format);
         let target = create_target(device, size);

@@ -1,0 +1,432 @@
+//! Heap allocations of a steady-state frame's `prepare` + recording, against
+//! the floor that wgpu itself needs to record the same passes: the same
+//! render passes, attachments, timestamp writes, bind-group sets and draw
+//! calls, the same uniform write, poll and readback map, issued straight to
+//! wgpu. Ours must add nothing on top, and not grow from frame to frame.
+//!
+//! Its own test binary: the counting allocator is global.
+
+mod common;
+
+use common::*;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use water_core::gpu_types::{GpuFrame, GpuUniforms, GpuVertex, GpuViewSlot};
+use water_core::targets::DEPTH_FORMAT;
+use water_core::{
+    DebugView, Frame, GpuContext, HEADLESS_FORMAT, HeadlessRenderer, PassStats, RenderTuning, WaterParams,
+};
+
+struct Counting;
+
+thread_local! {
+    static ON: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ON.with(Cell::get) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if ON.with(Cell::get) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// Allocations made on this thread by `f`.
+fn count<T>(f: impl FnOnce() -> T) -> (T, u64) {
+    COUNT.with(|c| c.set(0));
+    ON.with(|o| o.set(true));
+    let out = f();
+    ON.with(|o| o.set(false));
+    (out, COUNT.with(Cell::get))
+}
+
+/// What the floor records for the same frame: resources of the same kinds,
+/// a trivial pipeline, and the renderer's own per-pass counts.
+struct Floor {
+    pipeline: wgpu::RenderPipeline,
+    /// Without vertex buffers, for passes that bind none.
+    bare_pipeline: wgpu::RenderPipeline,
+    frame_group: wgpu::BindGroup,
+    material_group: wgpu::BindGroup,
+    uniforms: wgpu::Buffer,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    color: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    queries: Option<wgpu::QuerySet>,
+    resolve: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    mapped: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl Floor {
+    fn new(ctx: &GpuContext) -> Self {
+        let device = &ctx.device;
+        let uniform = |binding, dynamic, size: usize| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: dynamic,
+                min_binding_size: wgpu::BufferSize::new(size as u64),
+            },
+            count: None,
+        };
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: None,
+            entries: &[
+                uniform(0, true, std::mem::size_of::<GpuViewSlot>()),
+                uniform(1, false, std::mem::size_of::<GpuFrame>()),
+            ],
+        });
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: None,
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: None,
+            bind_group_layouts: &[Some(&frame_layout), Some(&material_layout)],
+            immediate_size: 0,
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: None,
+            source: wgpu::ShaderSource::Wgsl(water_core::shaders::SCENE.into()),
+        });
+        let sky = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: None,
+            source: wgpu::ShaderSource::Wgsl(water_core::shaders::SKY.into()),
+        });
+        let constants = water_core::blit::output_constants(HEADLESS_FORMAT);
+        let vertex_buffers = [Some(GpuVertex::layout())];
+        let pipeline_for = |module: &wgpu::ShaderModule, vs: &str, fs: &str, buffers| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: None,
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: Default::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some(fs),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    targets: &[Some(HEADLESS_FORMAT.into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let pipeline = pipeline_for(&module, "vs_scene", "fs_scene", &vertex_buffers);
+        let bare_pipeline = pipeline_for(&sky, "vs_sky", "fs_sky", &[]);
+        let buffer = |size: usize, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: size as u64,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let uniforms = buffer(
+            std::mem::size_of::<GpuUniforms>(),
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let texture = |format, usage| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: None,
+                    size: wgpu::Extent3d {
+                        width: 64,
+                        height: 64,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default())
+        };
+        let albedo = texture(
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let sampler = device.create_sampler(&Default::default());
+        let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &frame_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &uniforms,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(std::mem::size_of::<GpuViewSlot>() as u64),
+                    }),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &uniforms,
+                        offset: std::mem::offset_of!(GpuUniforms, frame) as u64,
+                        size: wgpu::BufferSize::new(std::mem::size_of::<GpuFrame>() as u64),
+                    }),
+                },
+            ],
+        });
+        let material_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &material_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&albedo),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+            ],
+        });
+        let timestamps = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        Floor {
+            pipeline,
+            bare_pipeline,
+            frame_group,
+            material_group,
+            uniforms,
+            vertices: buffer(3 * std::mem::size_of::<GpuVertex>(), wgpu::BufferUsages::VERTEX),
+            indices: buffer(3 * 4, wgpu::BufferUsages::INDEX),
+            color: texture(HEADLESS_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
+            depth: texture(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
+            queries: timestamps.then(|| {
+                device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: None,
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 8,
+                })
+            }),
+            resolve: buffer(64, wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
+            readback: buffer(64, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST),
+            mapped: Default::default(),
+        }
+    }
+
+    /// What `prepare` asks of wgpu: the uniform write and, when timing, a
+    /// poll, the last readback and a new map.
+    fn prepare(&self, ctx: &GpuContext, timed: bool) {
+        use std::sync::atomic::Ordering;
+        let bytes = [0u8; std::mem::size_of::<GpuUniforms>()];
+        ctx.queue.write_buffer(&self.uniforms, 0, &bytes);
+        if self.queries.is_some() && timed {
+            let _ = ctx.device.poll(wgpu::PollType::Poll);
+            if self.mapped.load(Ordering::Acquire) {
+                let t = self.readback.slice(..).get_mapped_range().map(|d| d[0]).unwrap_or(0);
+                std::hint::black_box(t);
+                self.readback.unmap();
+                self.mapped.store(false, Ordering::Release);
+            }
+            let flag = self.mapped.clone();
+            self.readback
+                .slice(..)
+                .map_async(wgpu::MapMode::Read, move |r| flag.store(r.is_ok(), Ordering::Release));
+        }
+    }
+
+    /// What `render` records (as many commands of each kind), and `finish`.
+    fn encode(&self, ctx: &GpuContext, passes: [PassStats; 4], timed: bool) -> wgpu::CommandBuffer {
+        let queries = self.queries.as_ref().filter(|_| timed);
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        for (i, stats) in passes.iter().enumerate().filter(|(_, s)| s.recorded) {
+            let i = i as u32;
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("floor"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.color,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: queries.map(|q| wgpu::RenderPassTimestampWrites {
+                    query_set: q,
+                    beginning_of_pass_write_index: Some(2 * i),
+                    end_of_pass_write_index: Some(2 * i + 1),
+                }),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            let pipeline = if stats.scene_buffers {
+                &self.pipeline
+            } else {
+                &self.bare_pipeline
+            };
+            for _ in 0..stats.pipelines {
+                pass.set_pipeline(pipeline);
+            }
+            pass.set_bind_group(0, &self.frame_group, &[0]);
+            for _ in 1..stats.bind_groups {
+                pass.set_bind_group(1, &self.material_group, &[]);
+            }
+            if stats.scene_buffers {
+                pass.set_vertex_buffer(0, self.vertices.slice(..));
+                pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+            }
+            for _ in 0..stats.draws {
+                if stats.scene_buffers {
+                    pass.draw_indexed(0..3, 0, 0..1);
+                } else {
+                    pass.draw(0..3, 0..1);
+                }
+            }
+        }
+        if let Some(q) = queries {
+            encoder.resolve_query_set(q, 0..8, &self.resolve, 0);
+            encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.readback, 0, 64);
+        }
+        encoder.finish()
+    }
+}
+
+#[test]
+fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
+    let Some(ctx) = gpu() else { return };
+    let scene = water_core::builtin_scene();
+    let camera = scene.default_camera(55.0);
+    let mut r = HeadlessRenderer::new(&ctx, &scene, 320, 180).unwrap();
+    let floor = Floor::new(&ctx);
+    for timed in [false, true] {
+        r.renderer.set_tuning(RenderTuning {
+            gpu_timestamps: timed,
+            ..Default::default()
+        });
+        // Per frame: (prepare, recording + finish), ours and the floor's.
+        let (mut ours, mut wgpu_floor) = (Vec::new(), Vec::new());
+        for i in 0..40u32 {
+            let frame = Frame {
+                time_seconds: i as f32 / 60.0,
+                ..frame(camera, WaterParams::default(), DebugView::Final)
+            };
+            let (prepared, p) = count(|| r.renderer.prepare(&ctx.device, &ctx.queue, &r.scene, &frame));
+            prepared.unwrap();
+            let (commands, e) = count(|| {
+                let mut encoder = ctx.device.create_command_encoder(&Default::default());
+                r.renderer.render(&mut encoder, &r.scene, r.target_view());
+                encoder.finish()
+            });
+            ctx.queue.submit([commands]);
+            ctx.wait().unwrap();
+            let (s, stats_allocs) = count(|| r.renderer.frame_stats(&r.scene));
+            assert_eq!(stats_allocs, 0, "frame_stats allocates");
+            let ((), fp) = count(|| floor.prepare(&ctx, timed));
+            let passes = [s.reflection, s.refraction, s.water, s.scene];
+            let (commands, fe) = count(|| floor.encode(&ctx, passes, timed));
+            ctx.queue.submit([commands]);
+            ctx.wait().unwrap();
+            if i >= 10 {
+                ours.push((p, e));
+                wgpu_floor.push((fp, fe));
+            }
+        }
+        println!(
+            "timestamps {timed}: (prepare, recording) ours {:?}, wgpu's floor {:?}",
+            ours[0], wgpu_floor[0]
+        );
+        // Not growing: the typical frame is the same at the start and the end
+        // (wgpu itself now and then grows an internal list by one).
+        let median = |v: &[u64]| {
+            let mut v = v.to_vec();
+            v.sort_unstable();
+            v[v.len() / 2]
+        };
+        let total: Vec<u64> = ours.iter().map(|(p, e)| p + e).collect();
+        let half = total.len() / 2;
+        assert_eq!(
+            median(&total[..half]),
+            median(&total[half..]),
+            "allocations grow: {total:?}"
+        );
+        assert!(
+            total.iter().max() <= total.iter().min().map(|m| m + 1).as_ref(),
+            "{total:?}"
+        );
+        // Nothing on top of what wgpu needs for the same calls. `prepare`'s
+        // own work (validation, matrices, culling into kept lists) allocates
+        // nothing, so without timing it equals the floor exactly.
+        let ours_prepare: Vec<u64> = ours.iter().map(|o| o.0).collect();
+        let floor_prepare: Vec<u64> = wgpu_floor.iter().map(|f| f.0).collect();
+        if timed {
+            assert!(median(&ours_prepare) <= median(&floor_prepare));
+        } else {
+            assert_eq!(
+                median(&ours_prepare),
+                median(&floor_prepare),
+                "prepare allocates on its own"
+            );
+        }
+        let ours_encode: Vec<u64> = ours.iter().map(|o| o.1).collect();
+        let floor_encode: Vec<u64> = wgpu_floor.iter().map(|f| f.1).collect();
+        assert!(
+            median(&ours_encode) <= median(&floor_encode),
+            "recording: ours {} per frame, wgpu's floor {}",
+            median(&ours_encode),
+            median(&floor_encode)
+        );
+    }
+}
