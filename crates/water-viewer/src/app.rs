@@ -459,6 +459,17 @@ impl WaterApp {
                 avg(|t| t.water_ms),
             ));
         }
+        if let Some(st) = status.stats {
+            let passes = [st.reflection, st.refraction, st.water, st.scene];
+            let draws: u32 = passes.iter().map(|p| p.draws).sum();
+            let triangles = |p: water_core::PassStats| format!("{}k", p.triangles.div_ceil(1000));
+            ui.label(format!(
+                "{draws} draw calls; triangles: reflection {}, refraction {}, scene {}",
+                triangles(st.reflection),
+                triangles(st.refraction),
+                triangles(st.scene),
+            ));
+        }
         ui.label(format!(
             "clipping: {}",
             status.active_clip.map(|c| c.name()).unwrap_or("-")

@@ -24,6 +24,8 @@ pub struct ViewStatus {
     pub size: (u32, u32),
     /// GPU time per pass of a recent frame, where the adapter has timestamps.
     pub gpu: Option<water_core::PassTimings>,
+    /// Draw calls and triangles of the last frame, per pass.
+    pub stats: Option<water_core::FrameStats>,
 }
 
 /// Lives in egui-wgpu's callback resources for the whole run.
@@ -156,6 +158,7 @@ impl CallbackTrait for WaterCallback {
                 s.encode_ms = start.elapsed().as_secs_f32() * 1000.0;
                 s.size = self.size;
                 s.gpu = res.renderer.pass_timings();
+                s.stats = Some(res.renderer.frame_stats(&res.scene));
             }
         }
         Vec::new()
