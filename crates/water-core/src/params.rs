@@ -223,6 +223,10 @@ pub enum ParamsError {
     /// The JSON text is malformed, has a wrong type or an unknown field.
     #[error("{0}")]
     Json(#[from] serde_json::Error),
+    /// The JSON is valid but not an object (serde would read an array's
+    /// elements into the fields in order).
+    #[error("parameters must be a JSON object such as {{\"fresnel_power\": 2.0}}, not {found}")]
+    NotAnObject { found: &'static str },
     /// A field that does not exist, with the nearest name that does.
     #[error("{message}")]
     UnknownField { message: String },
@@ -402,6 +406,11 @@ impl WaterParams {
     /// Parses and validates parameters from JSON text. An unknown field is
     /// an error that suggests the nearest known name.
     pub fn from_json(text: &str) -> Result<Self, ParamsError> {
+        match text.trim_start().chars().next() {
+            Some('[') => return Err(ParamsError::NotAnObject { found: "an array" }),
+            Some('"') => return Err(ParamsError::NotAnObject { found: "a string" }),
+            _ => {}
+        }
         let params: WaterParams = serde_json::from_str(text).map_err(|e| {
             let message = e.to_string();
             match suggestion(&message) {
@@ -562,5 +571,22 @@ mod tests {
         assert!(e.contains("invalid type"), "{e}");
         let e = WaterParams::from_json("{").unwrap_err().to_string();
         assert!(e.contains("line 1"), "{e}");
+    }
+
+    #[test]
+    fn only_a_json_object_is_parameters() {
+        for (text, found) in [
+            ("[0.0, 0.015]", "an array"),
+            ("  [1, 2, 3, 4]", "an array"),
+            ("\"x\"", "a string"),
+        ] {
+            let e = WaterParams::from_json(text).unwrap_err().to_string();
+            assert!(e.contains("must be a JSON object") && e.contains(found), "{text}: {e}");
+        }
+        // Numbers, booleans and null fail in serde with its own message.
+        for text in ["3", "true", "null"] {
+            assert!(WaterParams::from_json(text).is_err(), "{text}");
+        }
+        assert!(WaterParams::from_json("{}").is_ok());
     }
 }
