@@ -220,8 +220,8 @@ fn parameter_files_fail_with_the_field_named() {
             r#"{"sun_direction": [1, 2]}"#,
             "expected an array of length 3 at line 1",
         ),
-        // serde reads a sequence positionally; validation still names the field.
-        (r#"[1, 2, 3]"#, "distortion_strength"),
+        // Not an object: serde would read it into the fields in order.
+        (r#"[1, 2, 3]"#, "must be a JSON object"),
     ] {
         let e = WaterParams::from_json(json).unwrap_err().to_string();
         assert!(e.contains(needle), "{json}: {e}");
