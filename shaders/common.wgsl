@@ -27,7 +27,8 @@ struct Frame {
     optics: vec4<f32>,
     // xy: min corner (x, z) of the water quad, zw: max corner.
     water_extent: vec4<f32>,
-    // x: debug view (0 final, 1 fresnel, 2 depth, 3 normals), y: 1 when the eye is under water.
+    // x: debug view (0 final, 1 fresnel, 2 depth, 3 normals), y: 1 when the
+    // eye is under water (the shaders take that from an override instead).
     mode: vec4<f32>,
     // x: shore softness (m), y: near, z: far, w: foreground rejection (0/1).
     depth: vec4<f32>,
@@ -38,7 +39,8 @@ struct Frame {
     // x: amplitude (m), y: wavelength (m), z: steepness, w: grid cells per side.
     waves: vec4<f32>,
     // x: normal map strength, y: Fresnel model (0 power, 1 Schlick),
-    // z: specular model (0 Phong, 1 Blinn), w: underwater fog per metre.
+    // z: specular model (0 Phong, 1 Blinn) (y and z, for debugging: the
+    // shaders take them from overrides), w: underwater fog per metre.
     shading: vec4<f32>,
 };
 

@@ -1,6 +1,11 @@
 // The scene (terrain or OBJ mesh), drawn in the reflection, refraction and
 // main passes. Needs common.wgsl before it.
 
+// Compile-time switches, set per pass by pipelines.rs: the caustics on
+// terrain under the water, and the fog when the eye is under water.
+override CAUSTICS: bool = true;
+override UNDERWATER: bool = false;
+
 @group(1) @binding(0) var albedo_texture: texture_2d<f32>;
 @group(1) @binding(1) var albedo_sampler: sampler;
 
@@ -55,7 +60,7 @@ fn shade_scene(in: FragmentIn) -> vec3<f32> {
     var lit = albedo * (sun_color * diffuse + ambient);
     let water_height = frame.water.x;
     let depth = water_height - in.world.y;
-    if (depth > 0.0) {
+    if (CAUSTICS && depth > 0.0) {
         // Caustics: the pattern where the sun's ray through this point crossed the surface.
         let t = frame.sun_dir_time.w;
         let at_surface = in.world.xz + sun.xz / max(sun.y, 0.15) * depth;
@@ -64,11 +69,10 @@ fn shade_scene(in: FragmentIn) -> vec3<f32> {
         lit += albedo * sun_color * caustics * diffuse;
     }
     let distance = length(to_eye);
-    // Seen from under the water: fog with the water's colour (a select, not
-    // an `if` on a uniform: see water.wgsl).
+    // Seen from under the water: fog with the water's colour.
     let k = 1.0 - exp(-distance * frame.shading.w);
     let fogged = mix(lit, frame.deep_color.rgb + frame.water_tint.rgb * 0.15, k);
-    return select(apply_haze(lit, distance), fogged, (frame.mode.y > 0.5) & (depth > 0.0));
+    return select(apply_haze(lit, distance), fogged, UNDERWATER && depth > 0.0);
 }
 
 @vertex

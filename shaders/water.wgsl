@@ -11,7 +11,16 @@
 // lavapipe (22.x, Debian 12) inlines such uniforms and recompiles the
 // shader each time the pipeline is bound, leaking the old one. Switches
 // on parameters are `select`s (a CPU rasterizer runs both sides of a
-// branch anyway); tests/reliability.rs and shaders.rs check this.
+// branch anyway), or the override constants below, with which
+// pipelines.rs compiles what a frame does not use out of the shader;
+// tests/memory.rs and shaders.rs check this.
+
+// Seen from below (Snell's window, total internal reflection, fog).
+override UNDERWATER: bool = false;
+// Blinn-Phong instead of the paper's Phong.
+override BLINN: bool = false;
+// Schlick instead of the paper's (N.V)^r.
+override SCHLICK: bool = false;
 
 @group(1) @binding(0) var reflection_texture: texture_2d<f32>;
 @group(1) @binding(1) var refraction_texture: texture_2d<f32>;
@@ -164,7 +173,7 @@ fn nearest_depth(tex: texture_depth_2d, uv: vec2<f32>) -> f32 {
 @fragment
 fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     let uv = projective_uv(in.clip);
-    let below = frame.mode.y > 0.5;
+    let below = UNDERWATER;
     let r = ripples(in.world, in.wave_normal);
     let v = normalize(view.eye.xyz - in.world);
     let eye_distance = length(view.eye.xyz - in.world);
@@ -209,7 +218,7 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     refraction = mix(refraction, frame.water_tint.rgb, frame.water_tint.w);
 
     let n_dot_v = dot(n, v);
-    let f_above = select(fresnel_power(n_dot_v, frame.optics.x), 1.0 - schlick_reflectance(n_dot_v), frame.shading.y > 0.5);
+    let f_above = select(fresnel_power(n_dot_v, frame.optics.x), 1.0 - schlick_reflectance(n_dot_v), SCHLICK);
     // Snell's window: from below, beyond the critical angle (sin > 1/1.33)
     // total internal reflection shows only the mirrored underwater world.
     let sin_t = 1.333 * sqrt(max(1.0 - n_dot_v * n_dot_v, 0.0));
@@ -219,7 +228,7 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     let shininess = frame.optics.y;
     let phong = pow(max(dot(reflect(-l, n), v), 0.0), shininess);
     let blinn = pow(max(dot(n, normalize(l + v)), 0.0), shininess * 4.0);
-    let highlight = select(phong, blinn, frame.shading.z > 0.5);
+    let highlight = select(phong, blinn, BLINN);
     let sun_up = smoothstep(-0.02, 0.05, l.y) * select(1.0, 0.0, below);
     let specular = frame.sun_color_specular.rgb * frame.sun_color_specular.w * highlight * sun_up * shallow;
 

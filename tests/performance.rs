@@ -141,3 +141,42 @@ fn adjacent_chunks_share_draw_calls_and_culling_keeps_what_each_pass_sees() {
     assert!(all.reflection.triangles * 2 < all.scene.triangles);
     assert_eq!(merged.water.draws, 1);
 }
+
+#[test]
+fn shader_variants_are_made_once_each_and_only_when_needed() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let mut r = HeadlessRenderer::new(&ctx, &scene, 64, 64).unwrap();
+    let mut render = |params: WaterParams, eye_y: f32, frames: u32| {
+        let mut f = at(params, DebugView::Final);
+        f.camera.eye.y = eye_y;
+        for i in 0..frames {
+            f.time_seconds = i as f32 / 60.0;
+            r.render(&ctx, &f).unwrap();
+        }
+        r.renderer.pipeline_variants()
+    };
+    let above = scene.default_camera(55.0).eye.y;
+    // Reflection without caustics, refraction with, main without (the water
+    // covers the bed), one water shader.
+    assert_eq!(render(WaterParams::default(), above, 20), 4);
+    // Frames that need nothing new make nothing new.
+    assert_eq!(render(WaterParams::default(), above, 20), 4);
+    // No caustics at all: the refraction's caustic-free variant exists
+    // (the reflection's), so nothing new.
+    let plain = WaterParams {
+        caustic_strength: 0.0,
+        ..WaterParams::default()
+    };
+    assert_eq!(render(plain, above, 3), 4);
+    // Blinn: one more water shader.
+    let blinn = WaterParams {
+        specular_model: water_core::SpecularModel::Blinn,
+        ..WaterParams::default()
+    };
+    assert_eq!(render(blinn, above, 3), 5);
+    // Under water: the swapped passes with fog, and the water seen from below.
+    let n = render(WaterParams::default(), -2.0, 3);
+    assert!(n > 5 && n <= 9, "{n} variants");
+    assert_eq!(render(WaterParams::default(), -2.0, 10), n);
+}

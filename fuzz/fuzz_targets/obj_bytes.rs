@@ -8,6 +8,14 @@ fuzz_target!(|data: &[u8]| {
         // A loaded scene is drawable: indices in range, bounds finite.
         assert!(scene.indices.iter().all(|&i| (i as usize) < scene.vertices.len()));
         assert!(scene.bounds.min.is_finite() && scene.bounds.max.is_finite());
+        // Every chunk is in range, and so is each coarser level.
+        let total: u32 = scene.chunks.iter().map(|c| c.index_count).sum();
+        assert_eq!(total as usize, scene.indices.len());
+        for level in &scene.lods {
+            assert_eq!(level.ranges.len(), scene.chunks.len());
+            assert!(level.indices.iter().all(|&i| (i as usize) < scene.vertices.len()));
+            assert!(level.ranges.iter().all(|&(first, count)| (first + count) as usize <= level.indices.len()));
+        }
         let _ = scene.default_camera(55.0).validate();
     }
 });

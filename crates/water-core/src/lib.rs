@@ -58,6 +58,7 @@ pub mod mirror;
 mod noise;
 pub mod obj;
 pub mod params;
+mod pipelines;
 pub mod renderer;
 pub mod scene;
 pub mod shaders;

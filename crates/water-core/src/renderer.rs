@@ -10,9 +10,9 @@ use crate::lod::LOD_LEVELS;
 use crate::maps;
 use crate::mirror::{NO_CLIP_PLANE, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
 use crate::params::{ClipMode, FresnelModel, ParamsError, SpecularModel, WaterParams};
+use crate::pipelines::{Pipelines, SceneKind, SceneVariant, WaterVariant};
 use crate::scene::{Aabb, Chunk, Scene};
-use crate::shaders;
-use crate::targets::{DEPTH_FORMAT, OFFSCREEN_FORMAT, Targets};
+use crate::targets::Targets;
 use bytemuck::Zeroable;
 use glam::{Mat4, Vec3, Vec4};
 use wgpu::util::DeviceExt;
@@ -208,15 +208,6 @@ fn concatenated_indices(scene: &Scene) -> (Vec<u32>, Vec<[(u32, u32); LOD_LEVELS
     (indices, ranges)
 }
 
-struct Pipelines {
-    scene_main: wgpu::RenderPipeline,
-    scene_offscreen_discard: wgpu::RenderPipeline,
-    scene_offscreen_clipped: Option<wgpu::RenderPipeline>,
-    sky_main: wgpu::RenderPipeline,
-    sky_offscreen: wgpu::RenderPipeline,
-    water: wgpu::RenderPipeline,
-}
-
 /// Which chunks each pass draws, computed in `prepare` into reused storage.
 #[derive(Default)]
 struct Visibility {
@@ -310,6 +301,9 @@ pub struct WaterRenderer {
     water_grid_cells: u32,
     offscreen_level: usize,
     tuning: RenderTuning,
+    /// The scene shader each pass uses this frame, by `VIEW_*` index.
+    scene_variants: [SceneVariant; 3],
+    water_variant: WaterVariant,
 }
 
 /// Cells per side of the water grid when Gerstner waves are on.
@@ -447,59 +441,6 @@ fn texture_from_image(
     )
 }
 
-struct PipelineSpec<'a> {
-    label: &'a str,
-    module: &'a wgpu::ShaderModule,
-    vs: &'a str,
-    fs: &'a str,
-    format: wgpu::TextureFormat,
-    vertex: bool,
-    depth: Option<(wgpu::CompareFunction, bool)>,
-}
-
-fn create_pipeline(
-    device: &wgpu::Device,
-    layout: &wgpu::PipelineLayout,
-    spec: PipelineSpec<'_>,
-) -> wgpu::RenderPipeline {
-    let constants = crate::blit::output_constants(spec.format);
-    let buffers = [Some(GpuVertex::layout())];
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(spec.label),
-        layout: Some(layout),
-        vertex: wgpu::VertexState {
-            module: spec.module,
-            entry_point: Some(spec.vs),
-            compilation_options: Default::default(),
-            buffers: if spec.vertex { &buffers } else { &[] },
-        },
-        // Double-sided: OBJ winding is unreliable, and the mirror flips it.
-        primitive: wgpu::PrimitiveState {
-            cull_mode: None,
-            ..Default::default()
-        },
-        depth_stencil: spec.depth.map(|(compare, write)| wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(write),
-            depth_compare: Some(compare),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: spec.module,
-            entry_point: Some(spec.fs),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &constants,
-                ..Default::default()
-            },
-            targets: &[Some(spec.format.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
-}
-
 impl WaterRenderer {
     /// Creates the renderer for targets of `output_format` and `size`.
     /// Uses hardware clip distances when the device was created with
@@ -572,109 +513,14 @@ impl WaterRenderer {
                 },
             ],
         });
-        let scene_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("water::scene pipeline layout"),
-            bind_group_layouts: &[Some(&frame_layout), Some(&material_layout)],
-            immediate_size: 0,
-        });
-        let sky_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("water::sky pipeline layout"),
-            bind_group_layouts: &[Some(&frame_layout)],
-            immediate_size: 0,
-        });
-        let water_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("water::water pipeline layout"),
-            bind_group_layouts: &[Some(&frame_layout), Some(&water_layout)],
-            immediate_size: 0,
-        });
-        let module = |label: &str, src: &str| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(src.into()),
-            })
-        };
-        let scene_module = module("water::scene shader", shaders::SCENE);
-        let sky_module = module("water::sky shader", shaders::SKY);
-        let water_module = module("water::water shader", shaders::WATER);
-        let less = Some((wgpu::CompareFunction::Less, true));
-        let sky_depth = Some((wgpu::CompareFunction::LessEqual, false));
-        let scene_spec = |label, format, fs| PipelineSpec {
-            label,
-            module: &scene_module,
-            vs: "vs_scene",
-            fs,
-            format,
-            vertex: true,
-            depth: less,
-        };
-        let scene_offscreen_clipped = hardware_clip_available.then(|| {
-            let clipped = module("water::scene clipped shader", shaders::SCENE_CLIPPED);
-            create_pipeline(
-                device,
-                &scene_layout,
-                PipelineSpec {
-                    label: "water::scene offscreen clipped",
-                    module: &clipped,
-                    vs: "vs_scene_clipped",
-                    fs: "fs_scene",
-                    format: OFFSCREEN_FORMAT,
-                    vertex: true,
-                    depth: less,
-                },
-            )
-        });
-        let pipelines = Pipelines {
-            scene_main: create_pipeline(
-                device,
-                &scene_layout,
-                scene_spec("water::scene main", output_format, "fs_scene"),
-            ),
-            scene_offscreen_discard: create_pipeline(
-                device,
-                &scene_layout,
-                scene_spec("water::scene offscreen discard", OFFSCREEN_FORMAT, "fs_scene_discard"),
-            ),
-            scene_offscreen_clipped,
-            sky_main: create_pipeline(
-                device,
-                &sky_layout,
-                PipelineSpec {
-                    label: "water::sky main",
-                    module: &sky_module,
-                    vs: "vs_sky",
-                    fs: "fs_sky",
-                    format: output_format,
-                    vertex: false,
-                    depth: sky_depth,
-                },
-            ),
-            sky_offscreen: create_pipeline(
-                device,
-                &sky_layout,
-                PipelineSpec {
-                    label: "water::sky offscreen",
-                    module: &sky_module,
-                    vs: "vs_sky",
-                    fs: "fs_sky",
-                    format: OFFSCREEN_FORMAT,
-                    vertex: false,
-                    depth: sky_depth,
-                },
-            ),
-            water: create_pipeline(
-                device,
-                &water_pipeline_layout,
-                PipelineSpec {
-                    label: "water::water",
-                    module: &water_module,
-                    vs: "vs_water",
-                    fs: "fs_water",
-                    format: output_format,
-                    vertex: false,
-                    depth: Some((wgpu::CompareFunction::Less, true)),
-                },
-            ),
-        };
+        let pipelines = Pipelines::new(
+            device,
+            output_format,
+            &frame_layout,
+            &material_layout,
+            &water_layout,
+            hardware_clip_available,
+        );
 
         let samplers = WaterSamplers::new(device);
         let dudv = texture_from_image(
@@ -728,6 +574,8 @@ impl WaterRenderer {
             water_grid_cells: 1,
             offscreen_level: 0,
             tuning: RenderTuning::default(),
+            scene_variants: [SceneVariant::default(); 3],
+            water_variant: WaterVariant::default(),
         })
     }
 
@@ -1119,6 +967,7 @@ impl WaterRenderer {
             vis.reflection.sort_unstable_by(by_distance(mirrored_eye));
         }
         let passes = self.passes_to_run();
+        self.choose_shaders(device, p, eye_below, passes);
         if let Some(timer) = &mut self.timer {
             if self.tuning.gpu_timestamps {
                 timer.begin_frame(device, passes);
@@ -1190,6 +1039,50 @@ impl WaterRenderer {
     /// Switches optimisations on or off (from the next `prepare`).
     pub fn set_tuning(&mut self, tuning: RenderTuning) {
         self.tuning = tuning;
+    }
+
+    /// Picks the shader variant of each pass, compiling what this frame
+    /// cannot use out of it, and makes any variant not made before.
+    fn choose_shaders(&mut self, device: &wgpu::Device, p: &WaterParams, eye_below: bool, passes: [bool; 4]) {
+        let [offscreen, _, main, water] = passes;
+        let caustics = p.caustic_strength > 0.0;
+        let variant = |caustics| SceneVariant {
+            caustics,
+            underwater: eye_below,
+        };
+        // Caustics light the terrain under the water: from above only the
+        // refraction shows it, and the main pass only where no water covers it.
+        self.scene_variants[VIEW_REFLECTION] = variant(caustics && eye_below);
+        self.scene_variants[VIEW_REFRACTION] = variant(caustics && !eye_below);
+        self.scene_variants[VIEW_MAIN] = variant(caustics && (eye_below || !water));
+        self.water_variant = WaterVariant {
+            underwater: eye_below,
+            blinn: p.specular_model == SpecularModel::Blinn,
+            schlick: p.fresnel_model == FresnelModel::Schlick,
+        };
+        let offscreen_kind = if self.clip_hardware {
+            SceneKind::Clipped
+        } else {
+            SceneKind::Discard
+        };
+        if offscreen {
+            self.pipelines
+                .ensure_scene(device, offscreen_kind, self.scene_variants[VIEW_REFLECTION]);
+            self.pipelines
+                .ensure_scene(device, offscreen_kind, self.scene_variants[VIEW_REFRACTION]);
+        }
+        if main {
+            self.pipelines
+                .ensure_scene(device, SceneKind::Main, self.scene_variants[VIEW_MAIN]);
+        }
+        if water {
+            self.pipelines.ensure_water(device, self.water_variant);
+        }
+    }
+
+    /// Shader variants made so far (each is made once, the first time a frame needs it).
+    pub fn pipeline_variants(&self) -> usize {
+        self.pipelines.variant_count()
     }
 
     /// Which of (reflection, refraction, scene, water) this frame records.
@@ -1297,10 +1190,14 @@ impl WaterRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        let pipeline = match (offscreen, &self.pipelines.scene_offscreen_clipped) {
-            (false, _) => &self.pipelines.scene_main,
-            (true, Some(clipped)) if self.clip_hardware => clipped,
-            (true, _) => &self.pipelines.scene_offscreen_discard,
+        let kind = match offscreen {
+            false => SceneKind::Main,
+            true if self.clip_hardware => SceneKind::Clipped,
+            true => SceneKind::Discard,
+        };
+        // Made in `prepare`; nothing to draw if `render` came without it.
+        let Some(pipeline) = self.pipelines.scene(kind, self.scene_variants[view_index]) else {
+            return;
         };
         let offset = (view_index * UNIFORM_ALIGN) as u32;
         pass.set_pipeline(pipeline);
@@ -1372,7 +1269,10 @@ impl WaterRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipelines.water);
+        let Some(pipeline) = self.pipelines.water(self.water_variant) else {
+            return;
+        };
+        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &self.frame_bind_group, &[(VIEW_MAIN * UNIFORM_ALIGN) as u32]);
         pass.set_bind_group(1, &self.water_bind_group, &[]);
         pass.draw(0..6 * self.water_grid_cells * self.water_grid_cells, 0..1);
