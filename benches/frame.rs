@@ -73,6 +73,25 @@ fn variants() -> Vec<Variant> {
             },
         ),
         v(
+            "  every shader feature compiled in",
+            DebugView::Final,
+            p,
+            RenderTuning {
+                specialize_shaders: false,
+                ..on
+            },
+        ),
+        v("  paper's look", DebugView::Final, WaterParams::paper(), on),
+        v(
+            "  paper's look, every feature compiled in",
+            DebugView::Final,
+            WaterParams::paper(),
+            RenderTuning {
+                specialize_shaders: false,
+                ..on
+            },
+        ),
+        v(
             "  no chunk culling",
             DebugView::Final,
             p,

@@ -21,6 +21,12 @@ override UNDERWATER: bool = false;
 override BLINN: bool = false;
 // Schlick instead of the paper's (N.V)^r.
 override SCHLICK: bool = false;
+// The two detail normal-map layers (normal_map_strength > 0).
+override DETAIL_NORMALS: bool = true;
+// Water depth from the refraction depth: soft shore, absorption, the depth view.
+override DEPTH_EFFECTS: bool = true;
+// Foreground rejection of the distorted lookups.
+override REJECTION: bool = true;
 
 @group(1) @binding(0) var reflection_texture: texture_2d<f32>;
 @group(1) @binding(1) var refraction_texture: texture_2d<f32>;
@@ -113,12 +119,14 @@ fn ripples(world: vec3<f32>, wave_normal: vec3<f32>) -> Ripples {
     let distorted = tc + vec2<f32>(first.x, first.y + t);
     let dv = (textureSample(dudv_map, map_sampler, distorted).rg * 2.0 - 1.0) * frame.water.y;
     let nm = textureSample(normal_map, map_sampler, distorted).rgb;
-    var n = vec3<f32>(nm.r * 2.0 - 1.0, nm.b * frame.optics.w, nm.g * 2.0 - 1.0);
+    var n = normalize(vec3<f32>(nm.r * 2.0 - 1.0, nm.b * frame.optics.w, nm.g * 2.0 - 1.0));
     // Two detail layers of the normal map scrolled in different directions.
-    let strength = frame.shading.x;
-    let a = map_normal(tc * 2.3 + vec2<f32>(t * 1.7, -t * 0.9));
-    let b = map_normal(tc * 3.7 + vec2<f32>(-t * 1.1, t * 1.9));
-    n = normalize(n) + (vec3<f32>(a.x + b.x, 0.0, a.z + b.z)) * strength;
+    if (DETAIL_NORMALS) {
+        let strength = frame.shading.x;
+        let a = map_normal(tc * 2.3 + vec2<f32>(t * 1.7, -t * 0.9));
+        let b = map_normal(tc * 3.7 + vec2<f32>(-t * 1.1, t * 1.9));
+        n += vec3<f32>(a.x + b.x, 0.0, a.z + b.z) * strength;
+    }
     // Tilt by the waves' normal.
     n = normalize(n + (wave_normal - vec3<f32>(0.0, 1.0, 0.0)) * 2.0 * frame.optics.w);
     return Ripples(dv, normalize(n));
@@ -185,7 +193,11 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     let surface_z = in.clip.w;
     // Where the refraction holds nothing (the terrain clipped just past the
     // waterline) the water counts as shallow, not bottomless.
-    let floor_z = view_depth(refraction_depth, uv, surface_z);
+    // (Without depth effects the water is as deep as the surface: no shore, no absorption.)
+    var floor_z = surface_z;
+    if (DEPTH_EFFECTS) {
+        floor_z = view_depth(refraction_depth, uv, surface_z);
+    }
     let water_depth = select(max(floor_z - surface_z, 0.0) * eye_distance / max(surface_z, 1e-4), 1e4, below);
     let softness = frame.depth.x;
     let shallow = select(1.0, smoothstep(0.0, softness, water_depth), softness > 0.0);
@@ -198,13 +210,17 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     let distorted_uv = keep_inside(uv + offset);
     // Foreground rejection: a distorted lookup landing on something in front
     // of the water falls back to the undistorted one.
-    let reject = frame.depth.w > 0.5;
-    let refraction_blocked = nearest_depth(refraction_depth, distorted_uv) < surface_z;
-    let uv_refraction = select(distorted_uv, uv, reject & !below & refraction_blocked);
+    var refraction_blocked = false;
+    var reflection_blocked = false;
+    if (REJECTION) {
+        let on = frame.depth.w > 0.5;
+        refraction_blocked = on & !below & (nearest_depth(refraction_depth, distorted_uv) < surface_z);
+        reflection_blocked = on & (nearest_depth(reflection_depth, distorted_uv) < surface_z);
+    }
+    let uv_refraction = select(distorted_uv, uv, refraction_blocked);
     // Likewise in the mirror: mirrored geometry nearer than the surface stands
     // between the mirrored eye and the plane, so it is not what this pixel reflects.
-    let reflection_blocked = nearest_depth(reflection_depth, distorted_uv) < surface_z;
-    let uv_reflection = select(distorted_uv, uv, reject & reflection_blocked);
+    let uv_reflection = select(distorted_uv, uv, reflection_blocked);
     // The offscreen targets have one mip level: no derivatives needed.
     let reflection = textureSampleLevel(reflection_texture, screen_sampler, uv_reflection, 0.0).rgb;
     var refraction = textureSampleLevel(refraction_texture, screen_sampler, uv_refraction, 0.0).rgb;

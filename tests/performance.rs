@@ -59,15 +59,15 @@ fn coarser_offscreen_detail_stays_close_to_full_detail() {
 }
 
 #[test]
-fn culling_ordering_and_water_first_change_no_pixel() {
+fn the_optimisations_change_no_pixel_away_from_the_shore() {
     let Some(ctx) = gpu() else { return };
     let scene = builtin_scene();
     let (w, h) = (320, 180);
-    let params = WaterParams {
+    let waves = WaterParams {
         wave_amplitude: 0.4,
         ..WaterParams::default()
     };
-    let render_with = |tuning: RenderTuning, view: DebugView| {
+    let render_with = |tuning: RenderTuning, params: WaterParams, view: DebugView| {
         let mut r = HeadlessRenderer::new(&ctx, &scene, w, h).unwrap();
         r.renderer.set_tuning(tuning);
         r.render(&ctx, &at(params, view)).unwrap();
@@ -79,19 +79,27 @@ fn culling_ordering_and_water_first_change_no_pixel() {
         cull_chunks: !defaults.cull_chunks,
         front_to_back: !defaults.front_to_back,
         water_first: !defaults.water_first,
+        specialize_shaders: !defaults.specialize_shaders,
         gpu_timestamps: !defaults.gpu_timestamps,
     };
-    for view in [
-        DebugView::Final,
-        DebugView::Reflection,
-        DebugView::Refraction,
-        DebugView::Scene,
+    // The paper's look compiles most of the water shader out; its zero
+    // weights must give the same picture when compiled in.
+    let paper = WaterParams::paper();
+    for (params, view) in [
+        (waves, DebugView::Final),
+        (waves, DebugView::Reflection),
+        (waves, DebugView::Refraction),
+        (waves, DebugView::Scene),
+        (paper, DebugView::Final),
+        (paper, DebugView::Depth),
     ] {
-        let on = render_with(RenderTuning::default(), view);
-        let off = render_with(none, view);
+        let on = render_with(RenderTuning::default(), params, view);
+        let off = render_with(none, params, view);
         let differing = on.pixels().zip(off.pixels()).filter(|(a, b)| a != b).count();
         println!("{}: {differing} of {} pixels differ", view.name(), w * h);
-        // Only where the water meets the terrain at equal depth may the two orders pick differently.
+        // Only where the water meets the terrain may they differ: at equal depth
+        // the two orders can pick differently, and terrain below the mean plane
+        // that a wave trough uncovers gets caustics only from the generic shader.
         assert!(
             differing * 1000 <= (w * h) as usize,
             "{}: {differing} pixels differ with the optimisations off",

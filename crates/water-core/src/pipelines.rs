@@ -41,18 +41,39 @@ pub(crate) struct WaterVariant {
     pub blinn: bool,
     /// Schlick instead of `(N·V)^r`.
     pub schlick: bool,
+    /// The detail normal-map layers.
+    pub detail_normals: bool,
+    /// Water depth: soft shore, absorption, the depth view.
+    pub depth_effects: bool,
+    /// Foreground rejection of the distorted lookups.
+    pub rejection: bool,
 }
 
 impl WaterVariant {
     fn index(self) -> usize {
-        usize::from(self.underwater) | usize::from(self.blinn) << 1 | usize::from(self.schlick) << 2
+        [
+            self.underwater,
+            self.blinn,
+            self.schlick,
+            self.detail_normals,
+            self.depth_effects,
+            self.rejection,
+        ]
+        .iter()
+        .enumerate()
+        .map(|(bit, &on)| usize::from(on) << bit)
+        .sum()
     }
 
-    fn constants(self) -> [(&'static str, f64); 3] {
+    fn constants(self) -> [(&'static str, f64); 6] {
+        let f = |on: bool| f64::from(u8::from(on));
         [
-            ("UNDERWATER", f64::from(u8::from(self.underwater))),
-            ("BLINN", f64::from(u8::from(self.blinn))),
-            ("SCHLICK", f64::from(u8::from(self.schlick))),
+            ("UNDERWATER", f(self.underwater)),
+            ("BLINN", f(self.blinn)),
+            ("SCHLICK", f(self.schlick)),
+            ("DETAIL_NORMALS", f(self.detail_normals)),
+            ("DEPTH_EFFECTS", f(self.depth_effects)),
+            ("REJECTION", f(self.rejection)),
         ]
     }
 }
@@ -118,6 +139,8 @@ fn create(device: &wgpu::Device, layout: &wgpu::PipelineLayout, spec: Spec<'_>) 
     })
 }
 
+const WATER_VARIANTS: usize = 64;
+
 const LESS: Option<(wgpu::CompareFunction, bool)> = Some((wgpu::CompareFunction::Less, true));
 
 pub(crate) struct Pipelines {
@@ -130,7 +153,7 @@ pub(crate) struct Pipelines {
     water_module: wgpu::ShaderModule,
     /// `[kind][variant]`, made on first use.
     scene: [[Option<wgpu::RenderPipeline>; 4]; 3],
-    water: [Option<wgpu::RenderPipeline>; 8],
+    water: [Option<wgpu::RenderPipeline>; WATER_VARIANTS],
     pub sky_main: wgpu::RenderPipeline,
     pub sky_offscreen: wgpu::RenderPipeline,
 }
@@ -186,7 +209,7 @@ impl Pipelines {
             scene_clipped_module: hardware_clip.then(|| module("water::scene clipped shader", shaders::SCENE_CLIPPED)),
             water_module: module("water::water shader", shaders::WATER),
             scene: Default::default(),
-            water: Default::default(),
+            water: std::array::from_fn(|_| None),
             sky_main: sky("water::sky main", output_format),
             sky_offscreen: sky("water::sky offscreen", OFFSCREEN_FORMAT),
         }
@@ -291,17 +314,17 @@ mod tests {
         }
         assert!(seen.iter().all(|&i| i < 4));
         let mut seen = std::collections::HashSet::new();
-        for underwater in [false, true] {
-            for blinn in [false, true] {
-                for schlick in [false, true] {
-                    let v = WaterVariant {
-                        underwater,
-                        blinn,
-                        schlick,
-                    };
-                    assert!(seen.insert(v.index()) && v.index() < 8);
-                }
-            }
+        for bits in 0..WATER_VARIANTS {
+            let on = |b: usize| bits >> b & 1 == 1;
+            let v = WaterVariant {
+                underwater: on(0),
+                blinn: on(1),
+                schlick: on(2),
+                detail_normals: on(3),
+                depth_effects: on(4),
+                rejection: on(5),
+            };
+            assert!(seen.insert(v.index()) && v.index() < WATER_VARIANTS);
         }
     }
 }

@@ -259,6 +259,12 @@ pub struct RenderTuning {
     pub front_to_back: bool,
     /// Draw the water before the scene in the main target, so the lake bed under it is not shaded. Default on.
     pub water_first: bool,
+    /// Compile out of each pass's shaders the features its parameters leave
+    /// unused (caustics where no terrain under water shows, detail normals
+    /// at strength 0, water depth with no shore softness or absorption,
+    /// rejection when off). Off: every optional feature is compiled in
+    /// and weighted by its parameter. Default on.
+    pub specialize_shaders: bool,
     /// Time each pass with timestamp queries, where the device has
     /// `Features::TIMESTAMP_QUERY` ([`WaterRenderer::pass_timings`]). Default
     /// off: it costs queries, a resolve and a readback every frame.
@@ -271,6 +277,7 @@ impl Default for RenderTuning {
             cull_chunks: true,
             front_to_back: false,
             water_first: true,
+            specialize_shaders: true,
             gpu_timestamps: false,
         }
     }
@@ -1045,20 +1052,29 @@ impl WaterRenderer {
     /// cannot use out of it, and makes any variant not made before.
     fn choose_shaders(&mut self, device: &wgpu::Device, p: &WaterParams, eye_below: bool, passes: [bool; 4]) {
         let [offscreen, _, main, water] = passes;
-        let caustics = p.caustic_strength > 0.0;
+        let generic = !self.tuning.specialize_shaders;
+        let caustics = p.caustic_strength > 0.0 || generic;
         let variant = |caustics| SceneVariant {
             caustics,
             underwater: eye_below,
         };
         // Caustics light the terrain under the water: from above only the
-        // refraction shows it, and the main pass only where no water covers it.
+        // refraction shows it (the reflection's band below the plane, kept
+        // to hide the seam, gets none), and the main pass only where no
+        // water covers it (generic shaders compile them in there, hidden).
         self.scene_variants[VIEW_REFLECTION] = variant(caustics && eye_below);
         self.scene_variants[VIEW_REFRACTION] = variant(caustics && !eye_below);
-        self.scene_variants[VIEW_MAIN] = variant(caustics && (eye_below || !water));
+        self.scene_variants[VIEW_MAIN] = variant(caustics && (eye_below || !water || generic));
         self.water_variant = WaterVariant {
             underwater: eye_below,
             blinn: p.specular_model == SpecularModel::Blinn,
             schlick: p.fresnel_model == FresnelModel::Schlick,
+            detail_normals: p.normal_map_strength > 0.0 || generic,
+            depth_effects: p.shore_softness > 0.0
+                || p.absorption.iter().any(|&a| a > 0.0)
+                || self.view == DebugView::Depth
+                || generic,
+            rejection: p.foreground_rejection || generic,
         };
         let offscreen_kind = if self.clip_hardware {
             SceneKind::Clipped
