@@ -12,8 +12,8 @@
 use std::time::Instant;
 use water_core::terrain::{TerrainOptions, terrain_scene};
 use water_core::{
-    DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, OffscreenDetail, RenderTuning, Scene, WaterParams,
-    builtin_scene,
+    DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, MeshTuning, OffscreenDetail, RenderTuning, Scene,
+    WaterParams, builtin_scene,
 };
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
@@ -26,25 +26,41 @@ struct Variant {
     view: DebugView,
     params: WaterParams,
     tuning: RenderTuning,
+    mesh: MeshTuning,
 }
 
 fn variants() -> Vec<Variant> {
     let on = RenderTuning::default();
+    let mesh = MeshTuning::default();
     let p = WaterParams::default();
-    let full_detail = WaterParams {
-        offscreen_detail: OffscreenDetail::Full,
+    let detail = |d| WaterParams {
+        offscreen_detail: d,
         ..p
     };
-    let v = |name, view, params, tuning| Variant {
+    let v = |name, view, params, tuning, mesh| Variant {
         name,
         view,
         params,
         tuning,
+        mesh,
     };
     vec![
-        v("full water frame", DebugView::Final, p, on),
-        v("scene only", DebugView::Scene, p, on),
-        v("  offscreen detail full (no LOD)", DebugView::Final, full_detail, on),
+        v("full water frame", DebugView::Final, p, on, mesh),
+        v("scene only", DebugView::Scene, p, on, mesh),
+        v(
+            "  offscreen detail full (no LOD)",
+            DebugView::Final,
+            detail(OffscreenDetail::FULL),
+            on,
+            mesh,
+        ),
+        v(
+            "  offscreen detail quarter (2 texels)",
+            DebugView::Final,
+            detail(OffscreenDetail::QUARTER),
+            on,
+            mesh,
+        ),
         v(
             "  water drawn after the scene",
             DebugView::Final,
@@ -53,14 +69,16 @@ fn variants() -> Vec<Variant> {
                 water_first: false,
                 ..on
             },
+            mesh,
         ),
         v(
             "  chunks nearest first",
             DebugView::Final,
             p,
-            RenderTuning {
+            on,
+            MeshTuning {
                 front_to_back: true,
-                ..on
+                ..mesh
             },
         ),
         v(
@@ -71,6 +89,7 @@ fn variants() -> Vec<Variant> {
                 gpu_timestamps: true,
                 ..on
             },
+            mesh,
         ),
         v(
             "  every shader feature compiled in",
@@ -80,8 +99,12 @@ fn variants() -> Vec<Variant> {
                 specialize_shaders: false,
                 ..on
             },
+            MeshTuning {
+                specialize_shaders: false,
+                ..mesh
+            },
         ),
-        v("  paper's look", DebugView::Final, WaterParams::paper(), on),
+        v("  paper's look", DebugView::Final, WaterParams::paper(), on, mesh),
         v(
             "  paper's look, every feature compiled in",
             DebugView::Final,
@@ -90,24 +113,32 @@ fn variants() -> Vec<Variant> {
                 specialize_shaders: false,
                 ..on
             },
+            MeshTuning {
+                specialize_shaders: false,
+                ..mesh
+            },
         ),
         v(
             "  no chunk culling",
             DebugView::Final,
             p,
-            RenderTuning {
+            on,
+            MeshTuning {
                 cull_chunks: false,
-                ..on
+                ..mesh
             },
         ),
         v(
             "  no LOD, culling or water first",
             DebugView::Final,
-            full_detail,
+            detail(OffscreenDetail::FULL),
             RenderTuning {
-                cull_chunks: false,
                 water_first: false,
                 ..on
+            },
+            MeshTuning {
+                cull_chunks: false,
+                ..mesh
             },
         ),
     ]
@@ -121,6 +152,7 @@ fn measure(ctx: &GpuContext, scene: &Scene, size: (u32, u32), variants: &[Varian
     for i in 0..frames + 3 {
         for (k, v) in variants.iter().enumerate() {
             r.renderer.set_tuning(v.tuning);
+            r.scene.set_tuning(v.mesh);
             let frame = Frame {
                 camera,
                 params: v.params,
@@ -214,7 +246,7 @@ fn cpu_side(ctx: &GpuContext, frames: usize) {
         };
         let t0 = Instant::now();
         r.renderer
-            .prepare(&ctx.device, &ctx.queue, &r.scene, &frame)
+            .prepare(&ctx.device, &ctx.queue, &frame, &mut r.scene)
             .expect("prepare");
         let t1 = Instant::now();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());

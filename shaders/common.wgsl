@@ -1,51 +1,5 @@
-// Shared by every water-core shader: the per-pass view, the per-frame
-// parameters, the sky and the small helpers whose CPU twins are tested.
-
-// One per pass (reflection, refraction, main), bound with a dynamic offset.
-struct View {
-    // For the reflection pass this is clip_from_world * world_from_mirror.
-    clip_from_world: mat4x4<f32>,
-    world_from_clip: mat4x4<f32>,
-    // The eye this pass sees the (unmirrored) world from: the mirrored eye
-    // for the reflection pass. w unused.
-    eye: vec4<f32>,
-    // dot(clip_plane, vec4(world, 1)) >= 0 is kept.
-    clip_plane: vec4<f32>,
-};
-
-// Written once per frame.
-struct Frame {
-    // xyz: unit vector towards the sun; w: time in seconds.
-    sun_dir_time: vec4<f32>,
-    // rgb: sun colour; w: specular strength.
-    sun_color_specular: vec4<f32>,
-    // rgb: water tint; w: tint strength.
-    water_tint: vec4<f32>,
-    // x: water height, y: distortion strength, z: wave speed, w: DU/DV tiling.
-    water: vec4<f32>,
-    // x: fresnel power r, y: specular shininess, z: haze density, w: normal flatness.
-    optics: vec4<f32>,
-    // xy: min corner (x, z) of the water quad, zw: max corner.
-    water_extent: vec4<f32>,
-    // x: debug view (0 final, 1 fresnel, 2 depth, 3 normals), y: 1 when the
-    // eye is under water (the shaders take that from an override instead).
-    mode: vec4<f32>,
-    // x: shore softness (m), y: near, z: far, w: foreground rejection (0/1).
-    depth: vec4<f32>,
-    // rgb: absorption per metre, w: edge fade (uv).
-    absorption: vec4<f32>,
-    // rgb: deep colour, w: caustic strength.
-    deep_color: vec4<f32>,
-    // x: amplitude (m), y: wavelength (m), z: steepness, w: grid cells per side.
-    waves: vec4<f32>,
-    // x: normal map strength, y: Fresnel model (0 power, 1 Schlick),
-    // z: specular model (0 Phong, 1 Blinn) (y and z, for debugging: the
-    // shaders take them from overrides), w: underwater fog per metre.
-    shading: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> view: View;
-@group(0) @binding(1) var<uniform> frame: Frame;
+// Shared by every water-core shader that draws a pass: the sky and the
+// small helpers whose CPU twins are tested. Needs water_view.wgsl before it.
 
 // Projective texture coordinate of a clip-space position:
 // ndc.xy * (0.5, -0.5) + 0.5.
@@ -54,9 +8,20 @@ fn projective_uv(clip: vec4<f32>) -> vec2<f32> {
     return ndc * vec2<f32>(0.5, -0.5) + vec2<f32>(0.5, 0.5);
 }
 
-// Linear view depth from a 0..1 depth-buffer value (WebGPU convention).
-fn linear_depth(d: f32, near: f32, far: f32) -> f32 {
-    return near * far / (far - d * (far - near));
+// View depth (clip-space w) of what a depth texel holds: `row` is the
+// fourth row of the pass's own world_from_clip, `ndc` the texel's position
+// and `d` its 0..1 depth. Exact under any projection, the bent oblique one
+// included; for a plain perspective it is near * far / (far - d * (far - near)).
+fn view_depth_from(row: vec4<f32>, ndc: vec2<f32>, d: f32) -> f32 {
+    return 1.0 / dot(row, vec4<f32>(ndc, d, 1.0));
+}
+
+// The direction of the view ray through a clip-space point, for any
+// projective world_from_clip (also bent ones, whose far plane may lie
+// behind the eye for some rays): the homogeneous point's w carries the sign.
+fn view_ray(world_from_clip: mat4x4<f32>, ndc: vec2<f32>, eye: vec3<f32>) -> vec3<f32> {
+    let h = world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    return normalize(h.xyz - eye * h.w);
 }
 
 // The paper's Fresnel term F = (N.V)^r: the weight of the refraction.
@@ -95,25 +60,29 @@ const SKY_GROUND: vec3<f32> = vec3<f32>(0.30, 0.32, 0.33);
 // cos(1.2 degrees): the sun disc's angular radius.
 const SUN_DISC_COS: f32 = 0.99978;
 
-// Sky radiance along a unit direction: gradient, glow around the sun and its disc.
+// Sky radiance along a unit direction: gradient, glow around the sun and
+// its disc. Below the horizon: grey ground, or, where the water reaches the
+// horizon, open water far away, which at such grazing angles mirrors the sky.
 fn sky_color(dir: vec3<f32>) -> vec3<f32> {
     let up = clamp(dir.y, -1.0, 1.0);
-    var c = mix(SKY_HORIZON, SKY_ZENITH, pow(max(up, 0.0), 0.55));
-    if (up < 0.0) {
-        c = mix(SKY_HORIZON, SKY_GROUND, min(-up * 6.0, 1.0));
-    }
-    let sun = frame.sun_dir_time.xyz;
-    let s = max(dot(dir, sun), 0.0);
-    let sun_color = frame.sun_color_specular.rgb;
+    let open_water = (water_view.sky.x > 0.5) & (up < 0.0);
+    // Open water shows the sky mirrored, a little darker.
+    let d = select(dir, vec3<f32>(dir.x, -dir.y, dir.z), open_water);
+    let u = select(up, -up, open_water);
+    var c = mix(SKY_HORIZON, SKY_ZENITH, pow(max(u, 0.0), 0.55));
+    c = select(c, mix(SKY_HORIZON, SKY_GROUND, min(-u * 6.0, 1.0)), u < 0.0);
+    let sun = water_view.sun_water_height.xyz;
+    let s = max(dot(d, sun), 0.0);
+    let sun_color = water_view.sun_color_haze.rgb;
     c += sun_color * (0.18 * pow(s, 10.0) + 0.35 * pow(s, 2000.0));
     let disc = smoothstep(SUN_DISC_COS - 0.00004, SUN_DISC_COS + 0.00004, s);
     c = mix(c, sun_color * 4.0, disc * step(-0.02, sun.y));
-    return c;
+    return c * select(1.0, 0.85, open_water);
 }
 
 // Aerial perspective: fade towards the horizon colour with distance.
 fn apply_haze(color: vec3<f32>, distance: f32) -> vec3<f32> {
-    let k = 1.0 - exp(-distance * frame.optics.z);
+    let k = 1.0 - exp(-distance * water_view.sun_color_haze.w);
     return mix(color, SKY_HORIZON, k);
 }
 

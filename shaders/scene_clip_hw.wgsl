@@ -1,5 +1,6 @@
 // Hardware clipping for the scene: composed as
-// enable_clip_distances.wgsl + common.wgsl + scene.wgsl + this file.
+// enable_clip_distances.wgsl + color.wgsl + water_view.wgsl + common.wgsl
+// + scene.wgsl + this file.
 // The clip distance is a vertex output only; the fragment stage (fs_scene)
 // never reads it.
 

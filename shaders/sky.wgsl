@@ -1,6 +1,6 @@
 // The sky behind everything: a fullscreen triangle at the far plane, drawn
 // after the scene with depth test LessEqual so it only fills empty pixels.
-// Needs common.wgsl before it.
+// Needs water_view.wgsl and common.wgsl before it.
 
 struct SkyOut {
     @builtin(position) position: vec4<f32>,
@@ -15,8 +15,7 @@ fn vs_sky(@builtin(vertex_index) vertex_index: u32) -> SkyOut {
 
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
-    // A point on the far plane, back in the world this pass sees.
-    let far = view.world_from_clip * vec4<f32>(in.ndc, 1.0, 1.0);
-    let dir = normalize(far.xyz / far.w - view.eye.xyz);
+    // The ray through this pixel, back in the world this pass sees.
+    let dir = view_ray(water_view.world_from_clip, in.ndc, water_view.eye_time.xyz);
     return vec4<f32>(encode_output(sky_color(dir)), 1.0);
 }

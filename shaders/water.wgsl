@@ -5,7 +5,7 @@
 // by a zero parameter: detail normal maps, Gerstner waves, water depth from
 // the refraction depth (soft shore, Beer-Lambert absorption, damping in the
 // shallows), foreground rejection, edge fade, and the view from under water.
-// Needs common.wgsl before it.
+// Needs water_view.wgsl (group 0: the main pass's view) and common.wgsl before it.
 //
 // No `if` or loop here has a condition made only of uniforms: Mesa's
 // lavapipe (22.x, Debian 12) inlines such uniforms and recompiles the
@@ -28,15 +28,45 @@ override DEPTH_EFFECTS: bool = true;
 // Foreground rejection of the distorted lookups.
 override REJECTION: bool = true;
 
-@group(1) @binding(0) var reflection_texture: texture_2d<f32>;
-@group(1) @binding(1) var refraction_texture: texture_2d<f32>;
-@group(1) @binding(2) var screen_sampler: sampler;
-@group(1) @binding(3) var dudv_map: texture_2d<f32>;
-@group(1) @binding(4) var normal_map: texture_2d<f32>;
-@group(1) @binding(5) var map_sampler: sampler;
-@group(1) @binding(6) var refraction_depth: texture_depth_2d;
-@group(1) @binding(7) var reflection_depth: texture_depth_2d;
-@group(1) @binding(8) var depth_sampler: sampler;
+// The water's parameters (twin of GpuWater), written once per frame.
+struct Water {
+    // rgb: water tint; w: tint strength.
+    tint: vec4<f32>,
+    // x: water height, y: distortion strength, z: map scroll speed, w: DU/DV tiling.
+    surface: vec4<f32>,
+    // x: Fresnel power r, y: specular shininess, z: specular strength, w: normal flatness.
+    optics: vec4<f32>,
+    // xy: min corner (x, z) of the water, zw: max corner.
+    extent: vec4<f32>,
+    // x: debug view (0 final, 1 fresnel, 2 depth, 3 normals), y, z: distance
+    // at which the water starts and ends fading into the sky (0, 0: never).
+    mode: vec4<f32>,
+    // x: shore softness (m), w: foreground rejection (0/1).
+    depth: vec4<f32>,
+    // rgb: absorption per metre, w: edge fade (uv).
+    absorption: vec4<f32>,
+    // rgb: deep colour, w: underwater fog per metre.
+    deep_color: vec4<f32>,
+    // x: amplitude (m), y: wavelength (m), z: steepness, w: grid cells per side.
+    waves: vec4<f32>,
+    // x: normal map strength.
+    shading: vec4<f32>,
+    // Fourth rows of the refraction's and the reflection's world_from_clip:
+    // they turn those passes' depth into view depth under any projection.
+    refraction_depth_row: vec4<f32>,
+    reflection_depth_row: vec4<f32>,
+};
+
+@group(1) @binding(0) var<uniform> water: Water;
+@group(1) @binding(1) var reflection_texture: texture_2d<f32>;
+@group(1) @binding(2) var refraction_texture: texture_2d<f32>;
+@group(1) @binding(3) var screen_sampler: sampler;
+@group(1) @binding(4) var dudv_map: texture_2d<f32>;
+@group(1) @binding(5) var normal_map: texture_2d<f32>;
+@group(1) @binding(6) var map_sampler: sampler;
+@group(1) @binding(7) var refraction_depth: texture_depth_2d;
+@group(1) @binding(8) var reflection_depth: texture_depth_2d;
+@group(1) @binding(9) var depth_sampler: sampler;
 
 struct WaterOut {
     @builtin(position) position: vec4<f32>,
@@ -61,18 +91,18 @@ struct Displaced {
 
 // A sum of Gerstner waves (GPU Gems 1, ch. 1) with its analytic normal.
 fn gerstner(xz: vec2<f32>, t: f32) -> Displaced {
-    let amplitude = frame.waves.x;
-    var p = vec3<f32>(xz.x, frame.water.x, xz.y);
+    let amplitude = water.waves.x;
+    var p = vec3<f32>(xz.x, water.surface.x, xz.y);
     var n = vec3<f32>(0.0, 1.0, 0.0);
     // With no amplitude every term below is zero: a flat plane.
     for (var i = 0u; i < 4u; i++) {
         let w = WAVES[i];
         let d = normalize(w.xy);
-        let k = 6.2831853 / (frame.waves.y * w.z);
+        let k = 6.2831853 / (water.waves.y * w.z);
         let a = amplitude * w.w;
         let omega = sqrt(9.81 * k);
         let phase = k * dot(d, xz) - omega * t;
-        let q = frame.waves.z / max(k * a * 4.0, 1e-6);
+        let q = water.waves.z / max(k * a * 4.0, 1e-6);
         let c = cos(phase);
         let s = sin(phase);
         p += vec3<f32>(q * a * d.x * c, a * s, q * a * d.y * c);
@@ -88,12 +118,12 @@ fn vs_water(@builtin(vertex_index) vertex_index: u32) -> WaterOut {
         vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
         vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0),
     );
-    let cells = u32(frame.waves.w);
+    let cells = u32(water.waves.w);
     let cell = vertex_index / 6u;
     let c = (vec2<f32>(f32(cell % cells), f32(cell / cells)) + corners[vertex_index % 6u]) / f32(cells);
-    let e = frame.water_extent;
-    let d = gerstner(mix(e.xy, e.zw, c), frame.sun_dir_time.w);
-    let clip = view.clip_from_world * vec4<f32>(d.position, 1.0);
+    let e = water.extent;
+    let d = gerstner(mix(e.xy, e.zw, c), water_view.eye_time.w);
+    let clip = water_view.clip_from_world * vec4<f32>(d.position, 1.0);
     return WaterOut(clip, d.position, clip, d.normal);
 }
 
@@ -110,25 +140,25 @@ fn map_normal(uv: vec2<f32>) -> vec3<f32> {
 }
 
 fn ripples(world: vec3<f32>, wave_normal: vec3<f32>) -> Ripples {
-    let t = frame.sun_dir_time.w * frame.water.z;
-    let tiling = frame.water.w;
+    let t = water_view.eye_time.w * water.surface.z;
+    let tiling = water.surface.w;
     let tc = world.xz * tiling;
     // Sample the DU/DV map twice, the second lookup displaced by the first
     // (so the pattern does not just slide).
     let first = textureSample(dudv_map, map_sampler, vec2<f32>(tc.x + t, tc.y)).rg * 0.1;
     let distorted = tc + vec2<f32>(first.x, first.y + t);
-    let dv = (textureSample(dudv_map, map_sampler, distorted).rg * 2.0 - 1.0) * frame.water.y;
+    let dv = (textureSample(dudv_map, map_sampler, distorted).rg * 2.0 - 1.0) * water.surface.y;
     let nm = textureSample(normal_map, map_sampler, distorted).rgb;
-    var n = normalize(vec3<f32>(nm.r * 2.0 - 1.0, nm.b * frame.optics.w, nm.g * 2.0 - 1.0));
+    var n = normalize(vec3<f32>(nm.r * 2.0 - 1.0, nm.b * water.optics.w, nm.g * 2.0 - 1.0));
     // Two detail layers of the normal map scrolled in different directions.
     if (DETAIL_NORMALS) {
-        let strength = frame.shading.x;
+        let strength = water.shading.x;
         let a = map_normal(tc * 2.3 + vec2<f32>(t * 1.7, -t * 0.9));
         let b = map_normal(tc * 3.7 + vec2<f32>(-t * 1.1, t * 1.9));
         n += vec3<f32>(a.x + b.x, 0.0, a.z + b.z) * strength;
     }
     // Tilt by the waves' normal.
-    n = normalize(n + (wave_normal - vec3<f32>(0.0, 1.0, 0.0)) * 2.0 * frame.optics.w);
+    n = normalize(n + (wave_normal - vec3<f32>(0.0, 1.0, 0.0)) * 2.0 * water.optics.w);
     return Ripples(dv, normalize(n));
 }
 
@@ -145,20 +175,24 @@ struct DepthQuad {
     f: vec2<f32>,
 };
 
-fn depth_quad(tex: texture_depth_2d, uv: vec2<f32>, empty: f32) -> DepthQuad {
+fn depth_quad(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>, empty: f32) -> DepthQuad {
     let size = vec2<f32>(textureDimensions(tex));
-    let f = fract(uv * size - 0.5);
+    let texel = uv * size - 0.5;
+    let f = fract(texel);
     // One gather reads the footprint: x (i, j+1), y (i+1, j+1), z (i+1, j), w (i, j);
     // the edge texels repeat past the border.
     let g = textureGather(tex, depth_sampler, uv);
     let raw = vec4<f32>(g.w, g.z, g.x, g.y);
-    let near = frame.depth.y;
-    let far = frame.depth.z;
+    // Each texel's centre in NDC, to linearise through the pass's own matrix.
+    let lo = (floor(texel) + 0.5) / size;
+    let hi = lo + 1.0 / size;
+    let x = vec2<f32>(lo.x, hi.x) * 2.0 - 1.0;
+    let y = 1.0 - vec2<f32>(lo.y, hi.y) * 2.0;
     let linear = vec4<f32>(
-        linear_depth(raw.x, near, far),
-        linear_depth(raw.y, near, far),
-        linear_depth(raw.z, near, far),
-        linear_depth(raw.w, near, far),
+        view_depth_from(row, vec2<f32>(x.x, y.x), raw.x),
+        view_depth_from(row, vec2<f32>(x.y, y.x), raw.y),
+        view_depth_from(row, vec2<f32>(x.x, y.y), raw.z),
+        view_depth_from(row, vec2<f32>(x.y, y.y), raw.w),
     );
     let z = select(linear, vec4<f32>(empty), raw >= vec4<f32>(1.0));
     return DepthQuad(z, f);
@@ -166,15 +200,15 @@ fn depth_quad(tex: texture_depth_2d, uv: vec2<f32>, empty: f32) -> DepthQuad {
 
 // Bilinear view depth (depth textures cannot be filtered, so interpolate
 // after linearising).
-fn view_depth(tex: texture_depth_2d, uv: vec2<f32>, empty: f32) -> f32 {
-    let q = depth_quad(tex, uv, empty);
+fn view_depth(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>, empty: f32) -> f32 {
+    let q = depth_quad(tex, row, uv, empty);
     return mix(mix(q.z[0], q.z[1], q.f.x), mix(q.z[2], q.z[3], q.f.x), q.f.y);
 }
 
 // The nearest of the texels a colour lookup at `uv` blends: a lookup is
 // rejected if any of them lies in front of the water.
-fn nearest_depth(tex: texture_depth_2d, uv: vec2<f32>) -> f32 {
-    let z = depth_quad(tex, uv, 1e9).z;
+fn nearest_depth(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>) -> f32 {
+    let z = depth_quad(tex, row, uv, 1e9).z;
     return min(min(z[0], z[1]), min(z[2], z[3]));
 }
 
@@ -183,28 +217,30 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     let uv = projective_uv(in.clip);
     let below = UNDERWATER;
     let r = ripples(in.world, in.wave_normal);
-    let v = normalize(view.eye.xyz - in.world);
-    let eye_distance = length(view.eye.xyz - in.world);
+    let eye = water_view.eye_time.xyz;
+    let v = normalize(eye - in.world);
+    let eye_distance = length(eye - in.world);
     // Seen from below, the surface faces down.
     let n = select(r.normal, -r.normal, below);
 
     // How far the view ray travels under water before it meets the terrain
-    // (from the refraction depth, linearised for 0..1 depth).
+    // (from the refraction depth, linearised through the refraction pass's
+    // own matrix, so also under oblique clipping).
     let surface_z = in.clip.w;
     // Where the refraction holds nothing (the terrain clipped just past the
     // waterline) the water counts as shallow, not bottomless.
     // (Without depth effects the water is as deep as the surface: no shore, no absorption.)
     var floor_z = surface_z;
     if (DEPTH_EFFECTS) {
-        floor_z = view_depth(refraction_depth, uv, surface_z);
+        floor_z = view_depth(refraction_depth, water.refraction_depth_row, uv, surface_z);
     }
     let water_depth = select(max(floor_z - surface_z, 0.0) * eye_distance / max(surface_z, 1e-4), 1e4, below);
-    let softness = frame.depth.x;
+    let softness = water.depth.x;
     let shallow = select(1.0, smoothstep(0.0, softness, water_depth), softness > 0.0);
 
     // Distortion: damped in the shallows and near the texture edges.
     let edge = min(uv, 1.0 - uv);
-    let fade_width = frame.absorption.w;
+    let fade_width = water.absorption.w;
     let edge_fade = select(1.0, smoothstep(0.0, fade_width, min(edge.x, edge.y)), fade_width > 0.0);
     let offset = r.offset * shallow * edge_fade;
     let distorted_uv = keep_inside(uv + offset);
@@ -213,9 +249,11 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     var refraction_blocked = false;
     var reflection_blocked = false;
     if (REJECTION) {
-        let on = frame.depth.w > 0.5;
-        refraction_blocked = on & !below & (nearest_depth(refraction_depth, distorted_uv) < surface_z);
-        reflection_blocked = on & (nearest_depth(reflection_depth, distorted_uv) < surface_z);
+        let on = water.depth.w > 0.5;
+        let refraction_z = nearest_depth(refraction_depth, water.refraction_depth_row, distorted_uv);
+        let reflection_z = nearest_depth(reflection_depth, water.reflection_depth_row, distorted_uv);
+        refraction_blocked = on & !below & (refraction_z < surface_z);
+        reflection_blocked = on & (reflection_z < surface_z);
     }
     let uv_refraction = select(distorted_uv, uv, refraction_blocked);
     // Likewise in the mirror: mirrored geometry nearer than the surface stands
@@ -229,34 +267,39 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     // Beer-Lambert: light from the bed is absorbed per channel, the deep
     // colour scattered in.
     // (From below, water_depth is "bottomless" and the fog does this instead.)
-    let transmittance = select(exp(-frame.absorption.rgb * water_depth), vec3<f32>(1.0), below);
-    refraction = refraction * transmittance + frame.deep_color.rgb * (1.0 - transmittance);
-    refraction = mix(refraction, frame.water_tint.rgb, frame.water_tint.w);
+    let transmittance = select(exp(-water.absorption.rgb * water_depth), vec3<f32>(1.0), below);
+    refraction = refraction * transmittance + water.deep_color.rgb * (1.0 - transmittance);
+    refraction = mix(refraction, water.tint.rgb, water.tint.w);
 
     let n_dot_v = dot(n, v);
-    let f_above = select(fresnel_power(n_dot_v, frame.optics.x), 1.0 - schlick_reflectance(n_dot_v), SCHLICK);
+    let f_above = select(fresnel_power(n_dot_v, water.optics.x), 1.0 - schlick_reflectance(n_dot_v), SCHLICK);
     // Snell's window: from below, beyond the critical angle (sin > 1/1.33)
     // total internal reflection shows only the mirrored underwater world.
     let sin_t = 1.333 * sqrt(max(1.0 - n_dot_v * n_dot_v, 0.0));
     let f = select(f_above, 0.0, below & (sin_t >= 1.0));
 
-    let l = frame.sun_dir_time.xyz;
-    let shininess = frame.optics.y;
+    let l = water_view.sun_water_height.xyz;
+    let shininess = water.optics.y;
     let phong = pow(max(dot(reflect(-l, n), v), 0.0), shininess);
     let blinn = pow(max(dot(n, normalize(l + v)), 0.0), shininess * 4.0);
     let highlight = select(phong, blinn, BLINN);
     let sun_up = smoothstep(-0.02, 0.05, l.y) * select(1.0, 0.0, below);
-    let specular = frame.sun_color_specular.rgb * frame.sun_color_specular.w * highlight * sun_up * shallow;
+    let specular = water_view.sun_color_haze.rgb * water.optics.z * highlight * sun_up * shallow;
 
     let lit = mix(reflection, refraction, f) + specular;
-    let fog = 1.0 - exp(-eye_distance * frame.shading.w);
-    let from_below = mix(lit, frame.deep_color.rgb + frame.water_tint.rgb * 0.15, fog);
+    let fog = 1.0 - exp(-eye_distance * water.deep_color.w);
+    let from_below = mix(lit, water.deep_color.rgb + water.tint.rgb * 0.15, fog);
     // Soft shoreline: the surface fades into the undistorted refraction.
-    let from_above = mix(undisturbed, lit, shallow);
+    var from_above = mix(undisturbed, lit, shallow);
+    // Open water to the horizon: its far end fades into the sky behind it
+    // (no hard edge where the surface ends).
+    let fade_end = max(water.mode.z, water.mode.y + 1e-3);
+    let horizon = smoothstep(water.mode.y, fade_end, eye_distance) * step(water.mode.y, water.mode.z - 1e-6);
+    from_above = mix(from_above, sky_color(-v), horizon);
     var color = select(from_above, from_below, below);
 
     // Debug views (0 final, 1 Fresnel, 2 depth, 3 normals).
-    let view_mode = frame.mode.x;
+    let view_mode = water.mode.x;
     color = select(color, vec3<f32>(f), (view_mode > 0.5) & (view_mode < 1.5));
     color = select(color, vec3<f32>(min(water_depth / 10.0, 1.0)), (view_mode > 1.5) & (view_mode < 2.5));
     color = select(color, n * 0.5 + 0.5, view_mode > 2.5);

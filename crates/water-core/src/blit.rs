@@ -1,23 +1,8 @@
 //! Draws a texture over the whole viewport of a render pass: the renderer's
 //! reflection/refraction debug views, and a window showing a rendered frame.
 
-use crate::renderer::{sampler_entry, texture_entry};
+use crate::gpu_util::{output_constants, sampler_entry, texture_entry};
 use crate::shaders;
-
-/// The `color.wgsl` overrides for a target format: sRGB formats are encoded
-/// by the hardware, other 8-bit formats in the shader, float formats get
-/// unclamped linear colour.
-pub fn output_constants(format: wgpu::TextureFormat) -> [(&'static str, f64); 2] {
-    let float = matches!(
-        format,
-        wgpu::TextureFormat::Rgba16Float | wgpu::TextureFormat::Rgba32Float | wgpu::TextureFormat::Rg11b10Ufloat
-    );
-    let encode = !format.is_srgb() && !float;
-    [
-        ("ENCODE_SRGB", f64::from(u8::from(encode))),
-        ("LINEAR_FLOAT", f64::from(u8::from(float))),
-    ]
-}
 
 /// A fullscreen-triangle pipeline for one target format.
 pub struct Blitter {
@@ -32,7 +17,7 @@ impl Blitter {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("water::blit layout"),
-            entries: &[texture_entry(0), sampler_entry(1)],
+            entries: &[texture_entry(0), sampler_entry(1, true)],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("water::blit pipeline layout"),

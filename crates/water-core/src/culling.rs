@@ -1,6 +1,6 @@
 //! Which chunks a pass draws: its side of the water plane and its frustum.
 
-use crate::scene::Aabb;
+use crate::bounds::Aabb;
 use glam::{Mat4, Vec4};
 
 /// The six planes of a clip_from_world matrix (WebGPU 0..1 depth), each

@@ -43,62 +43,76 @@ impl GpuVertex {
     }
 }
 
-/// Twin of `View` in `common.wgsl`: one per pass.
+/// Twin of `WaterView` in `water_view.wgsl`: one pass's view, the uniform
+/// of every scene pass's group 0 (an app's shaders read it too).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct GpuView {
+pub struct GpuWaterView {
     pub clip_from_world: [[f32; 4]; 4],
     pub world_from_clip: [[f32; 4]; 4],
-    pub eye: [f32; 4],
+    /// xyz: the eye this pass sees from; w: animation time in seconds.
+    pub eye_time: [f32; 4],
+    /// `dot(clip_plane, (world, 1)) >= 0` is kept.
     pub clip_plane: [f32; 4],
+    /// xyz: unit vector towards the sun; w: water height in metres.
+    pub sun_water_height: [f32; 4],
+    /// rgb: linear sun colour; w: haze density per metre.
+    pub sun_color_haze: [f32; 4],
+    /// x: pass (0 reflection, 1 refraction, 2 main, 3 ground), y: 1 when the
+    /// winding is mirrored, z: 1 when the eye is under water, w: projection
+    /// scale in pixels.
+    pub pass_info: [f32; 4],
+    /// x: 1 when the water reaches the horizon (the sky below the horizon is
+    /// open water); yzw: unused.
+    pub sky: [f32; 4],
 }
 
-/// Twin of `Frame` in `common.wgsl`: written once per frame.
+/// Twin of `Water` in `water.wgsl`: the water pass's parameters.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct GpuFrame {
-    pub sun_dir_time: [f32; 4],
-    pub sun_color_specular: [f32; 4],
-    pub water_tint: [f32; 4],
-    pub water: [f32; 4],
+pub struct GpuWater {
+    /// rgb: water tint; w: tint strength.
+    pub tint: [f32; 4],
+    /// x: water height, y: distortion strength, z: map scroll speed, w: DU/DV tiling.
+    pub surface: [f32; 4],
+    /// x: Fresnel power r, y: specular shininess, z: specular strength, w: normal flatness.
     pub optics: [f32; 4],
-    pub water_extent: [f32; 4],
+    /// xy: min corner (x, z) of the water, zw: max corner.
+    pub extent: [f32; 4],
+    /// x: debug view (0 final, 1 fresnel, 2 depth, 3 normals), y, z: distance
+    /// (m) at which the water starts and ends fading into the sky (0, 0:
+    /// never), w: unused.
     pub mode: [f32; 4],
+    /// x: shore softness (m), y, z: unused, w: foreground rejection (0/1).
     pub depth: [f32; 4],
+    /// rgb: absorption per metre; w: edge fade (uv).
     pub absorption: [f32; 4],
+    /// rgb: deep colour; w: underwater fog per metre.
     pub deep_color: [f32; 4],
+    /// x: amplitude (m), y: wavelength (m), z: steepness, w: grid cells per side.
     pub waves: [f32; 4],
+    /// x: normal map strength, yzw: unused.
     pub shading: [f32; 4],
+    /// Row 4 of the refraction pass's `world_from_clip`: view depth of a
+    /// refraction depth texel is `1 / dot(row, (ndc, depth, 1))`.
+    pub refraction_depth_row: [f32; 4],
+    /// The same for the reflection pass.
+    pub reflection_depth_row: [f32; 4],
+}
+
+/// Twin of `MeshShading` in `scene.wgsl`: the mesh scene's lighting beyond the view.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuMeshShading {
+    /// rgb: deep water colour; w: caustic strength.
+    pub deep_color_caustics: [f32; 4],
+    /// rgb: underwater fog colour; w: underwater fog per metre.
+    pub fog: [f32; 4],
 }
 
 /// Uniform offsets must be multiples of this (the WebGPU minimum, which every
 /// device accepts).
 pub const UNIFORM_ALIGN: usize = 256;
-
-/// A [`GpuView`] padded to the dynamic-offset alignment.
-#[repr(C, align(256))]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct GpuViewSlot {
-    pub view: GpuView,
-    pub _pad: [u8; UNIFORM_ALIGN - std::mem::size_of::<GpuView>()],
-}
-
-/// Everything the frame's passes read, written with one `write_buffer`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct GpuUniforms {
-    /// Reflection, refraction, main.
-    pub views: [GpuViewSlot; 3],
-    pub frame: GpuFrame,
-    pub _pad: [u8; UNIFORM_ALIGN - std::mem::size_of::<GpuFrame>()],
-}
-
-/// Index of each pass's view in [`GpuUniforms::views`].
-pub const VIEW_REFLECTION: usize = 0;
-pub const VIEW_REFRACTION: usize = 1;
-pub const VIEW_MAIN: usize = 2;
-/// Byte offset of [`GpuUniforms::frame`].
-pub const FRAME_OFFSET: u64 = (3 * UNIFORM_ALIGN) as u64;
 
 #[cfg(test)]
 mod tests {
@@ -107,9 +121,9 @@ mod tests {
     #[test]
     fn layout_is_what_the_offsets_assume() {
         assert_eq!(std::mem::size_of::<GpuVertex>(), 28);
-        assert_eq!(std::mem::size_of::<GpuViewSlot>(), UNIFORM_ALIGN);
-        assert_eq!(std::mem::offset_of!(GpuUniforms, frame) as u64, FRAME_OFFSET);
-        assert_eq!(std::mem::size_of::<GpuUniforms>(), 4 * UNIFORM_ALIGN);
+        assert!(std::mem::size_of::<GpuWaterView>() <= UNIFORM_ALIGN);
+        assert_eq!(std::mem::size_of::<GpuWaterView>() % 16, 0);
+        assert_eq!(std::mem::size_of::<GpuWater>() % 16, 0);
     }
 
     #[test]

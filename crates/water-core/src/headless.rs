@@ -1,7 +1,11 @@
 //! Rendering without a window: device creation, offscreen frames, readback.
 
-use crate::renderer::{Frame, GpuScene, RenderError, WaterRenderer, check_size};
+use crate::frame::{Frame, check_size};
+use crate::mesh_scene::MeshScene;
+use crate::renderer::{WaterRenderer, WaterRendererDescriptor};
 use crate::scene::Scene;
+use crate::stats::FrameStats;
+use crate::view::SceneDrawer;
 use std::sync::{Arc, Mutex};
 
 /// Format of headless output images.
@@ -15,7 +19,7 @@ pub enum HeadlessError {
     #[error("could not create the GPU device: {0}")]
     Device(String),
     #[error(transparent)]
-    Render(#[from] RenderError),
+    Render(#[from] crate::frame::RenderError),
     #[error("GPU error: {0}")]
     Gpu(String),
     #[error("GPU device lost: {0}")]
@@ -157,7 +161,7 @@ impl GpuContext {
 /// A renderer, an uploaded scene and an offscreen target.
 pub struct HeadlessRenderer {
     pub renderer: WaterRenderer,
-    pub scene: GpuScene,
+    pub scene: MeshScene,
     target: wgpu::Texture,
     target_view: wgpu::TextureView,
 }
@@ -178,22 +182,13 @@ impl HeadlessRenderer {
     ) -> Result<Self, HeadlessError> {
         check_size(&ctx.device, width, height)?;
         ctx.checked(|| {
-            let renderer = WaterRenderer::new(&ctx.device, &ctx.queue, format, (width, height))?;
-            let gpu_scene = renderer.upload_scene(&ctx.device, &ctx.queue, scene)?;
-            let target = ctx.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("water::headless target"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let renderer = WaterRenderer::new(
+                &ctx.device,
+                &ctx.queue,
+                &WaterRendererDescriptor::new(format, (width, height)),
+            )?;
+            let gpu_scene = MeshScene::new(&ctx.device, &ctx.queue, renderer.view_layout(), scene)?;
+            let target = create_target(&ctx.device, format, (width, height));
             Ok(Self {
                 renderer,
                 scene: gpu_scene,
@@ -205,23 +200,26 @@ impl HeadlessRenderer {
 
     /// Prepares, records and submits one frame, and waits for it.
     pub fn render(&mut self, ctx: &GpuContext, frame: &Frame) -> Result<(), HeadlessError> {
-        ctx.checked(|| {
-            self.renderer.prepare(&ctx.device, &ctx.queue, &self.scene, frame)?;
-            let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("water::headless frame"),
-            });
-            self.renderer.render(&mut encoder, &self.scene, &self.target_view);
-            ctx.queue.submit([encoder.finish()]);
-            ctx.wait()
-        })
+        let Self {
+            renderer,
+            scene,
+            target_view,
+            ..
+        } = self;
+        render_scene(ctx, renderer, scene, frame, target_view)
     }
 
-    /// Copies the last frame back as RGBA8 (sRGB); for an RGBA8 format.
+    /// What the last prepared frame records, pass by pass.
+    pub fn frame_stats(&self) -> FrameStats {
+        self.renderer.frame_stats(|p| self.scene.pass_stats(p))
+    }
+
     /// The texture frames are rendered into.
     pub fn target_view(&self) -> &wgpu::TextureView {
         &self.target_view
     }
 
+    /// Copies the last frame back as RGBA8 (sRGB); for an RGBA8 format.
     pub fn read_image(&self, ctx: &GpuContext) -> Result<image::RgbaImage, HeadlessError> {
         ctx.checked(|| read_texture(&ctx.device, &ctx.queue, &self.target))
     }
@@ -237,6 +235,44 @@ impl HeadlessRenderer {
         let bytes = ctx.checked(|| read_texture_bytes(&ctx.device, &ctx.queue, &self.target, 16))?;
         Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes))
     }
+}
+
+/// A texture frames can be rendered into and read back from.
+pub fn create_target(device: &wgpu::Device, format: wgpu::TextureFormat, (width, height): (u32, u32)) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("water::headless target"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// Prepares, records and submits one frame of any scene (an app's
+/// [`SceneDrawer`] or a [`MeshScene`]) into `target`, and waits for it.
+pub fn render_scene(
+    ctx: &GpuContext,
+    renderer: &mut WaterRenderer,
+    scene: &mut dyn SceneDrawer,
+    frame: &Frame,
+    target: &wgpu::TextureView,
+) -> Result<(), HeadlessError> {
+    ctx.checked(|| {
+        renderer.prepare(&ctx.device, &ctx.queue, frame, scene)?;
+        let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("water::headless frame"),
+        });
+        renderer.render(&mut encoder, scene, target);
+        ctx.queue.submit([encoder.finish()]);
+        ctx.wait()
+    })
 }
 
 /// Copies an RGBA8 texture (with `COPY_SRC` usage) back to the CPU, waiting

@@ -1,44 +1,47 @@
 //! # water-core
 //!
 //! Planar water for wgpu after Lee, Kwon and Sung, "Realtime Rendering of
-//! Water Surface using GPU": each frame draws
+//! Water Surface using GPU", for any scene an app draws. Each frame:
 //!
-//! 1. a **reflection** pass: the scene through the mirror matrix about the
-//!    water plane `y = h`, clipped to keep `y > h`, into its own colour + depth;
-//! 2. a **refraction** pass: the scene clipped to keep `y < h`, into its own
-//!    colour + depth;
-//! 3. the **water** pass: projective lookups of both textures offset by a
+//! 1. a **reflection** pass: the app's scene draws itself through the
+//!    mirror about the water plane `y = h`, cut to keep `y > h`, into the
+//!    renderer's own colour + depth target;
+//! 2. a **refraction** pass: the scene cut to keep `y < h`, into another;
+//! 3. the **water** surface: projective lookups of both textures offset by a
 //!    scrolling DU/DV map, `F = (N·V)^r`, a Phong highlight `L`, and
-//!    `mix(reflection, refraction, F) + L`, into the caller's target,
-//!    writing depth;
-//! 4. the **main** pass: the scene and sky, depth-tested against the water
-//!    (so what lies under the surface is never shaded twice).
+//!    `mix(reflection, refraction, F) + L`, composited into the app's own
+//!    colour target, depth-tested against the app's depth and writing it;
+//! 4. the app's **main** pass.
 //!
-//! The offscreen passes draw a coarser mesh ([`OffscreenDetail`], [`lod`]),
-//! and every pass draws only the chunks it can see, nearest first.
-//!
-//! Clipping uses hardware clip distances where the device has
-//! `Features::CLIP_DISTANCES`, else `discard` ([`ClipMode`]).
+//! The scene is anything implementing [`SceneDrawer`]: it records its draws
+//! for each pass from a [`PassView`] (matrices, eye, clip plane, formats,
+//! mirrored winding, a bind group of the view). Its shaders clip with
+//! `water_clip_distance` from [`shaders::WATER_VIEW`] (hardware clip
+//! distances or `discard`), or need nothing at all with oblique near-plane
+//! clipping ([`ClipMode::Oblique`], the default for an app's scene).
+//! [`MeshScene`] is the crate's own implementation, for the built-in
+//! terrain and loaded OBJ / glTF models (chunks, culling, levels of detail).
 //!
 //! ## Example
 //!
 //! ```no_run
-//! use water_core::{builtin_scene, DebugView, Frame, WaterParams, WaterRenderer};
+//! use water_core::{builtin_scene, DebugView, Frame, MeshScene, WaterParams, WaterRenderer, WaterRendererDescriptor};
 //!
 //! # fn run(device: &wgpu::Device, queue: &wgpu::Queue, target: &wgpu::TextureView)
 //! #     -> Result<(), water_core::RenderError> {
 //! let scene = builtin_scene();
-//! let mut renderer = WaterRenderer::new(device, queue, wgpu::TextureFormat::Rgba8UnormSrgb, (1280, 720))?;
-//! let gpu_scene = renderer.upload_scene(device, queue, &scene)?;
+//! let descriptor = WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (1280, 720));
+//! let mut renderer = WaterRenderer::new(device, queue, &descriptor)?;
+//! let mut mesh = MeshScene::new(device, queue, renderer.view_layout(), &scene)?;
 //! let frame = Frame {
 //!     camera: scene.default_camera(55.0),
 //!     params: WaterParams::default(),
 //!     time_seconds: 1.5,
 //!     view: DebugView::Final,
 //! };
-//! renderer.prepare(device, queue, &gpu_scene, &frame)?;
+//! renderer.prepare(device, queue, &frame, &mut mesh)?;
 //! let mut encoder = device.create_command_encoder(&Default::default());
-//! renderer.render(&mut encoder, &gpu_scene, target);
+//! renderer.render(&mut encoder, &mesh, target);
 //! queue.submit([encoder.finish()]);
 //! # Ok(()) }
 //! ```
@@ -47,32 +50,49 @@
 //! as an RGBA image; [`HeadlessRenderer`] renders many.
 
 pub mod blit;
+pub mod bounds;
 pub mod camera;
 pub mod culling;
+pub mod frame;
 pub mod gpu_timer;
 pub mod gpu_types;
+pub mod gpu_util;
 pub mod headless;
 pub mod lod;
 pub mod maps;
+mod mesh_pipelines;
+pub mod mesh_scene;
 pub mod mirror;
 mod noise;
 pub mod obj;
+pub mod oblique;
 pub mod params;
-mod pipelines;
+pub mod pass_views;
 pub mod renderer;
 pub mod scene;
 pub mod shaders;
+mod sky;
+pub mod stats;
 pub mod targets;
 pub mod terrain;
+pub mod view;
+mod water_pass;
 
+pub use bounds::Aabb;
 pub use camera::{Camera, CameraError};
+pub use frame::{DebugView, Frame, RenderError};
 pub use gpu_timer::PassTimings;
+pub use gpu_types::GpuWaterView;
 pub use headless::{
     GpuContext, HEADLESS_FORMAT, HeadlessError, HeadlessOptions, HeadlessRenderer, read_texture, render_image,
+    render_scene,
 };
 pub use maps::TextureError;
+pub use mesh_scene::{MeshScene, MeshTuning};
 pub use obj::{SceneError, load_obj};
-pub use params::{ClipMode, FresnelModel, OffscreenDetail, ParamsError, SpecularModel, WaterParams};
-pub use renderer::{DebugView, Frame, FrameStats, GpuScene, PassStats, RenderError, RenderTuning, WaterRenderer};
-pub use scene::{Aabb, Scene};
+pub use params::{ClipMode, FresnelModel, OffscreenDetail, ParamsError, SpecularModel, WaterExtent, WaterParams};
+pub use renderer::{RenderTuning, WaterRenderer, WaterRendererDescriptor};
+pub use scene::{Scene, WrapMode};
+pub use stats::{FrameStats, PassStats};
 pub use terrain::builtin_scene;
+pub use view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, ScenePass};

@@ -212,6 +212,7 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
         scene_materials.push(Material {
             name: m.name.clone(),
             texture,
+            ..Default::default()
         });
     }
 
@@ -448,9 +449,7 @@ mod tests {
             assert!(c.bounds.size().x < 60.0 && c.bounds.size().z < 60.0, "{:?}", c.bounds);
         }
         // Coarser levels exist for every chunk and have fewer triangles.
-        for level in &s.lods {
-            assert_eq!(level.ranges.len(), s.chunks.len());
-            assert!(level.indices.len() < s.indices.len() / 2);
-        }
+        assert_eq!(s.lods.chunks.len(), s.chunks.len());
+        assert!(s.lods.triangles_at_level(crate::lod::LOD_LEVELS - 1) < s.triangle_count() as u64 / 2);
     }
 }

@@ -7,13 +7,20 @@ use std::path::Path;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ClipMode {
-    /// Hardware clip distances where the device has `Features::CLIP_DISTANCES`, else discard.
+    /// For the crate's own scene: hardware clip distances where the device
+    /// has `Features::CLIP_DISTANCES`, else discard. For an app's scene: what
+    /// its [`crate::SceneDrawer::clip_support`] says it implements, else oblique.
     #[default]
     Auto,
     /// `@builtin(clip_distances)` in the vertex stage (needs `Features::CLIP_DISTANCES`).
     Hardware,
     /// `discard` in the fragment stage; works everywhere.
     Discard,
+    /// Oblique near-plane clipping (Lengyel 2005): the offscreen passes'
+    /// projections are bent so their near plane lies on the water plane, so
+    /// any shader that multiplies by `clip_from_world` is clipped. Works
+    /// everywhere and needs nothing from the scene's shaders.
+    Oblique,
 }
 
 impl ClipMode {
@@ -23,6 +30,7 @@ impl ClipMode {
             ClipMode::Auto => "auto",
             ClipMode::Hardware => "hardware",
             ClipMode::Discard => "discard",
+            ClipMode::Oblique => "oblique",
         }
     }
 }
@@ -49,39 +57,112 @@ pub enum SpecularModel {
     Blinn,
 }
 
-/// Mesh detail of the reflection and refraction passes (their pictures are
-/// distorted and blurred by the water, so a coarser mesh rarely shows).
-/// The main pass always draws the full mesh. See [`crate::lod`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// The area the water covers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum OffscreenDetail {
-    /// The full mesh (the paper's).
-    Full,
-    /// Vertices clustered in cubes two mean edges wide: about a quarter of the triangles.
+pub enum WaterExtent {
+    /// What the scene asks for: the built-in terrain its lake (the scene's
+    /// bounds), a model or an app's scene open water to the horizon.
     #[default]
-    Half,
-    /// Cubes four mean edges wide: about a sixteenth of the triangles.
-    Quarter,
+    Auto,
+    /// The scene's bounding box with a 5% margin.
+    Scene,
+    /// Open water reaching the camera's far plane in every direction, its
+    /// far end fading into the sky's haze rather than ending at a hard edge.
+    Horizon,
+    /// A rectangle `[min x, min z, max x, max z]` in metres (each within
+    /// ±100000, min below max). JSON: `{"rect": [-50, -50, 50, 50]}`.
+    Rect([f32; 4]),
+}
+
+impl WaterExtent {
+    /// The JSON / viewer name of the kind.
+    pub fn name(self) -> &'static str {
+        match self {
+            WaterExtent::Auto => "auto",
+            WaterExtent::Scene => "scene",
+            WaterExtent::Horizon => "horizon",
+            WaterExtent::Rect(_) => "rect",
+        }
+    }
+}
+
+/// Mesh detail of the reflection and refraction passes: the largest
+/// geometric error their coarser mesh may make, in texels of the offscreen
+/// target (see [`crate::lod`]). A chunk is drawn at a coarser level only
+/// where that level's error, projected at the chunk's distance, stays
+/// within it; 0 draws the full mesh. The main pass always draws the full mesh.
+///
+/// In JSON: a number of texels (0..=8), or one of the presets `"full"` (0),
+/// `"half"` (1 texel, the default) and `"quarter"` (2 texels).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OffscreenDetail {
+    /// The error budget in offscreen texels. Range 0..=8.
+    pub error_texels: f32,
+}
+
+impl Default for OffscreenDetail {
+    fn default() -> Self {
+        Self::HALF
+    }
 }
 
 impl OffscreenDetail {
-    pub const ALL: [OffscreenDetail; 3] = [OffscreenDetail::Full, OffscreenDetail::Half, OffscreenDetail::Quarter];
+    /// The full mesh (the paper's).
+    pub const FULL: Self = Self { error_texels: 0.0 };
+    /// At most one offscreen texel of error.
+    pub const HALF: Self = Self { error_texels: 1.0 };
+    /// At most two offscreen texels of error.
+    pub const QUARTER: Self = Self { error_texels: 2.0 };
+    /// The named presets.
+    pub const PRESETS: [(&'static str, OffscreenDetail); 3] =
+        [("full", Self::FULL), ("half", Self::HALF), ("quarter", Self::QUARTER)];
 
-    /// The JSON / command-line name.
-    pub fn name(self) -> &'static str {
-        match self {
-            OffscreenDetail::Full => "full",
-            OffscreenDetail::Half => "half",
-            OffscreenDetail::Quarter => "quarter",
-        }
+    /// A budget of `error_texels` offscreen texels.
+    pub fn texels(error_texels: f32) -> Self {
+        Self { error_texels }
     }
 
-    /// The level of detail: 0 for the full mesh.
-    pub fn level(self) -> usize {
-        match self {
-            OffscreenDetail::Full => 0,
-            OffscreenDetail::Half => 1,
-            OffscreenDetail::Quarter => 2,
+    /// The preset's name, if this is one.
+    pub fn name(self) -> Option<&'static str> {
+        Self::PRESETS.iter().find(|(_, d)| *d == self).map(|(n, _)| *n)
+    }
+
+    /// `"half"`, or `"1.5 texels"`.
+    pub fn label(self) -> String {
+        self.name()
+            .map_or_else(|| format!("{} texels", self.error_texels), str::to_string)
+    }
+}
+
+impl Serialize for OffscreenDetail {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self.name() {
+            Some(name) => s.serialize_str(name),
+            None => s.serialize_f32(self.error_texels),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for OffscreenDetail {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Texels(f32),
+            Name(String),
+        }
+        match Raw::deserialize(d)? {
+            Raw::Texels(t) => Ok(Self::texels(t)),
+            Raw::Name(n) => Self::PRESETS
+                .iter()
+                .find(|(name, _)| *name == n)
+                .map(|(_, d)| *d)
+                .ok_or_else(|| {
+                    serde::de::Error::custom(format!(
+                        "unknown offscreen_detail `{n}`: expected a number of texels (0..=8) or one of `full`, `half`, `quarter`"
+                    ))
+                }),
         }
     }
 }
@@ -125,8 +206,10 @@ pub struct WaterParams {
     pub refraction_scale: f32,
     /// Clipping strategy of the offscreen passes.
     pub clip_mode: ClipMode,
-    /// Mesh detail of the offscreen passes.
+    /// Mesh detail of the offscreen passes: an error budget in offscreen texels.
     pub offscreen_detail: OffscreenDetail,
+    /// The area the water covers.
+    pub water_extent: WaterExtent,
     /// Metres the clip planes are moved past the water plane to hide the seam
     /// at the waterline (reflection keeps `y > h - offset`, refraction keeps
     /// `y < h + offset`). Range -10..=10.
@@ -184,7 +267,8 @@ impl Default for WaterParams {
             reflection_scale: 0.5,
             refraction_scale: 0.5,
             clip_mode: ClipMode::Auto,
-            offscreen_detail: OffscreenDetail::Half,
+            offscreen_detail: OffscreenDetail::HALF,
+            water_extent: WaterExtent::Auto,
             clip_offset: 0.1,
             normal_map_strength: 0.6,
             specular_model: SpecularModel::Phong,
@@ -217,6 +301,9 @@ pub enum ParamsError {
         min: f32,
         max: f32,
     },
+    /// A rectangle whose min corner is not below its max corner.
+    #[error("`{field}` must be [min x, min z, max x, max z] with min < max")]
+    EmptyRect { field: &'static str },
     /// A direction that must not be zero is zero.
     #[error("`{field}` must not be the zero vector")]
     ZeroVector { field: &'static str },
@@ -276,6 +363,7 @@ pub const RANGES: &[(&str, f32, f32)] = &[
     ("wave_amplitude", 0.0, 10.0),
     ("wave_length", 0.5, 500.0),
     ("wave_steepness", 0.0, 1.0),
+    ("offscreen_detail", 0.0, 8.0),
     ("caustic_strength", 0.0, 5.0),
     ("underwater_fog", 0.0, 2.0),
 ];
@@ -330,7 +418,7 @@ fn check(field: &'static str, value: f32) -> Result<(), ParamsError> {
 impl WaterParams {
     /// Checks every field against its documented range; the error names the field.
     pub fn validate(&self) -> Result<(), ParamsError> {
-        let scalars: [(&'static str, f32); 21] = [
+        let scalars: [(&'static str, f32); 22] = [
             ("water_height", self.water_height),
             ("distortion_strength", self.distortion_strength),
             ("wave_speed", self.wave_speed),
@@ -352,6 +440,7 @@ impl WaterParams {
             ("wave_steepness", self.wave_steepness),
             ("caustic_strength", self.caustic_strength),
             ("underwater_fog", self.underwater_fog),
+            ("offscreen_detail", self.offscreen_detail.error_texels),
         ];
         for (field, value) in scalars {
             check(field, value)?;
@@ -366,6 +455,27 @@ impl WaterParams {
         for (field, v) in vectors {
             for c in v {
                 check(field, c)?;
+            }
+        }
+        if let WaterExtent::Rect(r) = self.water_extent {
+            for v in r {
+                if !v.is_finite() {
+                    return Err(ParamsError::NotFinite {
+                        field: "water_extent",
+                        value: v,
+                    });
+                }
+                if v.abs() > 100_000.0 {
+                    return Err(ParamsError::OutOfRange {
+                        field: "water_extent",
+                        value: v,
+                        min: -100_000.0,
+                        max: 100_000.0,
+                    });
+                }
+            }
+            if !(r[0] < r[2] && r[1] < r[3]) {
+                return Err(ParamsError::EmptyRect { field: "water_extent" });
             }
         }
         let [x, y, z] = self.sun_direction;
@@ -388,7 +498,7 @@ impl WaterParams {
             wave_amplitude: 0.0,
             caustic_strength: 0.0,
             underwater_fog: 0.0,
-            offscreen_detail: OffscreenDetail::Full,
+            offscreen_detail: OffscreenDetail::FULL,
             ..Self::default()
         }
     }
@@ -539,7 +649,34 @@ mod tests {
         assert_eq!(json["clip_mode"], "auto");
         let p = WaterParams::from_json(r#"{"clip_mode": "hardware"}"#).unwrap();
         assert_eq!(p.clip_mode, ClipMode::Hardware);
-        assert!(WaterParams::from_json(r#"{"clip_mode": "oblique"}"#).is_err());
+        let p = WaterParams::from_json(r#"{"clip_mode": "oblique"}"#).unwrap();
+        assert_eq!(p.clip_mode, ClipMode::Oblique);
+        assert!(WaterParams::from_json(r#"{"clip_mode": "bent"}"#).is_err());
+    }
+
+    #[test]
+    fn offscreen_detail_is_a_texel_budget_or_a_preset() {
+        assert_eq!(json_of(OffscreenDetail::HALF), "\"half\"");
+        assert_eq!(json_of(OffscreenDetail::texels(1.5)), "1.5");
+        let p = WaterParams::from_json(r#"{"offscreen_detail": "quarter"}"#).unwrap();
+        assert_eq!(p.offscreen_detail.error_texels, 2.0);
+        let p = WaterParams::from_json(r#"{"offscreen_detail": 0.5}"#).unwrap();
+        assert_eq!(p.offscreen_detail, OffscreenDetail::texels(0.5));
+        let p = WaterParams::from_json(r#"{"offscreen_detail": "full"}"#).unwrap();
+        assert_eq!(p.offscreen_detail.error_texels, 0.0);
+        let e = WaterParams::from_json(r#"{"offscreen_detail": "fine"}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown offscreen_detail `fine`"), "{e}");
+        let e = WaterParams::from_json(r#"{"offscreen_detail": 9}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("offscreen_detail") && e.contains("0..=8"), "{e}");
+        assert_eq!(WaterParams::default().offscreen_detail, OffscreenDetail::HALF);
+    }
+
+    fn json_of(d: OffscreenDetail) -> String {
+        serde_json::to_string(&d).unwrap()
     }
 
     #[test]

@@ -2,62 +2,11 @@
 
 use crate::camera::Camera;
 use crate::gpu_types::GpuVertex;
-use crate::lod::{self, LodLevel};
+use crate::lod::{self, Lods};
+use crate::params::WaterExtent;
 use glam::Vec3;
 
-/// Axis-aligned bounding box.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Aabb {
-    pub min: Vec3,
-    pub max: Vec3,
-}
-
-impl Aabb {
-    pub fn new(min: Vec3, max: Vec3) -> Self {
-        Self { min, max }
-    }
-
-    /// The empty box: `include` of any point gives that point.
-    pub const EMPTY: Aabb = Aabb {
-        min: Vec3::splat(f32::INFINITY),
-        max: Vec3::splat(f32::NEG_INFINITY),
-    };
-
-    pub fn include(&mut self, p: Vec3) {
-        self.min = self.min.min(p);
-        self.max = self.max.max(p);
-    }
-
-    pub fn union(&self, other: &Aabb) -> Aabb {
-        Aabb::new(self.min.min(other.min), self.max.max(other.max))
-    }
-
-    pub fn is_empty(&self) -> bool {
-        !(self.min.x <= self.max.x && self.min.y <= self.max.y && self.min.z <= self.max.z)
-    }
-
-    pub fn center(&self) -> Vec3 {
-        (self.min + self.max) * 0.5
-    }
-
-    pub fn size(&self) -> Vec3 {
-        self.max - self.min
-    }
-
-    pub fn corners(&self) -> [Vec3; 8] {
-        let (a, b) = (self.min, self.max);
-        [
-            Vec3::new(a.x, a.y, a.z),
-            Vec3::new(b.x, a.y, a.z),
-            Vec3::new(a.x, b.y, a.z),
-            Vec3::new(b.x, b.y, a.z),
-            Vec3::new(a.x, a.y, b.z),
-            Vec3::new(b.x, a.y, b.z),
-            Vec3::new(a.x, b.y, b.z),
-            Vec3::new(b.x, b.y, b.z),
-        ]
-    }
-}
+pub use crate::bounds::Aabb;
 
 /// Triangles per chunk that [`split_spatially`] aims for.
 pub const TRIANGLES_PER_CHUNK: usize = 4096;
@@ -99,11 +48,22 @@ pub struct Chunk {
     pub material: u32,
 }
 
+/// How a texture coordinate outside 0..1 wraps (glTF's sampler wrap modes).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WrapMode {
+    #[default]
+    Repeat,
+    ClampToEdge,
+    MirrorRepeat,
+}
+
 /// A material: an optional diffuse texture (sRGB), multiplied by the vertex colour.
 #[derive(Clone, Debug, Default)]
 pub struct Material {
     pub name: String,
     pub texture: Option<image::RgbaImage>,
+    /// Wrap modes of the texture's coordinates (u, v).
+    pub wrap: [WrapMode; 2],
 }
 
 /// Triangles ready for the GPU.
@@ -119,11 +79,15 @@ pub struct Scene {
     pub camera: Option<Camera>,
     /// A water height the scene was made for, if any.
     pub water_height: Option<f32>,
+    /// What `water_extent: "auto"` means for this scene: open water to the
+    /// horizon for a model (the default), the scene's bounds for a terrain
+    /// made around a lake (the built-in one).
+    pub auto_water_extent: WaterExtent,
     /// What was skipped or replaced while loading (a missing texture, bad faces).
     pub warnings: Vec<String>,
-    /// Coarser meshes for the offscreen passes: `lods[k - 1]` is level `k`
-    /// (see [`lod`]); filled by [`Scene::from_parts`] and [`Scene::rebuild_lods`].
-    pub lods: Vec<LodLevel>,
+    /// Coarser meshes of every chunk for the offscreen passes, with their
+    /// errors (see [`lod`]); filled by [`Scene::from_parts`] and [`Scene::rebuild_lods`].
+    pub lods: Lods,
 }
 
 impl Scene {
@@ -160,8 +124,9 @@ impl Scene {
             bounds,
             camera: None,
             water_height: None,
+            auto_water_extent: WaterExtent::Horizon,
             warnings: Vec::new(),
-            lods: Vec::new(),
+            lods: Lods::default(),
         };
         scene.rebuild_lods();
         scene
@@ -187,17 +152,6 @@ impl Scene {
     pub fn default_water_height(&self) -> f32 {
         self.water_height
             .unwrap_or(self.bounds.min.y + 0.4 * self.bounds.size().y)
-    }
-
-    /// The water quad's extent `(min x, min z, max x, max z)`: the bounds with a margin.
-    pub fn water_extent(&self) -> [f32; 4] {
-        let margin = self.bounds.size().max_element() * 0.05;
-        [
-            self.bounds.min.x - margin,
-            self.bounds.min.z - margin,
-            self.bounds.max.x + margin,
-            self.bounds.max.z + margin,
-        ]
     }
 }
 

@@ -8,22 +8,42 @@ macro_rules! wgsl {
     };
 }
 
-/// The scene for the main pass and the discard-clipped offscreen passes.
-pub const SCENE: &str = wgsl!("color.wgsl", "common.wgsl", "scene.wgsl");
-/// The scene with hardware clip distances (needs `Features::CLIP_DISTANCES`).
+/// The view of one scene pass for an app's WGSL: the `WaterView` uniform
+/// struct bound at group 0, binding 0 (`water_view`), and
+/// `water_clip_distance(world_position) -> f32`, the paper's clip plane (keep
+/// where `>= 0`). Put it in front of your shader's source:
+///
+/// ```
+/// let source = format!("{}\n{}", water_core::shaders::WATER_VIEW, "
+///     @vertex fn vs(@location(0) p: vec3<f32>) -> @builtin(position) vec4<f32> {
+///         return water_view.clip_from_world * vec4<f32>(p, 1.0);
+///     }");
+/// # let _ = source;
+/// ```
+pub const WATER_VIEW: &str = include_str!("../shaders/water_view.wgsl");
+
+/// `enable clip_distances;`: the first line of a shader that writes
+/// `@builtin(clip_distances)` (needs `Features::CLIP_DISTANCES`).
+pub const ENABLE_CLIP_DISTANCES: &str = include_str!("../shaders/enable_clip_distances.wgsl");
+
+/// The mesh scene for the main pass, and offscreen with discard or oblique clipping.
+pub const SCENE: &str = wgsl!("color.wgsl", "water_view.wgsl", "common.wgsl", "scene.wgsl");
+/// The mesh scene with hardware clip distances (needs `Features::CLIP_DISTANCES`).
 pub const SCENE_CLIPPED: &str = wgsl!(
     "enable_clip_distances.wgsl",
     "color.wgsl",
+    "water_view.wgsl",
     "common.wgsl",
     "scene.wgsl",
     "scene_clip_hw.wgsl",
 );
-pub const SKY: &str = wgsl!("color.wgsl", "common.wgsl", "sky.wgsl");
-pub const WATER: &str = wgsl!("color.wgsl", "common.wgsl", "water.wgsl");
+pub const SKY: &str = wgsl!("color.wgsl", "water_view.wgsl", "common.wgsl", "sky.wgsl");
+pub const WATER: &str = wgsl!("color.wgsl", "water_view.wgsl", "common.wgsl", "water.wgsl");
 pub const BLIT: &str = wgsl!("color.wgsl", "blit.wgsl");
 
 /// Every composed shader with its name.
 pub const ALL: &[(&str, &str)] = &[
+    ("water_view", WATER_VIEW),
     ("scene", SCENE),
     ("scene_clipped", SCENE_CLIPPED),
     ("sky", SKY),
@@ -35,6 +55,35 @@ pub const ALL: &[(&str, &str)] = &[
 mod tests {
     use super::*;
 
+    /// Shaders outside the library that compose with [`WATER_VIEW`]: the
+    /// example's and the app-scene tests' materials.
+    const APP_SHADERS: &[(&str, &str)] = &[
+        ("own_scene example", wgsl!("water_view.wgsl", "examples/own_scene.wgsl")),
+        (
+            "own_scene example, hardware clipping",
+            wgsl!(
+                "enable_clip_distances.wgsl",
+                "water_view.wgsl",
+                "examples/own_scene.wgsl",
+                "examples/own_scene_clip_hw.wgsl"
+            ),
+        ),
+        ("app scene test", wgsl!("water_view.wgsl", "tests/app_scene.wgsl")),
+        (
+            "app scene test, hardware clipping",
+            wgsl!(
+                "enable_clip_distances.wgsl",
+                "water_view.wgsl",
+                "tests/app_scene.wgsl",
+                "tests/app_scene_clip_hw.wgsl"
+            ),
+        ),
+    ];
+
+    fn every_shader() -> impl Iterator<Item = &'static (&'static str, &'static str)> {
+        ALL.iter().chain(APP_SHADERS)
+    }
+
     fn validate(name: &str, src: &str) -> (naga::Module, naga::valid::ModuleInfo) {
         let module = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(src)));
         let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
@@ -45,7 +94,7 @@ mod tests {
 
     #[test]
     fn every_shader_parses_and_validates() {
-        for (name, src) in ALL {
+        for (name, src) in every_shader() {
             validate(name, src);
         }
     }
@@ -65,8 +114,16 @@ mod tests {
     fn gpu_structs_match_their_wgsl_twins() {
         use crate::gpu_types::*;
         let (module, _) = validate("water", WATER);
-        assert_eq!(struct_size(&module, "View") as usize, std::mem::size_of::<GpuView>());
-        assert_eq!(struct_size(&module, "Frame") as usize, std::mem::size_of::<GpuFrame>());
+        assert_eq!(
+            struct_size(&module, "WaterView") as usize,
+            std::mem::size_of::<GpuWaterView>()
+        );
+        assert_eq!(struct_size(&module, "Water") as usize, std::mem::size_of::<GpuWater>());
+        let (module, _) = validate("scene", SCENE);
+        assert_eq!(
+            struct_size(&module, "MeshShading") as usize,
+            std::mem::size_of::<GpuMeshShading>()
+        );
         // The vertex: every attribute fits the stride in order.
         let end = GpuVertex::ATTRIBUTES
             .last()
@@ -275,7 +332,7 @@ mod tests {
 
     #[test]
     fn no_branch_or_loop_depends_only_on_uniforms() {
-        for (name, src) in ALL {
+        for (name, src) in every_shader() {
             let (module, _) = validate(name, src);
             let found = uniform_only_branches(&module);
             assert!(found.is_empty(), "{name}: conditions on uniforms alone: {found:?}");
@@ -285,14 +342,14 @@ mod tests {
     #[test]
     fn the_uniform_branch_check_finds_them() {
         let src = concat!(
-            include_str!("../shaders/common.wgsl"),
+            include_str!("../shaders/water_view.wgsl"),
             "
 @fragment fn a(@location(0) x: f32) -> @location(0) vec4<f32> {
     var c = x;
-    if (frame.mode.x > 0.5 && x > 0.0) { c = 1.0; }
-    for (var i = 0u; i < u32(frame.waves.w); i++) { c += 1.0; }
-    if (x > frame.mode.y) { c = 2.0; }
-    var m = frame.mode.z;
+    if (water_view.pass_info.x > 0.5 && x > 0.0) { c = 1.0; }
+    for (var i = 0u; i < u32(water_view.pass_info.w); i++) { c += 1.0; }
+    if (x > water_view.pass_info.y) { c = 2.0; }
+    var m = water_view.pass_info.z;
     if (m > 1.0) { c = 3.0; }
     return vec4<f32>(c);
 }"

@@ -67,7 +67,15 @@ pub struct Targets {
 }
 
 impl Targets {
-    pub fn new(device: &wgpu::Device, output_size: (u32, u32), reflection_scale: f32, refraction_scale: f32) -> Self {
+    /// `main_depth_format`: the depth of the main pass when the renderer
+    /// draws it with its own depth buffer.
+    pub fn new(
+        device: &wgpu::Device,
+        output_size: (u32, u32),
+        reflection_scale: f32,
+        refraction_scale: f32,
+        main_depth_format: wgpu::TextureFormat,
+    ) -> Self {
         let max = device.limits().max_texture_dimension_2d;
         let (rw, rh) = scaled_size(output_size, reflection_scale, max);
         let (fw, fh) = scaled_size(output_size, refraction_scale, max);
@@ -81,7 +89,7 @@ impl Targets {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
+            format: main_depth_format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
             view_formats: &[],
         });

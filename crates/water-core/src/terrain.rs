@@ -153,6 +153,8 @@ pub fn terrain_scene(opt: &TerrainOptions) -> Scene {
         far: 1000.0,
     });
     scene.water_height = Some(0.0);
+    // The lake is ringed by hills: its water ends with the terrain.
+    scene.auto_water_extent = crate::params::WaterExtent::Scene;
     scene
 }
 

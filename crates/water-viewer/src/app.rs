@@ -8,7 +8,9 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use water_core::params::range_of;
-use water_core::{Aabb, ClipMode, DebugView, Frame, FresnelModel, OffscreenDetail, Scene, SpecularModel, WaterParams};
+use water_core::{
+    Aabb, ClipMode, DebugView, Frame, FresnelModel, OffscreenDetail, Scene, SpecularModel, WaterExtent, WaterParams,
+};
 
 /// What the window is started with.
 #[derive(Clone, Debug, Default)]
@@ -132,7 +134,7 @@ impl WaterApp {
             water_core::load_obj(path)
                 .map_err(|e| e.to_string())
                 .and_then(|scene| match frame.wgpu_render_state() {
-                    Some(rs) => water_core::renderer::check_scene(&rs.device, &scene)
+                    Some(rs) => water_core::mesh_scene::check_scene(&rs.device, &scene)
                         .map(|_| scene)
                         .map_err(|e| format!("{}: {e}", path.display())),
                     None => Ok(scene),
@@ -321,16 +323,54 @@ impl WaterApp {
                             ui.selectable_value(&mut p.clip_mode, ClipMode::Hardware, "hardware");
                         });
                         ui.selectable_value(&mut p.clip_mode, ClipMode::Discard, "discard");
+                        ui.selectable_value(&mut p.clip_mode, ClipMode::Oblique, "oblique");
                     });
                 egui::ComboBox::from_label("Offscreen detail")
-                    .selected_text(p.offscreen_detail.name())
+                    .selected_text(p.offscreen_detail.label())
                     .show_ui(ui, |ui| {
-                        for d in OffscreenDetail::ALL {
-                            ui.selectable_value(&mut p.offscreen_detail, d, d.name());
+                        for (name, d) in OffscreenDetail::PRESETS {
+                            ui.selectable_value(&mut p.offscreen_detail, d, name);
                         }
                     })
                     .response
-                    .on_hover_text("Mesh detail of the reflection and refraction passes");
+                    .on_hover_text("Mesh detail of the reflection and refraction passes: the largest error their coarser mesh may make");
+                Self::slider(
+                    ui,
+                    &mut p.offscreen_detail.error_texels,
+                    "offscreen_detail",
+                    "Offscreen LOD error",
+                    " texels",
+                );
+                let extent_label = |e: WaterExtent| match e {
+                    WaterExtent::Auto => "auto (the scene's choice)".to_string(),
+                    WaterExtent::Scene => "the scene's bounds".to_string(),
+                    WaterExtent::Horizon => "to the horizon".to_string(),
+                    WaterExtent::Rect(r) => format!("rectangle {:.0},{:.0} .. {:.0},{:.0}", r[0], r[1], r[2], r[3]),
+                };
+                egui::ComboBox::from_label("Water extent")
+                    .selected_text(extent_label(p.water_extent))
+                    .show_ui(ui, |ui| {
+                        for e in [WaterExtent::Auto, WaterExtent::Scene, WaterExtent::Horizon] {
+                            ui.selectable_value(&mut p.water_extent, e, extent_label(e));
+                        }
+                        let b = self.bounds;
+                        let rect = WaterExtent::Rect([b.min.x, b.min.z, b.max.x, b.max.z]);
+                        if ui
+                            .selectable_label(matches!(p.water_extent, WaterExtent::Rect(_)), "rectangle (edit below)")
+                            .clicked()
+                            && !matches!(p.water_extent, WaterExtent::Rect(_))
+                        {
+                            p.water_extent = rect;
+                        }
+                    });
+                if let WaterExtent::Rect(r) = &mut p.water_extent {
+                    for (i, name) in ["min x", "min z", "max x", "max z"].iter().enumerate() {
+                        ui.add(egui::DragValue::new(&mut r[i]).prefix(format!("{name} ")).suffix(" m").speed(0.5));
+                    }
+                    // Keep the rectangle valid while it is dragged.
+                    r[2] = r[2].max(r[0] + 0.01);
+                    r[3] = r[3].max(r[1] + 0.01);
+                }
             });
         ui.horizontal(|ui| {
             if ui.button("Reset to defaults").clicked() {

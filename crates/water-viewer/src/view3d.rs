@@ -6,7 +6,7 @@ use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 use water_core::blit::Blitter;
-use water_core::{ClipMode, Frame, GpuScene, Scene, WaterRenderer};
+use water_core::{ClipMode, Frame, MeshScene, Scene, WaterRenderer, WaterRendererDescriptor};
 
 /// Format of the 3D view's own target (what screenshots read back).
 pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -31,7 +31,7 @@ pub struct ViewStatus {
 /// Lives in egui-wgpu's callback resources for the whole run.
 pub struct ViewResources {
     renderer: WaterRenderer,
-    scene: GpuScene,
+    scene: MeshScene,
     blitter: Blitter,
     target: wgpu::Texture,
     target_view: wgpu::TextureView,
@@ -69,13 +69,13 @@ impl ViewResources {
         status: Arc<Mutex<ViewStatus>>,
     ) -> Result<Self, water_core::RenderError> {
         let size = (64, 64);
-        let mut renderer = WaterRenderer::new(device, queue, VIEW_FORMAT, size)?;
+        let mut renderer = WaterRenderer::new(device, queue, &WaterRendererDescriptor::new(VIEW_FORMAT, size))?;
         // The readout shows GPU time per pass.
         renderer.set_tuning(water_core::RenderTuning {
             gpu_timestamps: true,
             ..Default::default()
         });
-        let gpu_scene = renderer.upload_scene(device, queue, scene)?;
+        let gpu_scene = MeshScene::new(device, queue, renderer.view_layout(), scene)?;
         let blitter = Blitter::new(device, egui_format);
         let target = create_target(device, size);
         let target_view = target.create_view(&Default::default());
@@ -137,7 +137,7 @@ impl CallbackTrait for WaterCallback {
         let start = Instant::now();
         let mut result = Ok(());
         if let Some(scene) = res.pending_scene.take() {
-            match res.renderer.upload_scene(device, queue, &scene) {
+            match MeshScene::new(device, queue, res.renderer.view_layout(), &scene) {
                 Ok(s) => res.scene = s,
                 Err(e) => result = Err(e),
             }
@@ -145,7 +145,7 @@ impl CallbackTrait for WaterCallback {
         if (res.target.width(), res.target.height()) != self.size {
             result = res.resize(device, self.size);
         }
-        let result = result.and_then(|_| res.renderer.prepare(device, queue, &res.scene, &self.frame));
+        let result = result.and_then(|_| res.renderer.prepare(device, queue, &self.frame, &mut res.scene));
         let ok = result.is_ok();
         if ok {
             res.renderer.render(encoder, &res.scene, &res.target_view);
@@ -158,7 +158,7 @@ impl CallbackTrait for WaterCallback {
                 s.encode_ms = start.elapsed().as_secs_f32() * 1000.0;
                 s.size = self.size;
                 s.gpu = res.renderer.pass_timings();
-                s.stats = Some(res.renderer.frame_stats(&res.scene));
+                s.stats = Some(res.renderer.frame_stats(|p| res.scene.pass_stats(p)));
             }
         }
         Vec::new()

@@ -1,0 +1,103 @@
+//! The mesh scene's pipelines: one per target format, clip method and
+//! shader variant, each made the first time a frame needs it and kept. The
+//! fragment shader is specialised with WGSL `override` constants (caustics,
+//! the view from below), so code a pass cannot use is compiled out rather
+//! than run and discarded: a CPU rasterizer runs both sides of every
+//! branch, and lavapipe must not branch on uniforms at all.
+
+use crate::gpu_types::GpuVertex;
+use crate::gpu_util::{PipelineSpec, create_pipeline, pipeline_layout, shader_module};
+use crate::shaders;
+use crate::view::ClipMethod;
+
+/// Compile-time switches of the scene's fragment shader.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub(crate) struct SceneVariant {
+    /// The caustic pattern on terrain under the water.
+    pub caustics: bool,
+    /// The eye is under water: what lies under it is fogged.
+    pub underwater: bool,
+}
+
+impl SceneVariant {
+    fn constants(self) -> [(&'static str, f64); 2] {
+        [
+            ("CAUSTICS", f64::from(u8::from(self.caustics))),
+            ("UNDERWATER", f64::from(u8::from(self.underwater))),
+        ]
+    }
+}
+
+/// What a pipeline is made for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct PipelineKey {
+    pub color_format: wgpu::TextureFormat,
+    pub depth_format: wgpu::TextureFormat,
+    pub clip: ClipMethod,
+    pub variant: SceneVariant,
+}
+
+pub(crate) struct MeshPipelines {
+    layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    /// With `@builtin(clip_distances)`; only where the device has `CLIP_DISTANCES`.
+    clipped_module: Option<wgpu::ShaderModule>,
+    made: Vec<(PipelineKey, wgpu::RenderPipeline)>,
+}
+
+impl MeshPipelines {
+    /// `view` and `material` are the layouts of groups 0 and 1.
+    pub fn new(device: &wgpu::Device, view: &wgpu::BindGroupLayout, material: &wgpu::BindGroupLayout) -> Self {
+        let hardware = device.features().contains(wgpu::Features::CLIP_DISTANCES);
+        Self {
+            layout: pipeline_layout(device, "water::mesh pipeline layout", &[view, material]),
+            module: shader_module(device, "water::mesh shader", shaders::SCENE),
+            clipped_module: hardware
+                .then(|| shader_module(device, "water::mesh clipped shader", shaders::SCENE_CLIPPED)),
+            made: Vec::new(),
+        }
+    }
+
+    /// Makes the pipeline for `key` if it does not exist yet. A hardware-
+    /// clipped pipeline needs `CLIP_DISTANCES` (else nothing is made).
+    pub fn ensure(&mut self, device: &wgpu::Device, key: PipelineKey) {
+        if self.get(key).is_some() {
+            return;
+        }
+        let (label, module, vs, fs) = match key.clip {
+            ClipMethod::None | ClipMethod::Oblique => ("water::mesh", &self.module, "vs_scene", "fs_scene"),
+            ClipMethod::Discard => ("water::mesh discard", &self.module, "vs_scene", "fs_scene_discard"),
+            ClipMethod::Hardware => match &self.clipped_module {
+                Some(m) => ("water::mesh clipped", m, "vs_scene_clipped", "fs_scene"),
+                None => return,
+            },
+        };
+        let buffers = [Some(GpuVertex::layout())];
+        let pipeline = create_pipeline(
+            device,
+            PipelineSpec {
+                label,
+                layout: &self.layout,
+                module,
+                vs,
+                fs,
+                format: key.color_format,
+                vertex_buffers: &buffers,
+                // Double-sided: OBJ winding is unreliable, and the mirror flips it.
+                cull_mode: None,
+                depth: Some((key.depth_format, wgpu::CompareFunction::Less, true)),
+                constants: &key.variant.constants(),
+            },
+        );
+        self.made.push((key, pipeline));
+    }
+
+    pub fn get(&self, key: PipelineKey) -> Option<&wgpu::RenderPipeline> {
+        self.made.iter().find(|(k, _)| *k == key).map(|(_, p)| p)
+    }
+
+    /// How many pipelines exist (for tests).
+    pub fn count(&self) -> usize {
+        self.made.len()
+    }
+}

@@ -1,0 +1,27 @@
+//! What a prepared frame records, pass by pass (for tests, benchmarks and
+//! the viewer's readout).
+
+/// What one pass of the prepared frame records.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PassStats {
+    pub recorded: bool,
+    /// `set_pipeline` calls.
+    pub pipelines: u32,
+    /// `set_bind_group` calls.
+    pub bind_groups: u32,
+    /// Whether the scene's vertex and index buffers are bound.
+    pub scene_buffers: bool,
+    /// Draw calls: the scene's, and the sky or the water surface.
+    pub draws: u32,
+    /// Triangles submitted, the sky's and the water's included.
+    pub triangles: u64,
+}
+
+/// What the prepared frame records, pass by pass.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    pub reflection: PassStats,
+    pub refraction: PassStats,
+    pub water: PassStats,
+    pub scene: PassStats,
+}

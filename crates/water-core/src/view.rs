@@ -1,0 +1,283 @@
+//! What a scene needs to draw itself into the water's passes: which pass,
+//! its view (matrices, eye, clip plane, formats, size, winding), and a bind
+//! group holding that view as a uniform ([`GpuWaterView`], WGSL `WaterView`
+//! in `shaders/water_view.wgsl`, exported as [`crate::shaders::WATER_VIEW`]).
+//!
+//! The app implements [`SceneDrawer`]; the crate's own mesh scene
+//! ([`crate::MeshScene`]) is one implementation among the app's.
+
+use crate::gpu_types::{GpuWaterView, UNIFORM_ALIGN};
+use crate::params::WaterParams;
+use glam::{Mat4, Vec3, Vec4};
+
+/// The scene passes of a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ScenePass {
+    /// What lies above the water, seen in the mirror (`clip_from_world`
+    /// includes `world_from_mirror`; the winding is mirrored). From under
+    /// the water, what lies below it.
+    Reflection,
+    /// What lies below the water, seen through it (from under the water:
+    /// what lies above it).
+    Refraction,
+    /// The app's frame, into which the water is composited.
+    Main,
+    /// A top-down orthographic view of the whole water area, depth only
+    /// matters: the ground under the water for the wave simulation's walls.
+    Ground,
+}
+
+impl ScenePass {
+    /// Index of the pass's slot in the view uniforms and of its bind group.
+    pub const fn index(self) -> usize {
+        match self {
+            ScenePass::Reflection => 0,
+            ScenePass::Refraction => 1,
+            ScenePass::Main => 2,
+            ScenePass::Ground => 3,
+        }
+    }
+
+    pub const ALL: [ScenePass; 4] = [
+        ScenePass::Reflection,
+        ScenePass::Refraction,
+        ScenePass::Main,
+        ScenePass::Ground,
+    ];
+
+    /// The name written in labels and WGSL comments.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenePass::Reflection => "reflection",
+            ScenePass::Refraction => "refraction",
+            ScenePass::Main => "main",
+            ScenePass::Ground => "ground",
+        }
+    }
+
+    /// Whether this is one of the two offscreen passes cut at the water plane.
+    pub fn is_clipped(self) -> bool {
+        matches!(self, ScenePass::Reflection | ScenePass::Refraction)
+    }
+}
+
+/// How a pass's draws are cut at the water plane.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ClipMethod {
+    /// Nothing is cut (the main and ground passes).
+    None,
+    /// The projection is bent so its near plane lies on the water plane:
+    /// a shader that multiplies by `clip_from_world` needs to do nothing.
+    Oblique,
+    /// The vertex stage writes `water_clip_distance(world)` to
+    /// `@builtin(clip_distances)[0]` (needs `Features::CLIP_DISTANCES`).
+    Hardware,
+    /// The fragment stage discards where `water_clip_distance(world) < 0`.
+    Discard,
+}
+
+/// What a scene's pipelines implement besides oblique clipping, which
+/// needs nothing from them and always works.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ClipSupport {
+    /// Offscreen pipelines write `water_clip_distance` to `@builtin(clip_distances)`.
+    pub hardware: bool,
+    /// Offscreen pipelines discard where `water_clip_distance < 0`.
+    pub discard: bool,
+}
+
+impl ClipSupport {
+    /// Shaders that only multiply by `clip_from_world`: oblique clipping.
+    pub const OBLIQUE_ONLY: ClipSupport = ClipSupport {
+        hardware: false,
+        discard: false,
+    };
+    /// Shaders that implement every clip method.
+    pub const ALL: ClipSupport = ClipSupport {
+        hardware: true,
+        discard: true,
+    };
+}
+
+/// One pass's view, handed to [`SceneDrawer::draw`] (with its bind group)
+/// and to [`SceneDrawer::prepare`] (without).
+#[derive(Clone, Copy, Debug)]
+pub struct PassView<'a> {
+    pub pass: ScenePass,
+    /// World to clip space of this pass: the mirror included for the
+    /// reflection, the projection bent when `clip` is `Oblique`.
+    pub clip_from_world: Mat4,
+    /// Its inverse (for reconstructing world positions from depth).
+    pub world_from_clip: Mat4,
+    /// The eye this pass sees the world from (the mirrored eye for the
+    /// reflection), for lighting and level of detail.
+    pub eye: Vec3,
+    /// `dot(clip_plane, (world, 1)) >= 0` is kept (all of space for the
+    /// main and ground passes).
+    pub clip_plane: Vec4,
+    /// How this pass's draws are cut at the plane.
+    pub clip: ClipMethod,
+    /// Whether the winding is mirrored (the reflection): a pipeline that
+    /// culls back faces needs the other `front_face` here ([`PassView::front_face`]).
+    pub mirrored: bool,
+    pub color_format: wgpu::TextureFormat,
+    pub depth_format: wgpu::TextureFormat,
+    /// Size of the pass's target in pixels.
+    pub size: (u32, u32),
+    /// A length of L metres at a distance of D metres, across the view,
+    /// covers about `L * projection_scale_px / D` pixels of the target (for
+    /// levels of detail). For the orthographic ground pass: pixels per metre.
+    pub projection_scale_px: f32,
+    /// Group 0 of the pass's pipelines: the view as a [`GpuWaterView`]
+    /// uniform, layout [`crate::WaterRenderer::view_layout`]. `None` in
+    /// [`SceneDrawer::prepare`].
+    pub bind_group: Option<&'a wgpu::BindGroup>,
+}
+
+impl PassView<'_> {
+    /// The front face a pipeline built for `unmirrored` must use in this pass.
+    pub fn front_face(&self, unmirrored: wgpu::FrontFace) -> wgpu::FrontFace {
+        match (self.mirrored, unmirrored) {
+            (false, f) => f,
+            (true, wgpu::FrontFace::Ccw) => wgpu::FrontFace::Cw,
+            (true, wgpu::FrontFace::Cw) => wgpu::FrontFace::Ccw,
+        }
+    }
+}
+
+/// The views of a frame and what the scene may want to know about it,
+/// handed to [`SceneDrawer::prepare`] once per frame before any draw.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameViews<'a> {
+    pub params: &'a WaterParams,
+    pub time_seconds: f32,
+    /// The eye is at or below the water plane: the reflection and refraction
+    /// passes have swapped sides.
+    pub eye_below_water: bool,
+    /// The water surface is drawn this frame (it is in view, and the debug
+    /// view shows it).
+    pub water_drawn: bool,
+    /// The passes that will call [`SceneDrawer::draw`] this frame.
+    pub reflection: Option<PassView<'a>>,
+    pub refraction: Option<PassView<'a>>,
+    pub main: Option<PassView<'a>>,
+}
+
+impl<'a> FrameViews<'a> {
+    /// Every pass that runs this frame.
+    pub fn passes(&self) -> impl Iterator<Item = &PassView<'a>> {
+        [&self.reflection, &self.refraction, &self.main].into_iter().flatten()
+    }
+}
+
+/// The app's scene, drawn into every scene pass of the water's frame.
+///
+/// ```no_run
+/// # use water_core::{PassView, SceneDrawer};
+/// struct MyScene {
+///     pipeline: wgpu::RenderPipeline,
+///     vertices: wgpu::Buffer,
+///     count: u32,
+/// }
+///
+/// impl SceneDrawer for MyScene {
+///     fn draw(&self, pass: &mut wgpu::RenderPass<'_>, view: &PassView<'_>) {
+///         pass.set_pipeline(&self.pipeline);
+///         pass.set_bind_group(0, view.bind_group, &[]);
+///         pass.set_vertex_buffer(0, self.vertices.slice(..));
+///         pass.draw(0..self.count, 0..1);
+///     }
+/// }
+/// ```
+pub trait SceneDrawer {
+    /// Records this pass's draws. Pipelines must target `view.color_format`
+    /// and `view.depth_format` with one sample; group 0 is `view.bind_group`
+    /// where they read the view. The pass's colour is cleared to the sky's
+    /// horizon colour and its depth to 1 before; the sky is drawn after.
+    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, view: &PassView<'_>);
+
+    /// Once per frame, before any draw: culling, levels of detail, uniforms.
+    fn prepare(&mut self, _device: &wgpu::Device, _queue: &wgpu::Queue, _frame: &FrameViews<'_>) {}
+
+    /// Which clip methods this scene's offscreen pipelines implement.
+    /// Oblique clipping (the default) needs nothing from them.
+    fn clip_support(&self) -> ClipSupport {
+        ClipSupport::OBLIQUE_ONLY
+    }
+
+    /// The scene's bounds, if it knows them: the extent of the water when
+    /// `water_extent` is `"scene"`, and of the ground the wave simulation
+    /// reads. `None`: unknown.
+    fn bounds(&self) -> Option<crate::bounds::Aabb> {
+        None
+    }
+
+    /// What `water_extent: "auto"` means for this scene.
+    fn auto_water_extent(&self) -> crate::params::WaterExtent {
+        crate::params::WaterExtent::Horizon
+    }
+}
+
+/// The per-pass view uniforms: one buffer, one 256-byte slot and one bind
+/// group per [`ScenePass`]; written once per frame.
+pub struct ViewUniforms {
+    pub layout: wgpu::BindGroupLayout,
+    pub buffer: wgpu::Buffer,
+    pub bind_groups: [wgpu::BindGroup; 4],
+}
+
+/// Bytes of [`ViewUniforms::buffer`]: one aligned slot per pass.
+pub const VIEW_BUFFER_SIZE: u64 = (ScenePass::ALL.len() * UNIFORM_ALIGN) as u64;
+
+impl ViewUniforms {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let layout = view_layout(device);
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("water::views"),
+            size: VIEW_BUFFER_SIZE,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_groups = ScenePass::ALL.map(|pass| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(&format!("water::{} view", pass.name())),
+                layout: &layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &buffer,
+                        offset: (pass.index() * UNIFORM_ALIGN) as u64,
+                        size: wgpu::BufferSize::new(std::mem::size_of::<GpuWaterView>() as u64),
+                    }),
+                }],
+            })
+        });
+        Self {
+            layout,
+            buffer,
+            bind_groups,
+        }
+    }
+
+    pub fn bind_group(&self, pass: ScenePass) -> &wgpu::BindGroup {
+        &self.bind_groups[pass.index()]
+    }
+}
+
+/// The layout of a pass's view bind group: binding 0, a uniform
+/// [`GpuWaterView`] seen by the vertex and fragment stages.
+pub fn view_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("water::view layout"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<GpuWaterView>() as u64),
+            },
+            count: None,
+        }],
+    })
+}

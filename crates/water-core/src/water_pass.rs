@@ -1,0 +1,318 @@
+//! The water surface: its pipelines (specialised with override constants),
+//! its parameters' uniform, the DU/DV and normal maps, the samplers, and
+//! the bind group pointing at the reflection and refraction targets.
+
+use crate::gpu_types::GpuWater;
+use crate::gpu_util::{
+    PipelineSpec, buffer_binding, create_pipeline, depth_texture_entry, pipeline_layout, sampler_entry, shader_module,
+    texture_entry, texture_from_image, uniform_entry,
+};
+use crate::maps;
+use crate::shaders;
+use crate::targets::Targets;
+
+/// Compile-time switches of the water's fragment shader.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct WaterVariant {
+    /// Seen from below: Snell's window, total internal reflection, fog.
+    pub underwater: bool,
+    /// Blinn-Phong instead of Phong.
+    pub blinn: bool,
+    /// Schlick instead of `(N·V)^r`.
+    pub schlick: bool,
+    /// The detail normal-map layers.
+    pub detail_normals: bool,
+    /// Water depth: soft shore, absorption, the depth view.
+    pub depth_effects: bool,
+    /// Foreground rejection of the distorted lookups.
+    pub rejection: bool,
+}
+
+const WATER_VARIANTS: usize = 64;
+
+impl WaterVariant {
+    fn index(self) -> usize {
+        [
+            self.underwater,
+            self.blinn,
+            self.schlick,
+            self.detail_normals,
+            self.depth_effects,
+            self.rejection,
+        ]
+        .iter()
+        .enumerate()
+        .map(|(bit, &on)| usize::from(on) << bit)
+        .sum()
+    }
+
+    fn constants(self) -> [(&'static str, f64); 6] {
+        let f = |on: bool| f64::from(u8::from(on));
+        [
+            ("UNDERWATER", f(self.underwater)),
+            ("BLINN", f(self.blinn)),
+            ("SCHLICK", f(self.schlick)),
+            ("DETAIL_NORMALS", f(self.detail_normals)),
+            ("DEPTH_EFFECTS", f(self.depth_effects)),
+            ("REJECTION", f(self.rejection)),
+        ]
+    }
+}
+
+/// The samplers of the water pass, made once.
+struct Samplers {
+    /// Bilinear, clamped: the reflection and refraction colours.
+    screen: wgpu::Sampler,
+    /// Trilinear, repeating: the DU/DV and normal maps.
+    map: wgpu::Sampler,
+    /// Nearest, clamped, for gathering depth texels.
+    depth: wgpu::Sampler,
+}
+
+impl Samplers {
+    fn new(device: &wgpu::Device) -> Self {
+        let clamp = wgpu::AddressMode::ClampToEdge;
+        Self {
+            screen: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("water::screen sampler"),
+                address_mode_u: clamp,
+                address_mode_v: clamp,
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                ..Default::default()
+            }),
+            map: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("water::map sampler"),
+                address_mode_u: wgpu::AddressMode::Repeat,
+                address_mode_v: wgpu::AddressMode::Repeat,
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                mipmap_filter: wgpu::MipmapFilterMode::Linear,
+                ..Default::default()
+            }),
+            depth: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("water::depth sampler"),
+                address_mode_u: clamp,
+                address_mode_v: clamp,
+                ..Default::default()
+            }),
+        }
+    }
+}
+
+pub(crate) struct WaterPass {
+    output_format: wgpu::TextureFormat,
+    depth_format: wgpu::TextureFormat,
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    pipelines: [Option<wgpu::RenderPipeline>; WATER_VARIANTS],
+    uniform: wgpu::Buffer,
+    samplers: Samplers,
+    dudv: wgpu::TextureView,
+    normal: wgpu::TextureView,
+    bind_group: wgpu::BindGroup,
+}
+
+impl WaterPass {
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        view_layout: &wgpu::BindGroupLayout,
+        output_format: wgpu::TextureFormat,
+        depth_format: wgpu::TextureFormat,
+        targets: &Targets,
+    ) -> Self {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("water::water layout"),
+            entries: &[
+                uniform_entry(0, std::mem::size_of::<GpuWater>()),
+                texture_entry(1),
+                texture_entry(2),
+                sampler_entry(3, true),
+                texture_entry(4),
+                texture_entry(5),
+                sampler_entry(6, true),
+                depth_texture_entry(7),
+                depth_texture_entry(8),
+                sampler_entry(9, false),
+            ],
+        });
+        let pipeline_layout = pipeline_layout(device, "water::water pipeline layout", &[view_layout, &layout]);
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("water::water uniform"),
+            size: std::mem::size_of::<GpuWater>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let map = |label, image: &image::RgbaImage| {
+            texture_from_image(device, queue, label, image, wgpu::TextureFormat::Rgba8Unorm)
+                .create_view(&Default::default())
+        };
+        let dudv = map("water::dudv map", &maps::procedural_dudv(256, 11));
+        let normal = map("water::normal map", &maps::procedural_normal(256, 11));
+        let samplers = Samplers::new(device);
+        let bind_group = Self::make_bind_group(device, &layout, &uniform, &samplers, &dudv, &normal, targets);
+        Self {
+            output_format,
+            depth_format,
+            module: shader_module(device, "water::water shader", shaders::WATER),
+            pipelines: std::array::from_fn(|_| None),
+            layout,
+            pipeline_layout,
+            uniform,
+            samplers,
+            dudv,
+            normal,
+            bind_group,
+        }
+    }
+
+    fn make_bind_group(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        uniform: &wgpu::Buffer,
+        samplers: &Samplers,
+        dudv: &wgpu::TextureView,
+        normal: &wgpu::TextureView,
+        targets: &Targets,
+    ) -> wgpu::BindGroup {
+        let view = wgpu::BindingResource::TextureView;
+        let sampler = wgpu::BindingResource::Sampler;
+        let resources = [
+            buffer_binding(uniform, 0, std::mem::size_of::<GpuWater>()),
+            view(&targets.reflection.color_view),
+            view(&targets.refraction.color_view),
+            sampler(&samplers.screen),
+            view(dudv),
+            view(normal),
+            sampler(&samplers.map),
+            // The offscreen passes' own depths, never attachments of the water pass.
+            view(&targets.refraction.depth_view),
+            view(&targets.reflection.depth_view),
+            sampler(&samplers.depth),
+        ];
+        let entries: Vec<wgpu::BindGroupEntry> = resources
+            .into_iter()
+            .enumerate()
+            .map(|(i, resource)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource,
+            })
+            .collect();
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("water::water bind group"),
+            layout,
+            entries: &entries,
+        })
+    }
+
+    /// Points the bind group at new targets or maps (after a resize or a map change).
+    pub fn rebuild_bind_group(&mut self, device: &wgpu::Device, targets: &Targets) {
+        self.bind_group = Self::make_bind_group(
+            device,
+            &self.layout,
+            &self.uniform,
+            &self.samplers,
+            &self.dudv,
+            &self.normal,
+            targets,
+        );
+    }
+
+    pub fn set_dudv_map(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        image: &image::RgbaImage,
+        targets: &Targets,
+    ) {
+        let t = texture_from_image(device, queue, "water::dudv map", image, wgpu::TextureFormat::Rgba8Unorm);
+        self.dudv = t.create_view(&Default::default());
+        self.rebuild_bind_group(device, targets);
+    }
+
+    pub fn set_normal_map(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        image: &image::RgbaImage,
+        targets: &Targets,
+    ) {
+        let t = texture_from_image(
+            device,
+            queue,
+            "water::normal map",
+            image,
+            wgpu::TextureFormat::Rgba8Unorm,
+        );
+        self.normal = t.create_view(&Default::default());
+        self.rebuild_bind_group(device, targets);
+    }
+
+    pub fn write(&self, queue: &wgpu::Queue, water: &GpuWater) {
+        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(water));
+    }
+
+    /// Makes the pipeline of this variant if it does not exist yet.
+    pub fn ensure(&mut self, device: &wgpu::Device, v: WaterVariant) {
+        if self.pipelines[v.index()].is_some() {
+            return;
+        }
+        let pipeline = create_pipeline(
+            device,
+            PipelineSpec {
+                label: "water::water",
+                layout: &self.pipeline_layout,
+                module: &self.module,
+                vs: "vs_water",
+                fs: "fs_water",
+                format: self.output_format,
+                vertex_buffers: &[],
+                cull_mode: None,
+                depth: Some((self.depth_format, wgpu::CompareFunction::Less, true)),
+                constants: &v.constants(),
+            },
+        );
+        self.pipelines[v.index()] = Some(pipeline);
+    }
+
+    /// Records the surface (`cells` x `cells` quads) into a pass whose
+    /// group 0 is the main view. Nothing if the variant was never made.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, main_view: &wgpu::BindGroup, v: WaterVariant, cells: u32) {
+        let Some(pipeline) = &self.pipelines[v.index()] else {
+            return;
+        };
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, main_view, &[]);
+        pass.set_bind_group(1, &self.bind_group, &[]);
+        pass.draw(0..6 * cells * cells, 0..1);
+    }
+
+    /// How many variants exist (for tests).
+    pub fn variant_count(&self) -> usize {
+        self.pipelines.iter().flatten().count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_variant_has_its_own_slot() {
+        let mut seen = std::collections::HashSet::new();
+        for bits in 0..WATER_VARIANTS {
+            let on = |b: usize| bits >> b & 1 == 1;
+            let v = WaterVariant {
+                underwater: on(0),
+                blinn: on(1),
+                schlick: on(2),
+                detail_normals: on(3),
+                depth_effects: on(4),
+                rejection: on(5),
+            };
+            assert!(seen.insert(v.index()) && v.index() < WATER_VARIANTS);
+        }
+    }
+}
