@@ -1,7 +1,7 @@
 //! Heap allocations of a steady-state frame's `prepare` + recording, against
 //! the floor that wgpu itself needs to record the same passes: the same
 //! render passes, attachments, timestamp writes, bind-group sets and draw
-//! calls, the same uniform write, poll and readback map, issued straight to
+//! calls, the same uniform writes, poll and readback map, issued straight to
 //! wgpu. Ours must add nothing on top, and not grow from frame to frame.
 //!
 //! Its own test binary: the counting allocator is global.
@@ -11,8 +11,9 @@ mod common;
 use common::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use water_core::gpu_types::{GpuFrame, GpuUniforms, GpuVertex, GpuViewSlot};
+use water_core::gpu_types::{GpuMeshShading, GpuVertex, GpuWater};
 use water_core::targets::DEPTH_FORMAT;
+use water_core::view::VIEW_BUFFER_SIZE;
 use water_core::{
     DebugView, Frame, GpuContext, HEADLESS_FORMAT, HeadlessRenderer, PassStats, RenderTuning, WaterParams,
 };
@@ -63,6 +64,8 @@ struct Floor {
     frame_group: wgpu::BindGroup,
     material_group: wgpu::BindGroup,
     uniforms: wgpu::Buffer,
+    water: wgpu::Buffer,
+    shading: wgpu::Buffer,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     color: wgpu::TextureView,
@@ -76,42 +79,13 @@ struct Floor {
 impl Floor {
     fn new(ctx: &GpuContext) -> Self {
         let device = &ctx.device;
-        let uniform = |binding, dynamic, size: usize| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: dynamic,
-                min_binding_size: wgpu::BufferSize::new(size as u64),
-            },
-            count: None,
-        };
-        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: None,
-            entries: &[
-                uniform(0, true, std::mem::size_of::<GpuViewSlot>()),
-                uniform(1, false, std::mem::size_of::<GpuFrame>()),
-            ],
-        });
+        let frame_layout = water_core::view::view_layout(device);
         let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: None,
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                water_core::gpu_util::uniform_entry(0, std::mem::size_of::<GpuMeshShading>()),
+                water_core::gpu_util::texture_entry(1),
+                water_core::gpu_util::sampler_entry(2, true),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -127,7 +101,7 @@ impl Floor {
             label: None,
             source: wgpu::ShaderSource::Wgsl(water_core::shaders::SKY.into()),
         });
-        let constants = water_core::blit::output_constants(HEADLESS_FORMAT);
+        let constants = water_core::gpu_util::output_constants(HEADLESS_FORMAT);
         let vertex_buffers = [Some(GpuVertex::layout())];
         let pipeline_for = |module: &wgpu::ShaderModule, vs: &str, fs: &str, buffers| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -171,10 +145,10 @@ impl Floor {
                 mapped_at_creation: false,
             })
         };
-        let uniforms = buffer(
-            std::mem::size_of::<GpuUniforms>(),
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        );
+        let uniform_usage = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        let uniforms = buffer(VIEW_BUFFER_SIZE as usize, uniform_usage);
+        let water = buffer(std::mem::size_of::<GpuWater>(), uniform_usage);
+        let shading = buffer(std::mem::size_of::<GpuMeshShading>(), uniform_usage);
         let texture = |format, usage| {
             device
                 .create_texture(&wgpu::TextureDescriptor {
@@ -201,24 +175,14 @@ impl Floor {
         let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: None,
             layout: &frame_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: &uniforms,
-                        offset: 0,
-                        size: wgpu::BufferSize::new(std::mem::size_of::<GpuViewSlot>() as u64),
-                    }),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: &uniforms,
-                        offset: std::mem::offset_of!(GpuUniforms, frame) as u64,
-                        size: wgpu::BufferSize::new(std::mem::size_of::<GpuFrame>() as u64),
-                    }),
-                },
-            ],
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: water_core::gpu_util::buffer_binding(
+                    &uniforms,
+                    0,
+                    std::mem::size_of::<water_core::GpuWaterView>(),
+                ),
+            }],
         });
         let material_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: None,
@@ -226,10 +190,14 @@ impl Floor {
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&albedo),
+                    resource: water_core::gpu_util::buffer_binding(&shading, 0, std::mem::size_of::<GpuMeshShading>()),
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&albedo),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
                     resource: wgpu::BindingResource::Sampler(&sampler),
                 },
             ],
@@ -241,6 +209,8 @@ impl Floor {
             frame_group,
             material_group,
             uniforms,
+            water,
+            shading,
             vertices: buffer(3 * std::mem::size_of::<GpuVertex>(), wgpu::BufferUsages::VERTEX),
             indices: buffer(3 * 4, wgpu::BufferUsages::INDEX),
             color: texture(HEADLESS_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT),
@@ -258,12 +228,17 @@ impl Floor {
         }
     }
 
-    /// What `prepare` asks of wgpu: the uniform write and, when timing, a
-    /// poll, the last readback and a new map.
+    /// What `prepare` asks of wgpu: the uniform writes (the views, the
+    /// water's, the mesh scene's) and, when timing, a poll, the last
+    /// readback and a new map.
     fn prepare(&self, ctx: &GpuContext, timed: bool) {
         use std::sync::atomic::Ordering;
-        let bytes = [0u8; std::mem::size_of::<GpuUniforms>()];
-        ctx.queue.write_buffer(&self.uniforms, 0, &bytes);
+        ctx.queue
+            .write_buffer(&self.uniforms, 0, &[0u8; VIEW_BUFFER_SIZE as usize]);
+        ctx.queue
+            .write_buffer(&self.water, 0, &[0u8; std::mem::size_of::<GpuWater>()]);
+        ctx.queue
+            .write_buffer(&self.shading, 0, &[0u8; std::mem::size_of::<GpuMeshShading>()]);
         if self.queries.is_some() && timed {
             let _ = ctx.device.poll(wgpu::PollType::Poll);
             if self.mapped.load(Ordering::Acquire) {
@@ -320,7 +295,7 @@ impl Floor {
             for _ in 0..stats.pipelines {
                 pass.set_pipeline(pipeline);
             }
-            pass.set_bind_group(0, &self.frame_group, &[0]);
+            pass.set_bind_group(0, &self.frame_group, &[]);
             for _ in 1..stats.bind_groups {
                 pass.set_bind_group(1, &self.material_group, &[]);
             }
@@ -363,7 +338,7 @@ fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
                 time_seconds: i as f32 / 60.0,
                 ..frame(camera, WaterParams::default(), DebugView::Final)
             };
-            let (prepared, p) = count(|| r.renderer.prepare(&ctx.device, &ctx.queue, &r.scene, &frame));
+            let (prepared, p) = count(|| r.renderer.prepare(&ctx.device, &ctx.queue, &frame, &mut r.scene));
             prepared.unwrap();
             let (commands, e) = count(|| {
                 let mut encoder = ctx.device.create_command_encoder(&Default::default());
@@ -372,7 +347,7 @@ fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
             });
             ctx.queue.submit([commands]);
             ctx.wait().unwrap();
-            let (s, stats_allocs) = count(|| r.renderer.frame_stats(&r.scene));
+            let (s, stats_allocs) = count(|| r.frame_stats());
             assert_eq!(stats_allocs, 0, "frame_stats allocates");
             let ((), fp) = count(|| floor.prepare(&ctx, timed));
             let passes = [s.reflection, s.refraction, s.water, s.scene];

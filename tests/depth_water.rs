@@ -45,6 +45,17 @@ fn still(p: WaterParams) -> WaterParams {
 
 #[test]
 fn shallow_water_is_closer_to_the_refraction_and_the_shore_has_no_step() {
+    soft_shore(water_core::ClipMode::Auto);
+}
+
+/// The same under oblique clipping: the refraction's depth is bent, and
+/// read back through the pass's own matrix the shore stays where it is.
+#[test]
+fn the_soft_shore_holds_under_oblique_clipping() {
+    soft_shore(water_core::ClipMode::Oblique);
+}
+
+fn soft_shore(clip_mode: water_core::ClipMode) {
     let Some(ctx) = gpu() else { return };
     let scene = ramp_scene();
     let shore = shore_row();
@@ -53,6 +64,7 @@ fn shallow_water_is_closer_to_the_refraction_and_the_shore_has_no_step() {
     // A strongly reflecting surface, so a hard water edge would be a seam.
     let params = WaterParams {
         fresnel_power: 2.0,
+        clip_mode,
         ..still(WaterParams::default())
     };
     let fin = shot(params, DebugView::Final);
@@ -137,8 +149,25 @@ fn deeper_water_is_darker_and_bluer_unless_nothing_is_absorbed() {
     );
 }
 
+/// Foreground rejection, refraction half: the water shows only the
+/// refraction (F = 1), so only the refraction's lookups can bleed.
 #[test]
-fn a_bright_pillar_does_not_bleed_into_the_water_beside_it() {
+fn a_bright_pillar_does_not_bleed_into_the_refraction_beside_it() {
+    for mode in [water_core::ClipMode::Auto, water_core::ClipMode::Oblique] {
+        pillar_bleeding(0.01, mode);
+    }
+}
+
+/// Foreground rejection, reflection half: the water shows only the
+/// reflection (F = 0 but straight down), so only the mirror's lookups can bleed.
+#[test]
+fn a_bright_pillar_does_not_bleed_into_the_reflection_beside_it() {
+    for mode in [water_core::ClipMode::Auto, water_core::ClipMode::Oblique] {
+        pillar_bleeding(20.0, mode);
+    }
+}
+
+fn pillar_bleeding(fresnel_power: f32, clip_mode: water_core::ClipMode) {
     let Some(ctx) = gpu() else { return };
     let scene = box_scene(&[(Vec3::new(-0.6, -4.0, -0.6), Vec3::new(0.6, 3.0, 0.6), RED)], true);
     let camera = Camera {
@@ -150,6 +179,8 @@ fn a_bright_pillar_does_not_bleed_into_the_water_beside_it() {
         distortion_strength: 0.2,
         edge_fade: 0.0,
         foreground_rejection: rejection,
+        fresnel_power,
+        clip_mode,
         ..still(WaterParams::paper())
     };
     // Where the pillar is, above and below the water, seen without water.
@@ -170,14 +201,18 @@ fn a_bright_pillar_does_not_bleed_into_the_water_beside_it() {
     .y * H as f32;
     let bleeding = |rejection: bool| {
         let img = render(&ctx, &scene, &frame(camera, params(rejection), DebugView::Final), W, H);
-        img.save(out_dir().join(format!("pillar-{rejection}.png"))).ok();
+        img.save(out_dir().join(format!("pillar-{fresnel_power}-{}-{rejection}.png", clip_mode.name())))
+            .ok();
         img.enumerate_pixels()
             .filter(|(x, y, p)| (*y as f32) < waterline - 2.0 && red(p) && !near_pillar(*x, *y))
             .count()
     };
     let with = bleeding(true);
     let without = bleeding(false);
-    eprintln!("red water pixels behind the pillar: {with} with rejection, {without} without");
+    eprintln!(
+        "r = {fresnel_power}, {}: red water pixels behind the pillar: {with} with rejection, {without} without",
+        clip_mode.name()
+    );
     assert!(
         without > 10,
         "without rejection the pillar smears into the water ({without} pixels)"
@@ -250,7 +285,7 @@ fn normal_maps_break_the_highlight_into_glints() {
         underwater_fog: 0.0,
         normal_map_strength: 0.0,
         normal_flatness: WaterParams::default().normal_flatness,
-        offscreen_detail: water_core::OffscreenDetail::Full,
+        offscreen_detail: water_core::OffscreenDetail::FULL,
         ..still(WaterParams::default())
     });
     assert_eq!(paper_look, zero);

@@ -1,60 +1,17 @@
-//! What the performance work must not change: the coarser offscreen mesh
-//! stays close to the full one, culling and ordering change no pixel.
+//! What the performance work must not change: culling, ordering and
+//! shader specialisation change no pixel. (The levels of detail have their
+//! own tests in `tests/lod.rs`.)
 
 mod common;
 
 use common::*;
-use water_core::{DebugView, Frame, HeadlessRenderer, OffscreenDetail, RenderTuning, WaterParams, builtin_scene};
+use water_core::{DebugView, Frame, HeadlessRenderer, MeshTuning, RenderTuning, WaterParams, builtin_scene};
 
 fn at(params: WaterParams, view: DebugView) -> Frame {
     let scene = builtin_scene();
     Frame {
         time_seconds: 1.25,
         ..frame(scene.default_camera(55.0), params, view)
-    }
-}
-
-#[test]
-fn coarser_offscreen_detail_stays_close_to_full_detail() {
-    let Some(ctx) = gpu() else { return };
-    let scene = builtin_scene();
-    let (w, h) = (320, 180);
-    let d = out_dir().join("lod");
-    std::fs::create_dir_all(&d).unwrap();
-    // (view, bound on the mean absolute difference per channel, 0..255, for half and quarter detail)
-    for (view, half_bound, quarter_bound) in [
-        (DebugView::Reflection, 1.5, 3.0),
-        (DebugView::Refraction, 1.5, 3.0),
-        (DebugView::Final, 0.75, 1.5),
-    ] {
-        let image = |detail| {
-            let params = WaterParams {
-                offscreen_detail: detail,
-                ..WaterParams::default()
-            };
-            render(&ctx, &scene, &at(params, view), w, h)
-        };
-        let full = image(OffscreenDetail::Full);
-        let half = image(OffscreenDetail::Half);
-        let quarter = image(OffscreenDetail::Quarter);
-        for (name, img) in [("full", &full), ("half", &half), ("quarter", &quarter)] {
-            img.save(d.join(format!("{}-{name}.png", view.name()))).unwrap();
-        }
-        let dh = mean_diff(&full, &half, 0, 0, w, h);
-        let dq = mean_diff(&full, &quarter, 0, 0, w, h);
-        println!("{}: full vs half {dh:.2}, vs quarter {dq:.2}", view.name());
-        // The coarser mesh is really drawn, and stays close.
-        assert!(dh > 0.0 && dq > dh, "{}: half {dh}, quarter {dq}", view.name());
-        assert!(
-            dh <= half_bound,
-            "{}: half detail differs by {dh:.2} > {half_bound}",
-            view.name()
-        );
-        assert!(
-            dq <= quarter_bound,
-            "{}: quarter detail differs by {dq:.2} > {quarter_bound}",
-            view.name()
-        );
     }
 }
 
@@ -67,21 +24,27 @@ fn the_optimisations_change_no_pixel_away_from_the_shore() {
         wave_amplitude: 0.4,
         ..WaterParams::default()
     };
-    let render_with = |tuning: RenderTuning, params: WaterParams, view: DebugView| {
+    let render_with = |tuning: (RenderTuning, MeshTuning), params: WaterParams, view: DebugView| {
         let mut r = HeadlessRenderer::new(&ctx, &scene, w, h).unwrap();
-        r.renderer.set_tuning(tuning);
+        r.renderer.set_tuning(tuning.0);
+        r.scene.set_tuning(tuning.1);
         r.render(&ctx, &at(params, view)).unwrap();
         r.read_image(&ctx).unwrap()
     };
     // Every switch the other way from its default.
-    let defaults = RenderTuning::default();
-    let none = RenderTuning {
-        cull_chunks: !defaults.cull_chunks,
-        front_to_back: !defaults.front_to_back,
-        water_first: !defaults.water_first,
-        specialize_shaders: !defaults.specialize_shaders,
-        gpu_timestamps: !defaults.gpu_timestamps,
-    };
+    let (defaults, mesh) = (RenderTuning::default(), MeshTuning::default());
+    let none = (
+        RenderTuning {
+            water_first: !defaults.water_first,
+            specialize_shaders: !defaults.specialize_shaders,
+            gpu_timestamps: !defaults.gpu_timestamps,
+        },
+        MeshTuning {
+            cull_chunks: !mesh.cull_chunks,
+            front_to_back: !mesh.front_to_back,
+            specialize_shaders: !mesh.specialize_shaders,
+        },
+    );
     // The paper's look compiles most of the water shader out; its zero
     // weights must give the same picture when compiled in.
     let paper = WaterParams::paper();
@@ -93,7 +56,7 @@ fn the_optimisations_change_no_pixel_away_from_the_shore() {
         (paper, DebugView::Final),
         (paper, DebugView::Depth),
     ] {
-        let on = render_with(RenderTuning::default(), params, view);
+        let on = render_with((defaults, mesh), params, view);
         let off = render_with(none, params, view);
         let differing = on.pixels().zip(off.pixels()).filter(|(a, b)| a != b).count();
         println!("{}: {differing} of {} pixels differ", view.name(), w * h);
@@ -113,19 +76,19 @@ fn adjacent_chunks_share_draw_calls_and_culling_keeps_what_each_pass_sees() {
     let Some(ctx) = gpu() else { return };
     let scene = builtin_scene();
     let mut r = HeadlessRenderer::new(&ctx, &scene, 64, 64).unwrap();
-    let mut stats = |tuning: RenderTuning| {
-        r.renderer.set_tuning(tuning);
+    let mut stats = |tuning: MeshTuning| {
+        r.scene.set_tuning(tuning);
         r.render(&ctx, &at(WaterParams::default(), DebugView::Final)).unwrap();
-        r.renderer.frame_stats(&r.scene)
+        r.frame_stats()
     };
-    let merged = stats(RenderTuning::default());
-    let sorted = stats(RenderTuning {
+    let merged = stats(MeshTuning::default());
+    let sorted = stats(MeshTuning {
         front_to_back: true,
-        ..RenderTuning::default()
+        ..MeshTuning::default()
     });
-    let all = stats(RenderTuning {
+    let all = stats(MeshTuning {
         cull_chunks: false,
-        ..RenderTuning::default()
+        ..MeshTuning::default()
     });
     println!("merged {merged:?}\nsorted {sorted:?}\nunculled {all:?}");
     for (m, s, a) in [
@@ -134,9 +97,10 @@ fn adjacent_chunks_share_draw_calls_and_culling_keeps_what_each_pass_sees() {
         (merged.scene, sorted.scene, all.scene),
     ] {
         assert!(m.recorded && m.triangles > 0);
-        // The same triangles in fewer calls.
+        // The same triangles in fewer calls (chunks drawn at different
+        // levels of detail cannot share one).
         assert_eq!(m.triangles, s.triangles);
-        assert!(m.draws * 2 <= s.draws, "merged {} draws, sorted {}", m.draws, s.draws);
+        assert!(m.draws < s.draws, "merged {} draws, sorted {}", m.draws, s.draws);
         // Culling leaves out a good part of the terrain in every pass.
         assert!(
             m.triangles * 10 < a.triangles * 9,
@@ -145,8 +109,13 @@ fn adjacent_chunks_share_draw_calls_and_culling_keeps_what_each_pass_sees() {
             a.triangles
         );
     }
-    // The offscreen passes draw the coarser mesh: unculled, a quarter or so of the full one.
-    assert!(all.reflection.triangles * 2 < all.scene.triangles);
+    // The offscreen passes draw the coarser mesh where it is far: fewer triangles unculled.
+    assert!(
+        all.reflection.triangles * 4 < all.scene.triangles * 3,
+        "{} {}",
+        all.reflection.triangles,
+        all.scene.triangles
+    );
     assert_eq!(merged.water.draws, 1);
 }
 
@@ -162,7 +131,7 @@ fn shader_variants_are_made_once_each_and_only_when_needed() {
             f.time_seconds = i as f32 / 60.0;
             r.render(&ctx, &f).unwrap();
         }
-        r.renderer.pipeline_variants()
+        r.renderer.pipeline_variants() + r.scene.pipeline_count()
     };
     let above = scene.default_camera(55.0).eye.y;
     // Reflection without caustics, refraction with, main without (the water

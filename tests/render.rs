@@ -36,7 +36,7 @@ fn above_and_below() -> water_core::Scene {
 fn reflection_holds_what_is_above_the_water_and_nothing_below() {
     let Some(ctx) = gpu() else { return };
     let scene = above_and_below();
-    for mode in [ClipMode::Hardware, ClipMode::Discard] {
+    for mode in [ClipMode::Hardware, ClipMode::Discard, ClipMode::Oblique] {
         if mode == ClipMode::Hardware && !ctx.device.features().contains(wgpu::Features::CLIP_DISTANCES) {
             assert!(!is_llvmpipe(&ctx), "lavapipe must offer CLIP_DISTANCES");
             continue;
@@ -72,7 +72,7 @@ fn reflection_holds_what_is_above_the_water_and_nothing_below() {
 fn refraction_holds_what_is_below_the_water_and_nothing_above() {
     let Some(ctx) = gpu() else { return };
     let scene = above_and_below();
-    for mode in [ClipMode::Auto, ClipMode::Discard] {
+    for mode in [ClipMode::Auto, ClipMode::Discard, ClipMode::Oblique] {
         let params = WaterParams {
             clip_mode: mode,
             ..calm_params()
@@ -88,8 +88,13 @@ fn refraction_holds_what_is_below_the_water_and_nothing_above() {
     }
 }
 
+/// The three clip modes cut the scene at the same plane: the same reflection,
+/// refraction and final frame, within a mean of 0.25 / 255 per channel and
+/// fewer than 0.2% of the pixels differing by more than 24 (pixels where the
+/// plane cuts a triangle can round either way, and oblique clipping's bent
+/// depth orders coplanar terrain slightly differently).
 #[test]
-fn hardware_and_discard_clipping_give_the_same_image() {
+fn every_clip_mode_gives_the_same_image() {
     let Some(ctx) = gpu() else { return };
     if !ctx.device.features().contains(wgpu::Features::CLIP_DISTANCES) {
         assert!(!is_llvmpipe(&ctx), "lavapipe must offer CLIP_DISTANCES");
@@ -99,7 +104,8 @@ fn hardware_and_discard_clipping_give_the_same_image() {
     let scene = builtin_scene();
     let camera = scene.default_camera(55.0);
     let mut images = Vec::new();
-    for mode in [ClipMode::Hardware, ClipMode::Discard] {
+    let modes = [ClipMode::Hardware, ClipMode::Discard, ClipMode::Oblique];
+    for mode in modes {
         let mut r = HeadlessRenderer::new(&ctx, &scene, W, H).unwrap();
         for view in [DebugView::Reflection, DebugView::Refraction, DebugView::Final] {
             let params = WaterParams {
@@ -111,18 +117,25 @@ fn hardware_and_discard_clipping_give_the_same_image() {
             images.push(r.read_image(&ctx).unwrap());
         }
     }
-    for i in 0..3 {
-        let (a, b) = (&images[i], &images[i + 3]);
-        let d = mean_diff(a, b, 0, 0, W, H);
-        let differing = a
-            .pixels()
-            .zip(b.pixels())
-            .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 24))
-            .count();
-        assert!(
-            d < 0.25 && differing < (W * H / 500) as usize,
-            "view {i}: mean diff {d}, {differing} pixels differ"
-        );
+    for m in 1..modes.len() {
+        for i in 0..3 {
+            let (a, b) = (&images[i], &images[3 * m + i]);
+            let d = mean_diff(a, b, 0, 0, W, H);
+            let differing = a
+                .pixels()
+                .zip(b.pixels())
+                .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 24))
+                .count();
+            println!(
+                "{:?} against hardware, view {i}: mean {d:.3}, {differing} pixels differ",
+                modes[m]
+            );
+            assert!(
+                d < 0.25 && differing < (W * H / 500) as usize,
+                "{:?}, view {i}: mean diff {d}, {differing} pixels differ",
+                modes[m]
+            );
+        }
     }
 }
 
