@@ -199,10 +199,18 @@ fn depth_quad(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>, empty: f32) 
 }
 
 // Bilinear view depth (depth textures cannot be filtered, so interpolate
-// after linearising).
-fn view_depth(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>, empty: f32) -> f32 {
-    let q = depth_quad(tex, row, uv, empty);
-    return mix(mix(q.z[0], q.z[1], q.f.x), mix(q.z[2], q.z[3], q.f.x), q.f.y);
+// after linearising). Texels the refraction left empty take the nearest
+// filled texel of the footprint: at the shoreline, where the terrain above
+// the water was clipped, that keeps the water shallow (no dark seam). Where
+// all four are empty nothing lies under the water at all (open water
+// beyond a model, to the horizon): `open`, bottomless.
+fn view_depth(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>, open: f32) -> f32 {
+    let q = depth_quad(tex, row, uv, 1e30);
+    let filled = q.z < vec4<f32>(1e29);
+    let nearest = min(min(q.z.x, q.z.y), min(q.z.z, q.z.w));
+    let fallback = select(open, nearest, any(filled));
+    let z = select(vec4<f32>(fallback), q.z, filled);
+    return mix(mix(z[0], z[1], q.f.x), mix(z[2], z[3], q.f.x), q.f.y);
 }
 
 // The nearest of the texels a colour lookup at `uv` blends: a lookup is
@@ -227,12 +235,10 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     // (from the refraction depth, linearised through the refraction pass's
     // own matrix, so also under oblique clipping).
     let surface_z = in.clip.w;
-    // Where the refraction holds nothing (the terrain clipped just past the
-    // waterline) the water counts as shallow, not bottomless.
     // (Without depth effects the water is as deep as the surface: no shore, no absorption.)
     var floor_z = surface_z;
     if (DEPTH_EFFECTS) {
-        floor_z = view_depth(refraction_depth, water.refraction_depth_row, uv, surface_z);
+        floor_z = view_depth(refraction_depth, water.refraction_depth_row, uv, surface_z + 1e4);
     }
     let water_depth = select(max(floor_z - surface_z, 0.0) * eye_distance / max(surface_z, 1e-4), 1e4, below);
     let softness = water.depth.x;
