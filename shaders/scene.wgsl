@@ -1,11 +1,15 @@
 // The crate's mesh scene (the built-in terrain, OBJ and glTF models), one
 // implementation of the scene interface: drawn in the reflection,
-// refraction and main passes. Needs water_view.wgsl and common.wgsl before it.
+// refraction, main and ground passes. Needs water_view.wgsl, sim_sample.wgsl
+// and common.wgsl before it.
 
 // Compile-time switches, set per pass by mesh_pipelines.rs: the caustics
 // on terrain under the water, and the fog when the eye is under water.
 override CAUSTICS: bool = true;
 override UNDERWATER: bool = false;
+// The wave simulation has moved the water: the caustics follow its surface
+// (needs sim_sample.wgsl, group 2).
+override SIMULATION: bool = false;
 
 // The mesh scene's lighting beyond the view (twin of GpuMeshShading).
 struct MeshShading {
@@ -75,7 +79,14 @@ fn shade_scene(in: FragmentIn) -> vec3<f32> {
         let t = water_view.eye_time.w;
         let at_surface = in.world.xz + sun.xz / max(sun.y, 0.15) * depth;
         let fade = smoothstep(0.0, 0.5, depth) * exp(-depth * 0.3);
-        let caustics = caustic_pattern(at_surface, t) * shading.deep_color_caustics.w * fade;
+        var pattern = caustic_pattern(at_surface, t);
+        if (SIMULATION) {
+            // A bulge in the simulated surface focuses the sun below it, a
+            // dip spreads it: brighter and darker bands under the ripples.
+            let focus = clamp(-water_sim_curvature(at_surface) * depth * 0.5, -0.8, 3.0);
+            pattern = pattern * (1.0 + focus) + max(focus, 0.0) * 0.5;
+        }
+        let caustics = pattern * shading.deep_color_caustics.w * fade;
         lit += albedo * sun_color * caustics * diffuse;
     }
     let distance = length(to_eye);

@@ -27,6 +27,13 @@ override DETAIL_NORMALS: bool = true;
 override DEPTH_EFFECTS: bool = true;
 // Foreground rejection of the distorted lookups.
 override REJECTION: bool = true;
+// The wave simulation has moved the water: its heights displace the
+// surface and its slopes tilt the normal and the distortion (off: the
+// surface is exactly the unsimulated one).
+override SIMULATION: bool = false;
+
+// How much the simulated slope shifts the reflection and refraction lookups.
+const SIM_DISTORTION: f32 = 0.12;
 
 // The water's parameters (twin of GpuWater), written once per frame.
 struct Water {
@@ -122,7 +129,10 @@ fn vs_water(@builtin(vertex_index) vertex_index: u32) -> WaterOut {
     let cell = vertex_index / 6u;
     let c = (vec2<f32>(f32(cell % cells), f32(cell / cells)) + corners[vertex_index % 6u]) / f32(cells);
     let e = water.extent;
-    let d = gerstner(mix(e.xy, e.zw, c), water_view.eye_time.w);
+    var d = gerstner(mix(e.xy, e.zw, c), water_view.eye_time.w);
+    if (SIMULATION) {
+        d.position.y += water_sim_sample(d.position.xz).x;
+    }
     let clip = water_view.clip_from_world * vec4<f32>(d.position, 1.0);
     return WaterOut(clip, d.position, clip, d.normal);
 }
@@ -224,7 +234,16 @@ fn nearest_depth(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>) -> f32 {
 fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     let uv = projective_uv(in.clip);
     let below = UNDERWATER;
-    let r = ripples(in.world, in.wave_normal);
+    // The simulated surface: its slope tilts the wave normal (per pixel, so
+    // ripples stay sharp on a coarse grid) and shifts the lookups.
+    var sim = vec3<f32>(0.0);
+    var wave_normal = in.wave_normal;
+    if (SIMULATION) {
+        sim = water_sim_sample(in.world.xz);
+        wave_normal = normalize(wave_normal + vec3<f32>(-sim.y, 0.0, -sim.z));
+    }
+    var r = ripples(in.world, wave_normal);
+    r.offset += -sim.yz * SIM_DISTORTION;
     let eye = water_view.eye_time.xyz;
     let v = normalize(eye - in.world);
     let eye_distance = length(eye - in.world);
@@ -304,10 +323,12 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     from_above = mix(from_above, sky_color(-v), horizon);
     var color = select(from_above, from_below, below);
 
-    // Debug views (0 final, 1 Fresnel, 2 depth, 3 normals).
+    // Debug views (0 final, 1 Fresnel, 2 depth, 3 normals, 4 height).
     let view_mode = water.mode.x;
     color = select(color, vec3<f32>(f), (view_mode > 0.5) & (view_mode < 1.5));
     color = select(color, vec3<f32>(min(water_depth / 10.0, 1.0)), (view_mode > 1.5) & (view_mode < 2.5));
-    color = select(color, n * 0.5 + 0.5, view_mode > 2.5);
+    color = select(color, n * 0.5 + 0.5, (view_mode > 2.5) & (view_mode < 3.5));
+    let height_grey = clamp(0.5 + 0.5 * sim.x / max(water_sim.ground.z, 1e-6), 0.0, 1.0);
+    color = select(color, vec3<f32>(height_grey), view_mode > 3.5);
     return vec4<f32>(encode_output(color), 1.0);
 }

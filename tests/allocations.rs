@@ -63,6 +63,7 @@ struct Floor {
     bare_pipeline: wgpu::RenderPipeline,
     frame_group: wgpu::BindGroup,
     material_group: wgpu::BindGroup,
+    sim_group: wgpu::BindGroup,
     uniforms: wgpu::Buffer,
     water: wgpu::Buffer,
     shading: wgpu::Buffer,
@@ -88,9 +89,26 @@ impl Floor {
                 water_core::gpu_util::sampler_entry(2, true),
             ],
         });
+        // Like the simulation's: a float texture and a uniform.
+        let sim_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: None,
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                water_core::gpu_util::uniform_entry(1, std::mem::size_of::<water_core::gpu_types::GpuSim>()),
+            ],
+        });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: None,
-            bind_group_layouts: &[Some(&frame_layout), Some(&material_layout)],
+            bind_group_layouts: &[Some(&frame_layout), Some(&material_layout), Some(&sim_layout)],
             immediate_size: 0,
         });
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -202,8 +220,43 @@ impl Floor {
                 },
             ],
         });
+        let sim_texture = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: None,
+                size: wgpu::Extent3d {
+                    width: 256,
+                    height: 256,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
+                view_formats: &[],
+            })
+            .create_view(&Default::default());
+        let sim_uniform = buffer(
+            std::mem::size_of::<water_core::gpu_types::GpuSim>(),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let sim_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &sim_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&sim_texture),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: sim_uniform.as_entire_binding(),
+                },
+            ],
+        });
         let timestamps = device.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         Floor {
+            sim_group,
             pipeline,
             bare_pipeline,
             frame_group,
@@ -219,11 +272,11 @@ impl Floor {
                 device.create_query_set(&wgpu::QuerySetDescriptor {
                     label: None,
                     ty: wgpu::QueryType::Timestamp,
-                    count: 8,
+                    count: 10,
                 })
             }),
-            resolve: buffer(64, wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
-            readback: buffer(64, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST),
+            resolve: buffer(80, wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
+            readback: buffer(80, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST),
             mapped: Default::default(),
         }
     }
@@ -296,7 +349,12 @@ impl Floor {
                 pass.set_pipeline(pipeline);
             }
             pass.set_bind_group(0, &self.frame_group, &[]);
-            for _ in 1..stats.bind_groups {
+            let mut others = stats.bind_groups - 1;
+            if stats.simulation {
+                pass.set_bind_group(2, &self.sim_group, &[]);
+                others -= 1;
+            }
+            for _ in 0..others {
                 pass.set_bind_group(1, &self.material_group, &[]);
             }
             if stats.scene_buffers {
@@ -312,8 +370,8 @@ impl Floor {
             }
         }
         if let Some(q) = queries {
-            encoder.resolve_query_set(q, 0..8, &self.resolve, 0);
-            encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.readback, 0, 64);
+            encoder.resolve_query_set(q, 0..10, &self.resolve, 0);
+            encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.readback, 0, 80);
         }
         encoder.finish()
     }

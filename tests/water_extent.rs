@@ -89,7 +89,10 @@ fn a_model_floats_in_open_water_that_fades_into_the_horizon() {
     hard.save(out_dir().join("extent-hard.png")).ok();
     let hard_step = largest_row_step(&hard, horizon + 3, horizon + 30);
     println!("largest row step below the horizon: {step} fading, {hard_step} with a hard edge");
-    assert!(step < 8.0 && step * 3.0 < hard_step, "a step of {step} (hard edge: {hard_step})");
+    assert!(
+        step < 8.0 && step * 3.0 < hard_step,
+        "a step of {step} (hard edge: {hard_step})"
+    );
     // ... and the far water is neither the refraction's empty colour nor black.
     let far = mean_color(&img, 0, horizon + 4, W / 4, horizon + 8);
     assert!(far.iter().all(|&c| c > 90.0), "far water {far:?}");
@@ -98,7 +101,10 @@ fn a_model_floats_in_open_water_that_fades_into_the_horizon() {
     cut.save(out_dir().join("extent-scene.png")).ok();
     assert!(extent[2] - extent[0] < 2.0 * scene.bounds.size().x, "{extent:?}");
     let differing = img.pixels().zip(cut.pixels()).filter(|(a, b)| a != b).count();
-    assert!(differing > (W * H / 10) as usize, "the open water covers more: {differing} pixels differ");
+    assert!(
+        differing > (W * H / 10) as usize,
+        "the open water covers more: {differing} pixels differ"
+    );
 }
 
 #[test]
@@ -107,11 +113,17 @@ fn the_built_in_lake_keeps_its_shore_and_a_rectangle_is_a_rectangle() {
     let scene = builtin_scene();
     let (auto, auto_extent) = render_extent(&ctx, &scene, WaterExtent::Auto);
     let (bounds, scene_extent) = render_extent(&ctx, &scene, WaterExtent::Scene);
-    assert_eq!(auto_extent, scene_extent, "auto is the scene's bounds on the built-in terrain");
+    assert_eq!(
+        auto_extent, scene_extent,
+        "auto is the scene's bounds on the built-in terrain"
+    );
     assert!(auto.pixels().zip(bounds.pixels()).all(|(a, b)| a == b));
     let b = scene.bounds;
     let margin = b.size().max_element() * 0.05;
-    assert_eq!(scene_extent, [b.min.x - margin, b.min.z - margin, b.max.x + margin, b.max.z + margin]);
+    assert_eq!(
+        scene_extent,
+        [b.min.x - margin, b.min.z - margin, b.max.x + margin, b.max.z + margin]
+    );
     let rect = [-5.0, -30.0, 5.0, -10.0];
     let (small, extent) = render_extent(&ctx, &scene, WaterExtent::Rect(rect));
     assert_eq!(extent, rect);

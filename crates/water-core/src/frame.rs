@@ -21,10 +21,13 @@ pub enum DebugView {
     Depth,
     /// The rippled water normal as RGB (`n * 0.5 + 0.5`).
     Normals,
+    /// The simulated height as grey: mid grey is the calm surface, white and
+    /// black twice the strongest push above and below it.
+    Height,
 }
 
 impl DebugView {
-    pub const ALL: [DebugView; 7] = [
+    pub const ALL: [DebugView; 8] = [
         DebugView::Final,
         DebugView::Scene,
         DebugView::Reflection,
@@ -32,6 +35,7 @@ impl DebugView {
         DebugView::Fresnel,
         DebugView::Depth,
         DebugView::Normals,
+        DebugView::Height,
     ];
 
     pub fn name(self) -> &'static str {
@@ -43,6 +47,7 @@ impl DebugView {
             DebugView::Fresnel => "fresnel",
             DebugView::Depth => "depth",
             DebugView::Normals => "normals",
+            DebugView::Height => "height",
         }
     }
 
@@ -56,6 +61,7 @@ impl DebugView {
             DebugView::Fresnel => 1.0,
             DebugView::Depth => 2.0,
             DebugView::Normals => 3.0,
+            DebugView::Height => 4.0,
             _ => 0.0,
         }
     }
@@ -94,6 +100,8 @@ pub enum RenderError {
     EmptyScene,
     #[error("the depth format {0:?} has no depth aspect")]
     NotADepthFormat(wgpu::TextureFormat),
+    #[error("invalid disturbance: {0}")]
+    Disturbance(String),
 }
 
 /// Checks an output size against the device.

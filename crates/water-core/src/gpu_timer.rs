@@ -13,9 +13,10 @@ pub enum Pass {
     Refraction = 1,
     Scene = 2,
     Water = 3,
+    Simulation = 4,
 }
 
-pub const PASSES: usize = 4;
+pub const PASSES: usize = 5;
 const QUERIES: u32 = 2 * PASSES as u32;
 const SLOTS: usize = 3;
 
@@ -26,14 +27,22 @@ pub struct PassTimings {
     pub refraction_ms: Option<f32>,
     pub scene_ms: Option<f32>,
     pub water_ms: Option<f32>,
+    /// The wave simulation's steps of the frame (`None` when none ran).
+    pub simulation_ms: Option<f32>,
 }
 
 impl PassTimings {
     pub fn total_ms(&self) -> f32 {
-        [self.reflection_ms, self.refraction_ms, self.scene_ms, self.water_ms]
-            .iter()
-            .flatten()
-            .sum()
+        [
+            self.reflection_ms,
+            self.refraction_ms,
+            self.scene_ms,
+            self.water_ms,
+            self.simulation_ms,
+        ]
+        .iter()
+        .flatten()
+        .sum()
     }
 }
 
@@ -130,6 +139,7 @@ impl GpuTimer {
                         refraction_ms: ms(1),
                         scene_ms: ms(2),
                         water_ms: ms(3),
+                        simulation_ms: ms(4),
                     });
                 }
             }
@@ -171,6 +181,21 @@ impl GpuTimer {
             beginning_of_pass_write_index: Some(2 * i),
             end_of_pass_write_index: Some(2 * i + 1),
         })
+    }
+
+    /// The query set and the indices of a pass's begin and end timestamps,
+    /// for passes recorded elsewhere (the simulation's compute passes).
+    pub fn query_indices(&self, pass: Pass) -> Option<(&wgpu::QuerySet, u32, u32)> {
+        self.current?;
+        let i = pass as u32;
+        Some((&self.query_set, 2 * i, 2 * i + 1))
+    }
+
+    /// Marks whether a pass ran this frame (for passes known only after `begin_frame`).
+    pub fn set_ran(&mut self, pass: Pass, ran: bool) {
+        if let Some(i) = self.current {
+            self.slots[i].ran[pass as usize] = ran;
+        }
     }
 
     /// Copies this frame's timestamps into its readback slot (after the passes).

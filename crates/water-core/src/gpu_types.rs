@@ -110,6 +110,23 @@ pub struct GpuMeshShading {
     pub fog: [f32; 4],
 }
 
+/// Twin of `Sim` in `sim_common.wgsl` and `WaterSim` in `sim_sample.wgsl`:
+/// the wave simulation's grid and parameters.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuSim {
+    /// xy: min corner (x, z) of the simulated rectangle, zw: max corner.
+    pub rect: [f32; 4],
+    /// x: cells per side, y: cell size along x (m), z: along z, w: time step (s).
+    pub grid: [f32; 4],
+    /// x: deep-water wave speed (m/s), y: velocity kept per step, z: 1 when
+    /// waves slow in shallow water, w: water height.
+    pub waves: [f32; 4],
+    /// x, y: the ground pass's top and bottom heights, z: the height the
+    /// height view shows as white, w: 1 when the simulation has moved.
+    pub ground: [f32; 4],
+}
+
 /// Uniform offsets must be multiples of this (the WebGPU minimum, which every
 /// device accepts).
 pub const UNIFORM_ALIGN: usize = 256;

@@ -187,7 +187,7 @@ impl HeadlessRenderer {
                 &ctx.queue,
                 &WaterRendererDescriptor::new(format, (width, height)),
             )?;
-            let gpu_scene = MeshScene::new(&ctx.device, &ctx.queue, renderer.view_layout(), scene)?;
+            let gpu_scene = MeshScene::new(&ctx.device, &ctx.queue, &renderer, scene)?;
             let target = create_target(&ctx.device, format, (width, height));
             Ok(Self {
                 renderer,
@@ -285,6 +285,23 @@ pub fn read_texture(
     let pixels = read_texture_bytes(device, queue, texture, 4)?;
     image::RgbaImage::from_raw(texture.width(), texture.height(), pixels)
         .ok_or_else(|| HeadlessError::Readback("short buffer".into()))
+}
+
+/// Copies an `Rgba32Float` texture (with `COPY_SRC` usage) back to the CPU,
+/// waiting for the GPU.
+pub fn read_texture_floats(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+) -> Result<Vec<[f32; 4]>, HeadlessError> {
+    if texture.format() != wgpu::TextureFormat::Rgba32Float {
+        return Err(HeadlessError::Readback(format!(
+            "{:?} is not Rgba32Float",
+            texture.format()
+        )));
+    }
+    let bytes = read_texture_bytes(device, queue, texture, 16)?;
+    Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes))
 }
 
 /// The rows of a texture of `bytes_per_pixel`, without row padding.

@@ -32,7 +32,7 @@
 //! let scene = builtin_scene();
 //! let descriptor = WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (1280, 720));
 //! let mut renderer = WaterRenderer::new(device, queue, &descriptor)?;
-//! let mut mesh = MeshScene::new(device, queue, renderer.view_layout(), &scene)?;
+//! let mut mesh = MeshScene::new(device, queue, &renderer, &scene)?;
 //! let frame = Frame {
 //!     camera: scene.default_camera(55.0),
 //!     params: WaterParams::default(),
@@ -71,6 +71,7 @@ pub mod pass_views;
 pub mod renderer;
 pub mod scene;
 pub mod shaders;
+pub mod simulation;
 mod sky;
 pub mod stats;
 pub mod targets;
@@ -90,9 +91,12 @@ pub use headless::{
 pub use maps::TextureError;
 pub use mesh_scene::{MeshScene, MeshTuning};
 pub use obj::{SceneError, load_obj};
-pub use params::{ClipMode, FresnelModel, OffscreenDetail, ParamsError, SpecularModel, WaterExtent, WaterParams};
+pub use params::{
+    ClipMode, FresnelModel, OffscreenDetail, ParamsError, SimArea, SpecularModel, WaterExtent, WaterParams,
+};
 pub use renderer::{RenderTuning, WaterRenderer, WaterRendererDescriptor};
 pub use scene::{Scene, WrapMode};
+pub use simulation::{Disturbance, WaterSimulation};
 pub use stats::{FrameStats, PassStats};
 pub use terrain::builtin_scene;
 pub use view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, ScenePass};

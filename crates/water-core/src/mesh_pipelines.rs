@@ -17,13 +17,17 @@ pub(crate) struct SceneVariant {
     pub caustics: bool,
     /// The eye is under water: what lies under it is fogged.
     pub underwater: bool,
+    /// The caustics follow the simulated surface.
+    pub simulation: bool,
 }
 
 impl SceneVariant {
-    fn constants(self) -> [(&'static str, f64); 2] {
+    fn constants(self) -> [(&'static str, f64); 3] {
+        let f = |on: bool| f64::from(u8::from(on));
         [
-            ("CAUSTICS", f64::from(u8::from(self.caustics))),
-            ("UNDERWATER", f64::from(u8::from(self.underwater))),
+            ("CAUSTICS", f(self.caustics)),
+            ("UNDERWATER", f(self.underwater)),
+            ("SIMULATION", f(self.simulation && self.caustics)),
         ]
     }
 }
@@ -37,6 +41,20 @@ pub(crate) struct PipelineKey {
     pub variant: SceneVariant,
 }
 
+impl PipelineKey {
+    /// Oblique clipping needs nothing of the shader: the same pipeline as none.
+    fn normalized(self) -> Self {
+        Self {
+            clip: if self.clip == ClipMethod::Oblique {
+                ClipMethod::None
+            } else {
+                self.clip
+            },
+            ..self
+        }
+    }
+}
+
 pub(crate) struct MeshPipelines {
     layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
@@ -46,11 +64,16 @@ pub(crate) struct MeshPipelines {
 }
 
 impl MeshPipelines {
-    /// `view` and `material` are the layouts of groups 0 and 1.
-    pub fn new(device: &wgpu::Device, view: &wgpu::BindGroupLayout, material: &wgpu::BindGroupLayout) -> Self {
+    /// `view`, `material` and `simulation` are the layouts of groups 0, 1 and 2.
+    pub fn new(
+        device: &wgpu::Device,
+        view: &wgpu::BindGroupLayout,
+        material: &wgpu::BindGroupLayout,
+        simulation: &wgpu::BindGroupLayout,
+    ) -> Self {
         let hardware = device.features().contains(wgpu::Features::CLIP_DISTANCES);
         Self {
-            layout: pipeline_layout(device, "water::mesh pipeline layout", &[view, material]),
+            layout: pipeline_layout(device, "water::mesh pipeline layout", &[view, material, simulation]),
             module: shader_module(device, "water::mesh shader", shaders::SCENE),
             clipped_module: hardware
                 .then(|| shader_module(device, "water::mesh clipped shader", shaders::SCENE_CLIPPED)),
@@ -61,6 +84,7 @@ impl MeshPipelines {
     /// Makes the pipeline for `key` if it does not exist yet. A hardware-
     /// clipped pipeline needs `CLIP_DISTANCES` (else nothing is made).
     pub fn ensure(&mut self, device: &wgpu::Device, key: PipelineKey) {
+        let key = key.normalized();
         if self.get(key).is_some() {
             return;
         }
@@ -93,6 +117,7 @@ impl MeshPipelines {
     }
 
     pub fn get(&self, key: PipelineKey) -> Option<&wgpu::RenderPipeline> {
+        let key = key.normalized();
         self.made.iter().find(|(k, _)| *k == key).map(|(_, p)| p)
     }
 

@@ -98,11 +98,14 @@ pub struct MeshScene {
     bounds: Aabb,
     auto_extent: WaterExtent,
     tuning: MeshTuning,
-    /// Per pass (by [`ScenePass::index`], the three scene passes): the
-    /// visible chunks, the shader variant, and whether the pass runs.
-    visible: [Vec<Visible>; 3],
-    variants: [SceneVariant; 3],
+    /// Per pass (by [`ScenePass::index`]): the visible chunks and the shader variant.
+    visible: [Vec<Visible>; 4],
+    variants: [SceneVariant; 4],
+    revision: u64,
 }
+
+/// Each mesh scene's own revision, so the simulation knows a new one.
+static NEXT_REVISION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 fn address_mode(w: WrapMode) -> wgpu::AddressMode {
     match w {
@@ -113,13 +116,12 @@ fn address_mode(w: WrapMode) -> wgpu::AddressMode {
 }
 
 impl MeshScene {
-    /// Uploads `scene` for a renderer whose view layout is `view_layout`
-    /// ([`crate::WaterRenderer::view_layout`]). Textures larger than the
-    /// device allows are downscaled.
+    /// Uploads `scene` for `renderer` (its view and simulation layouts).
+    /// Textures larger than the device allows are downscaled.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        view_layout: &wgpu::BindGroupLayout,
+        renderer: &crate::WaterRenderer,
         scene: &Scene,
     ) -> Result<Self, RenderError> {
         check_scene(device, scene)?;
@@ -221,12 +223,18 @@ impl MeshScene {
             levels,
             materials,
             shading,
-            pipelines: MeshPipelines::new(device, view_layout, &material_layout),
+            pipelines: MeshPipelines::new(
+                device,
+                renderer.view_layout(),
+                &material_layout,
+                renderer.simulation_layout(),
+            ),
             bounds: scene.bounds,
             auto_extent: scene.auto_water_extent,
             tuning: MeshTuning::default(),
             visible: Default::default(),
             variants: Default::default(),
+            revision: NEXT_REVISION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         })
     }
 
@@ -335,7 +343,9 @@ impl MeshScene {
         let mut s = PassStats {
             recorded: true,
             pipelines: 1,
-            bind_groups: 1,
+            // The view and the simulation's heights.
+            bind_groups: 2,
+            simulation: true,
             scene_buffers: true,
             ..Default::default()
         };
@@ -365,6 +375,10 @@ impl SceneDrawer for MeshScene {
         self.auto_extent
     }
 
+    fn revision(&self) -> u64 {
+        self.revision
+    }
+
     fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameViews<'_>) {
         let p = frame.params;
         let fog = Vec3::from(p.deep_color) + Vec3::from(p.water_tint) * 0.15;
@@ -390,8 +404,9 @@ impl SceneDrawer for MeshScene {
         }
         for view in frame.passes() {
             let variant = SceneVariant {
-                caustics: caustics && caustics_in(view.pass),
+                caustics: caustics && caustics_in(view.pass) && view.pass != ScenePass::Ground,
                 underwater: below,
+                simulation: frame.simulation_moved,
             };
             self.variants[view.pass.index()] = variant;
             self.pipelines.ensure(
@@ -435,6 +450,9 @@ impl SceneDrawer for MeshScene {
         };
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, view_group, &[]);
+        if let Some(sim) = view.simulation {
+            pass.set_bind_group(2, sim, &[]);
+        }
         pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
         pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
         let mut bound = u32::MAX;

@@ -87,6 +87,18 @@ impl WaterExtent {
     }
 }
 
+/// The rectangle the wave simulation covers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SimArea {
+    /// The scene's bounds (for open water around a model: twice its bounds,
+    /// so rings have room to fade before the simulation's edge).
+    #[default]
+    Auto,
+    /// A rectangle `[min x, min z, max x, max z]` in metres. JSON: `{"rect": [...]}`.
+    Rect([f32; 4]),
+}
+
 /// Mesh detail of the reflection and refraction passes: the largest
 /// geometric error their coarser mesh may make, in texels of the offscreen
 /// target (see [`crate::lod`]). A chunk is drawn at a coarser level only
@@ -246,6 +258,21 @@ pub struct WaterParams {
     pub caustic_strength: f32,
     /// Fog density per metre when the eye is under water. Range 0..=2.
     pub underwater_fog: f32,
+    /// Speed of the simulated waves in deep water, metres per second. Range 0.1..=50.
+    pub sim_wave_speed: f32,
+    /// How fast simulated waves die down: their velocity falls by
+    /// `exp(-damping * t)`. Per second. Range 0..=10.
+    pub sim_damping: f32,
+    /// Cells per side of the simulation grid. Range 64..=1024.
+    pub sim_resolution: u32,
+    /// The rectangle the simulation covers; outside it the surface is as without it.
+    pub sim_area: SimArea,
+    /// Waves slow where the water is shallow: speed `min(sim_wave_speed, sqrt(g * depth))`.
+    pub sim_shallow_water: bool,
+    /// Rain: drops per second per square metre of the simulated area (0: none). Range 0..=20.
+    pub rain_rate: f32,
+    /// Seed of the rain's drops (the same seed, the same rain).
+    pub rain_seed: u32,
 }
 
 impl Default for WaterParams {
@@ -283,6 +310,13 @@ impl Default for WaterParams {
             wave_steepness: 0.5,
             caustic_strength: 0.6,
             underwater_fog: 0.12,
+            sim_wave_speed: 6.0,
+            sim_damping: 0.25,
+            sim_resolution: 256,
+            sim_area: SimArea::Auto,
+            sim_shallow_water: true,
+            rain_rate: 0.0,
+            rain_seed: 1,
         }
     }
 }
@@ -366,6 +400,10 @@ pub const RANGES: &[(&str, f32, f32)] = &[
     ("offscreen_detail", 0.0, 8.0),
     ("caustic_strength", 0.0, 5.0),
     ("underwater_fog", 0.0, 2.0),
+    ("sim_wave_speed", 0.1, 50.0),
+    ("sim_damping", 0.0, 10.0),
+    ("sim_resolution", 64.0, 1024.0),
+    ("rain_rate", 0.0, 20.0),
 ];
 
 /// The documented `(min, max)` of a field of [`WaterParams`] (vectors: of each component).
@@ -418,7 +456,7 @@ fn check(field: &'static str, value: f32) -> Result<(), ParamsError> {
 impl WaterParams {
     /// Checks every field against its documented range; the error names the field.
     pub fn validate(&self) -> Result<(), ParamsError> {
-        let scalars: [(&'static str, f32); 22] = [
+        let scalars: [(&'static str, f32); 26] = [
             ("water_height", self.water_height),
             ("distortion_strength", self.distortion_strength),
             ("wave_speed", self.wave_speed),
@@ -441,6 +479,10 @@ impl WaterParams {
             ("caustic_strength", self.caustic_strength),
             ("underwater_fog", self.underwater_fog),
             ("offscreen_detail", self.offscreen_detail.error_texels),
+            ("sim_wave_speed", self.sim_wave_speed),
+            ("sim_damping", self.sim_damping),
+            ("sim_resolution", self.sim_resolution as f32),
+            ("rain_rate", self.rain_rate),
         ];
         for (field, value) in scalars {
             check(field, value)?;
@@ -457,17 +499,33 @@ impl WaterParams {
                 check(field, c)?;
             }
         }
-        if let WaterExtent::Rect(r) = self.water_extent {
+        let rects = [
+            (
+                "water_extent",
+                if let WaterExtent::Rect(r) = self.water_extent {
+                    Some(r)
+                } else {
+                    None
+                },
+            ),
+            (
+                "sim_area",
+                if let SimArea::Rect(r) = self.sim_area {
+                    Some(r)
+                } else {
+                    None
+                },
+            ),
+        ];
+        for (field, r) in rects {
+            let Some(r) = r else { continue };
             for v in r {
                 if !v.is_finite() {
-                    return Err(ParamsError::NotFinite {
-                        field: "water_extent",
-                        value: v,
-                    });
+                    return Err(ParamsError::NotFinite { field, value: v });
                 }
                 if v.abs() > 100_000.0 {
                     return Err(ParamsError::OutOfRange {
-                        field: "water_extent",
+                        field,
                         value: v,
                         min: -100_000.0,
                         max: 100_000.0,
@@ -475,7 +533,7 @@ impl WaterParams {
                 }
             }
             if !(r[0] < r[2] && r[1] < r[3]) {
-                return Err(ParamsError::EmptyRect { field: "water_extent" });
+                return Err(ParamsError::EmptyRect { field });
             }
         }
         let [x, y, z] = self.sun_direction;
@@ -584,6 +642,7 @@ mod tests {
             let bad = if max.abs() < 1e30 { max * 2.0 + 1.0 } else { f32::MAX };
             json[field] = match json[field] {
                 serde_json::Value::Array(_) => serde_json::json!([bad, bad, bad]),
+                serde_json::Value::Number(ref n) if n.is_u64() => serde_json::json!(bad as u64),
                 _ => serde_json::json!(bad),
             };
             let p: WaterParams = serde_json::from_value(json).unwrap();

@@ -27,6 +27,9 @@ pub struct ViewSetup<'a> {
     pub clip: ClipMethod,
     /// The water reaches the horizon: the sky below it is open water.
     pub open_water: bool,
+    /// How far the simulated water may rise above or sink below the plane
+    /// (m): the clip planes reach past it.
+    pub crest: f32,
 }
 
 /// The three scene passes' views of a frame, and their uniforms.
@@ -57,7 +60,7 @@ pub fn compute_views(s: &ViewSetup<'_>) -> FrameViewData {
     // Exactly at the surface counts as below: the half under water is fogged.
     let eye_below = camera.eye.y <= water;
     // Crests must never be cut by the clip planes: reach past the highest.
-    let clip_offset = p.clip_offset + p.max_wave_height();
+    let clip_offset = p.clip_offset + p.max_wave_height() + s.crest;
     // Above water the mirror shows the world above and the window the world
     // below; from below the roles swap.
     let (above, below) = (
@@ -84,6 +87,7 @@ pub fn compute_views(s: &ViewSetup<'_>) -> FrameViewData {
         size,
         projection_scale_px: projection_scale_px(&clip_from_view, size.1),
         bind_group: None,
+        simulation: None,
     };
     let views = [
         view(
@@ -131,6 +135,24 @@ pub fn compute_views(s: &ViewSetup<'_>) -> FrameViewData {
         views,
         gpu,
         eye_below_water: eye_below,
+    }
+}
+
+/// The uniform of another pass's view (the ground's), with the frame's sun,
+/// time and water height from `like`.
+pub fn gpu_view(v: &PassView<'_>, like: &GpuWaterView) -> GpuWaterView {
+    GpuWaterView {
+        clip_from_world: v.clip_from_world.to_cols_array_2d(),
+        world_from_clip: v.world_from_clip.to_cols_array_2d(),
+        eye_time: v.eye.extend(like.eye_time[3]).to_array(),
+        clip_plane: v.clip_plane.to_array(),
+        pass_info: [
+            v.pass.index() as f32,
+            f32::from(u8::from(v.mirrored)),
+            like.pass_info[2],
+            v.projection_scale_px,
+        ],
+        ..*like
     }
 }
 
@@ -198,6 +220,7 @@ mod tests {
             depth_format: DEPTH_FORMAT,
             clip,
             open_water: false,
+            crest: 0.0,
         }
     }
 

@@ -20,6 +20,7 @@ use crate::gpu_timer::{GpuTimer, Pass, PassTimings};
 use crate::gpu_types::{GpuWater, UNIFORM_ALIGN};
 use crate::params::{ClipMode, FresnelModel, SpecularModel, WaterParams};
 use crate::pass_views::{FrameViewData, ViewSetup, WaterArea, compute_views, water_area};
+use crate::simulation::{Disturbance, RAIN_STRENGTH, WaterSimulation};
 use crate::sky::Sky;
 use crate::stats::{FrameStats, PassStats};
 use crate::targets::{DEPTH_FORMAT, Targets};
@@ -124,6 +125,11 @@ pub struct WaterRenderer {
     timer: Option<GpuTimer>,
     tuning: RenderTuning,
     time_seconds: f32,
+    sim: WaterSimulation,
+    /// The pushes of the frame's inputs, sorted by time.
+    pushes: Vec<Disturbance>,
+    /// Steps the last `prepare` simulated (for tests and the readout).
+    sim_steps_last: u64,
 }
 
 impl WaterRenderer {
@@ -149,10 +155,12 @@ impl WaterRenderer {
             defaults.refraction_scale,
             descriptor.depth_format,
         );
+        let sim = WaterSimulation::new(device);
         let water = WaterPass::new(
             device,
             queue,
             &views.layout,
+            sim.layout(),
             descriptor.color_format,
             descriptor.depth_format,
             &targets,
@@ -172,6 +180,7 @@ impl WaterRenderer {
             depth_format: descriptor.depth_format,
             clip: ClipMethod::Oblique,
             open_water: false,
+            crest: 0.0,
         });
         Ok(Self {
             color_format: descriptor.color_format,
@@ -199,6 +208,9 @@ impl WaterRenderer {
             timer: GpuTimer::new(device, queue),
             tuning: RenderTuning::default(),
             time_seconds: 0.0,
+            sim,
+            pushes: Vec::new(),
+            sim_steps_last: 0,
         })
     }
 
@@ -303,6 +315,80 @@ impl WaterRenderer {
         self.tuning = tuning;
     }
 
+    // ---- The wave simulation's inputs.
+
+    /// Pushes the water at a point at a time (the frame's inputs include every
+    /// push made so far: a frame at time `t` is the simulation stepped from 0
+    /// to `t` with them). A push before the simulated time makes the next
+    /// frame simulate again from 0.
+    pub fn push_disturbance(&mut self, d: Disturbance) -> Result<(), RenderError> {
+        d.validate().map_err(RenderError::Disturbance)?;
+        let at = self.pushes.partition_point(|p| p.time_seconds <= d.time_seconds);
+        if d.time_seconds < self.time_seconds {
+            self.sim.reset();
+        }
+        self.pushes.insert(at, d);
+        Ok(())
+    }
+
+    /// Replaces every push (the simulation starts over when they differ).
+    pub fn set_disturbances(&mut self, pushes: &[Disturbance]) -> Result<(), RenderError> {
+        for d in pushes {
+            d.validate().map_err(RenderError::Disturbance)?;
+        }
+        let mut sorted = pushes.to_vec();
+        sorted.sort_by(|a, b| a.time_seconds.total_cmp(&b.time_seconds));
+        if sorted != self.pushes {
+            self.pushes = sorted;
+            self.sim.reset();
+        }
+        Ok(())
+    }
+
+    /// Forgets every push and the simulated state: calm water again.
+    pub fn clear_disturbances(&mut self) {
+        self.pushes.clear();
+        self.sim.reset();
+    }
+
+    /// The pushes so far, by time.
+    pub fn disturbances(&self) -> &[Disturbance] {
+        &self.pushes
+    }
+
+    /// The wave simulation (its grid, time step, state readback for tests).
+    pub fn simulation(&self) -> &WaterSimulation {
+        &self.sim
+    }
+
+    /// Simulation steps the last `prepare` ran.
+    pub fn simulation_steps_last_frame(&self) -> u64 {
+        self.sim_steps_last
+    }
+
+    /// The layout of the simulation's bind group (group 2 of shaders that
+    /// read the water's heights: [`crate::shaders::WATER_SIMULATION`]).
+    pub fn simulation_layout(&self) -> &wgpu::BindGroupLayout {
+        self.sim.layout()
+    }
+
+    /// How high the simulated water may rise above (or sink below) the plane:
+    /// twice the strongest push so far (a ring meeting another), or a
+    /// raindrop's. The clip planes reach past it.
+    fn simulated_crest(&self, p: &WaterParams) -> f32 {
+        if !self.sim.available() {
+            return 0.0;
+        }
+        let rain = if p.rain_rate > 0.0 { RAIN_STRENGTH } else { 0.0 };
+        let t = self.time_seconds;
+        2.0 * self
+            .pushes
+            .iter()
+            .filter(|d| d.time_seconds <= t)
+            .map(|d| d.strength.abs())
+            .fold(rain, f32::max)
+    }
+
     // ---- Views and uniforms.
 
     /// The clip method of the offscreen passes for this scene and mode.
@@ -348,6 +434,10 @@ impl WaterRenderer {
         self.debug_view = frame.view;
         self.time_seconds = frame.time_seconds;
         self.area = water_area(p, scene.auto_water_extent(), scene.bounds(), &frame.camera);
+        let ground_needed = self
+            .sim
+            .configure(device, p, scene.bounds(), self.area.open_water, scene.revision());
+        let crest = self.simulated_crest(p);
         let (reflection_size, refraction_size) = self.offscreen_sizes();
         self.view_data = compute_views(&ViewSetup {
             camera: &frame.camera,
@@ -360,17 +450,16 @@ impl WaterRenderer {
             depth_format: self.depth_format,
             clip: self.clip,
             open_water: self.area.open_water,
+            crest,
         });
-        // Flat water is one quad; waves need a grid.
-        self.water_grid_cells = if p.wave_amplitude > 0.0 { WAVE_GRID_CELLS } else { 1 };
+        let ground = if ground_needed { self.sim.ground_view() } else { None };
+        let moving = self.sim.moves_by(p, frame.time_seconds, &self.pushes);
         let eye_below = self.view_data.eye_below_water;
-        self.passes = self.passes_to_run(frame.view, self.water_in_view(p));
-        self.write_uniforms(queue, p, frame.view);
-        self.choose_water_shader(device, p, eye_below);
+        self.passes = self.passes_to_run(frame.view, self.water_in_view(p, crest));
         if let Some(timer) = &mut self.timer {
             if self.tuning.gpu_timestamps {
                 let Passes { offscreen, main, water } = self.passes;
-                timer.begin_frame(device, [offscreen, offscreen, main, water]);
+                timer.begin_frame(device, [offscreen, offscreen, main, water, true]);
             } else {
                 timer.pause();
             }
@@ -382,18 +471,92 @@ impl WaterRenderer {
             time_seconds: frame.time_seconds,
             eye_below_water: eye_below,
             water_drawn: run.water,
+            simulation_moved: moving,
             reflection: run.offscreen.then_some(views[ScenePass::Reflection.index()]),
             refraction: run.offscreen.then_some(views[ScenePass::Refraction.index()]),
             main: run.main.then_some(views[ScenePass::Main.index()]),
+            ground,
         };
         scene.prepare(device, queue, &frame_views);
+        // The views' uniforms (the ground's too) before the ground pass reads them.
+        self.write_uniforms(queue, p, frame.view, ground.as_ref());
+        if let Some(ground) = ground {
+            self.read_ground(device, queue, scene, ground);
+        }
+        let timestamps = self
+            .timer
+            .as_ref()
+            .filter(|_| self.tuning.gpu_timestamps)
+            .and_then(|t| t.query_indices(Pass::Simulation));
+        self.sim_steps_last = self
+            .sim
+            .advance(device, queue, p, frame.time_seconds, &self.pushes, timestamps);
+        if let Some(timer) = &mut self.timer {
+            timer.set_ran(Pass::Simulation, self.sim_steps_last > 0);
+        }
+        // Flat water is one quad; waves, and a moving simulation, need a grid.
+        self.water_grid_cells = if p.wave_amplitude > 0.0 || moving {
+            WAVE_GRID_CELLS
+        } else {
+            1
+        };
+        self.water_uniform.waves[3] = self.water_grid_cells as f32;
+        self.water.write(queue, &self.water_uniform);
+        self.choose_water_shader(device, p, eye_below, moving);
         Ok(())
     }
 
-    fn water_in_view(&self, p: &WaterParams) -> bool {
+    /// The ground under the simulated water: the scene drawn from above into
+    /// the simulation's depth target, turned into walls and wave speeds.
+    fn read_ground(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &dyn SceneDrawer,
+        ground: PassView<'_>,
+    ) {
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("water::ground pass"),
+        });
+        if let Some((color, depth)) = self.sim.ground_targets() {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("water::ground pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: color,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Discard,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            let view = PassView {
+                bind_group: Some(self.views.bind_group(ScenePass::Ground)),
+                simulation: Some(self.sim.bind_group()),
+                ..ground
+            };
+            scene.draw(&mut pass, &view);
+        }
+        self.sim.finish_ground(queue, &mut encoder);
+        queue.submit([encoder.finish()]);
+    }
+
+    fn water_in_view(&self, p: &WaterParams, sim_crest: f32) -> bool {
         let e = self.area.extent;
         let h = p.water_height;
-        let crest = p.max_wave_height();
+        let crest = p.max_wave_height() + sim_crest;
         let water_box = Aabb::new(Vec3::new(e[0], h - crest, e[1]), Vec3::new(e[2], h + crest, e[3]));
         Frustum::from_clip_from_world(&self.view_data.views[ScenePass::Main.index()].clip_from_world)
             .intersects(&water_box)
@@ -411,17 +574,20 @@ impl WaterRenderer {
                 main: true,
                 water: false,
             },
-            DebugView::Final | DebugView::Fresnel | DebugView::Depth | DebugView::Normals => Passes {
-                offscreen: water,
-                main: true,
-                water,
-            },
+            DebugView::Final | DebugView::Fresnel | DebugView::Depth | DebugView::Normals | DebugView::Height => {
+                Passes {
+                    offscreen: water,
+                    main: true,
+                    water,
+                }
+            }
         }
     }
 
-    fn write_uniforms(&mut self, queue: &wgpu::Queue, p: &WaterParams, view: DebugView) {
+    fn write_uniforms(&mut self, queue: &wgpu::Queue, p: &WaterParams, view: DebugView, ground: Option<&PassView<'_>>) {
         let mut slots = [0u8; crate::view::VIEW_BUFFER_SIZE as usize];
-        for (i, v) in self.view_data.gpu.iter().enumerate() {
+        let ground_gpu = ground.map(|g| crate::pass_views::gpu_view(g, &self.view_data.gpu[0]));
+        for (i, v) in self.view_data.gpu.iter().chain(ground_gpu.as_ref()).enumerate() {
             let bytes = bytemuck::bytes_of(v);
             slots[i * UNIFORM_ALIGN..i * UNIFORM_ALIGN + bytes.len()].copy_from_slice(bytes);
         }
@@ -454,14 +620,14 @@ impl WaterRenderer {
             refraction_depth_row: depth_row(ScenePass::Refraction),
             reflection_depth_row: depth_row(ScenePass::Reflection),
         };
-        self.water.write(queue, &self.water_uniform);
     }
 
     /// Picks the water shader variant, compiling what this frame cannot use
     /// out of it, and makes it if it was not made before.
-    fn choose_water_shader(&mut self, device: &wgpu::Device, p: &WaterParams, eye_below: bool) {
+    fn choose_water_shader(&mut self, device: &wgpu::Device, p: &WaterParams, eye_below: bool, moving: bool) {
         let generic = !self.tuning.specialize_shaders;
         self.water_variant = WaterVariant {
+            simulation: moving,
             underwater: eye_below,
             blinn: p.specular_model == SpecularModel::Blinn,
             schlick: p.fresnel_model == FresnelModel::Schlick,
@@ -487,6 +653,7 @@ impl WaterRenderer {
         let i = pass.index().min(self.view_data.views.len() - 1);
         PassView {
             bind_group: Some(self.views.bind_group(pass)),
+            simulation: Some(self.sim.bind_group()),
             ..self.view_data.views[i]
         }
     }
@@ -540,7 +707,8 @@ impl WaterRenderer {
                 PassStats {
                     recorded: true,
                     pipelines: 1,
-                    bind_groups: 2,
+                    bind_groups: 3,
+                    simulation: true,
                     scene_buffers: false,
                     draws: 1,
                     triangles: 2 * cells * cells,
@@ -615,6 +783,7 @@ impl WaterRenderer {
             self.water.draw(
                 pass,
                 self.views.bind_group(ScenePass::Main),
+                self.sim.bind_group(),
                 self.water_variant,
                 self.water_grid_cells,
             );

@@ -27,19 +27,38 @@ pub const WATER_VIEW: &str = include_str!("../shaders/water_view.wgsl");
 pub const ENABLE_CLIP_DISTANCES: &str = include_str!("../shaders/enable_clip_distances.wgsl");
 
 /// The mesh scene for the main pass, and offscreen with discard or oblique clipping.
-pub const SCENE: &str = wgsl!("color.wgsl", "water_view.wgsl", "common.wgsl", "scene.wgsl");
+pub const SCENE: &str = wgsl!(
+    "color.wgsl",
+    "water_view.wgsl",
+    "sim_sample.wgsl",
+    "common.wgsl",
+    "scene.wgsl"
+);
 /// The mesh scene with hardware clip distances (needs `Features::CLIP_DISTANCES`).
 pub const SCENE_CLIPPED: &str = wgsl!(
     "enable_clip_distances.wgsl",
     "color.wgsl",
     "water_view.wgsl",
+    "sim_sample.wgsl",
     "common.wgsl",
     "scene.wgsl",
     "scene_clip_hw.wgsl",
 );
 pub const SKY: &str = wgsl!("color.wgsl", "water_view.wgsl", "common.wgsl", "sky.wgsl");
-pub const WATER: &str = wgsl!("color.wgsl", "water_view.wgsl", "common.wgsl", "water.wgsl");
+pub const WATER: &str = wgsl!(
+    "color.wgsl",
+    "water_view.wgsl",
+    "sim_sample.wgsl",
+    "common.wgsl",
+    "water.wgsl"
+);
 pub const BLIT: &str = wgsl!("color.wgsl", "blit.wgsl");
+/// The wave simulation's height field for shaders that draw, bound at group 2
+/// (`water_sim_sample(xz) -> vec3(h, dh/dx, dh/dz)`, `water_sim_curvature(xz)`).
+pub const WATER_SIMULATION: &str = include_str!("../shaders/sim_sample.wgsl");
+pub const SIM_STEP: &str = wgsl!("sim_common.wgsl", "sim_step.wgsl");
+pub const SIM_PUSH: &str = wgsl!("sim_common.wgsl", "sim_push.wgsl");
+pub const SIM_GROUND: &str = wgsl!("sim_common.wgsl", "sim_ground.wgsl");
 
 /// Every composed shader with its name.
 pub const ALL: &[(&str, &str)] = &[
@@ -49,6 +68,9 @@ pub const ALL: &[(&str, &str)] = &[
     ("sky", SKY),
     ("water", WATER),
     ("blit", BLIT),
+    ("sim_step", SIM_STEP),
+    ("sim_push", SIM_PUSH),
+    ("sim_ground", SIM_GROUND),
 ];
 
 #[cfg(test)]

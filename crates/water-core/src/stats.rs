@@ -7,8 +7,10 @@ pub struct PassStats {
     pub recorded: bool,
     /// `set_pipeline` calls.
     pub pipelines: u32,
-    /// `set_bind_group` calls.
+    /// `set_bind_group` calls (the simulation's included).
     pub bind_groups: u32,
+    /// Whether the wave simulation's heights (a float texture) are bound, once.
+    pub simulation: bool,
     /// Whether the scene's vertex and index buffers are bound.
     pub scene_buffers: bool,
     /// Draw calls: the scene's, and the sky or the water surface.

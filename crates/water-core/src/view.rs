@@ -132,6 +132,11 @@ pub struct PassView<'a> {
     /// uniform, layout [`crate::WaterRenderer::view_layout`]. `None` in
     /// [`SceneDrawer::prepare`].
     pub bind_group: Option<&'a wgpu::BindGroup>,
+    /// For shaders that read the wave simulation's heights (optional): a
+    /// bind group of layout [`crate::WaterRenderer::simulation_layout`]
+    /// (WGSL [`crate::shaders::WATER_SIMULATION`], group 2). `None` in
+    /// [`SceneDrawer::prepare`].
+    pub simulation: Option<&'a wgpu::BindGroup>,
 }
 
 impl PassView<'_> {
@@ -157,16 +162,23 @@ pub struct FrameViews<'a> {
     /// The water surface is drawn this frame (it is in view, and the debug
     /// view shows it).
     pub water_drawn: bool,
+    /// The wave simulation has moved the water (its heights are not all 0).
+    pub simulation_moved: bool,
     /// The passes that will call [`SceneDrawer::draw`] this frame.
     pub reflection: Option<PassView<'a>>,
     pub refraction: Option<PassView<'a>>,
     pub main: Option<PassView<'a>>,
+    /// The top-down view the wave simulation reads the ground with, on the
+    /// frames it does (scene or water height changed).
+    pub ground: Option<PassView<'a>>,
 }
 
 impl<'a> FrameViews<'a> {
     /// Every pass that runs this frame.
     pub fn passes(&self) -> impl Iterator<Item = &PassView<'a>> {
-        [&self.reflection, &self.refraction, &self.main].into_iter().flatten()
+        [&self.reflection, &self.refraction, &self.main, &self.ground]
+            .into_iter()
+            .flatten()
     }
 }
 
@@ -215,6 +227,12 @@ pub trait SceneDrawer {
     /// What `water_extent: "auto"` means for this scene.
     fn auto_water_extent(&self) -> crate::params::WaterExtent {
         crate::params::WaterExtent::Horizon
+    }
+
+    /// Changes whenever the scene's geometry does, so the wave simulation
+    /// reads the ground under the water again (and starts over).
+    fn revision(&self) -> u64 {
+        0
     }
 }
 

@@ -14,6 +14,8 @@ use crate::targets::Targets;
 /// Compile-time switches of the water's fragment shader.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(crate) struct WaterVariant {
+    /// The wave simulation has moved the water: its heights and slopes are read.
+    pub simulation: bool,
     /// Seen from below: Snell's window, total internal reflection, fog.
     pub underwater: bool,
     /// Blinn-Phong instead of Phong.
@@ -28,7 +30,7 @@ pub(crate) struct WaterVariant {
     pub rejection: bool,
 }
 
-const WATER_VARIANTS: usize = 64;
+const WATER_VARIANTS: usize = 128;
 
 impl WaterVariant {
     fn index(self) -> usize {
@@ -39,6 +41,7 @@ impl WaterVariant {
             self.detail_normals,
             self.depth_effects,
             self.rejection,
+            self.simulation,
         ]
         .iter()
         .enumerate()
@@ -46,9 +49,10 @@ impl WaterVariant {
         .sum()
     }
 
-    fn constants(self) -> [(&'static str, f64); 6] {
+    fn constants(self) -> [(&'static str, f64); 7] {
         let f = |on: bool| f64::from(u8::from(on));
         [
+            ("SIMULATION", f(self.simulation)),
             ("UNDERWATER", f(self.underwater)),
             ("BLINN", f(self.blinn)),
             ("SCHLICK", f(self.schlick)),
@@ -119,6 +123,7 @@ impl WaterPass {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         view_layout: &wgpu::BindGroupLayout,
+        sim_layout: &wgpu::BindGroupLayout,
         output_format: wgpu::TextureFormat,
         depth_format: wgpu::TextureFormat,
         targets: &Targets,
@@ -138,7 +143,11 @@ impl WaterPass {
                 sampler_entry(9, false),
             ],
         });
-        let pipeline_layout = pipeline_layout(device, "water::water pipeline layout", &[view_layout, &layout]);
+        let pipeline_layout = pipeline_layout(
+            device,
+            "water::water pipeline layout",
+            &[view_layout, &layout, sim_layout],
+        );
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("water::water uniform"),
             size: std::mem::size_of::<GpuWater>() as u64,
@@ -277,15 +286,23 @@ impl WaterPass {
         self.pipelines[v.index()] = Some(pipeline);
     }
 
-    /// Records the surface (`cells` x `cells` quads) into a pass whose
-    /// group 0 is the main view. Nothing if the variant was never made.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, main_view: &wgpu::BindGroup, v: WaterVariant, cells: u32) {
+    /// Records the surface (`cells` x `cells` quads) into a pass with the
+    /// main view and the simulation's heights. Nothing if the variant was never made.
+    pub fn draw(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        main_view: &wgpu::BindGroup,
+        simulation: &wgpu::BindGroup,
+        v: WaterVariant,
+        cells: u32,
+    ) {
         let Some(pipeline) = &self.pipelines[v.index()] else {
             return;
         };
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, main_view, &[]);
         pass.set_bind_group(1, &self.bind_group, &[]);
+        pass.set_bind_group(2, simulation, &[]);
         pass.draw(0..6 * cells * cells, 0..1);
     }
 
@@ -311,6 +328,7 @@ mod tests {
                 detail_normals: on(3),
                 depth_effects: on(4),
                 rejection: on(5),
+                simulation: on(6),
             };
             assert!(seen.insert(v.index()) && v.index() < WATER_VARIANTS);
         }

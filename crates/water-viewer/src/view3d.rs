@@ -75,7 +75,7 @@ impl ViewResources {
             gpu_timestamps: true,
             ..Default::default()
         });
-        let gpu_scene = MeshScene::new(device, queue, renderer.view_layout(), scene)?;
+        let gpu_scene = MeshScene::new(device, queue, &renderer, scene)?;
         let blitter = Blitter::new(device, egui_format);
         let target = create_target(device, size);
         let target_view = target.create_view(&Default::default());
@@ -137,7 +137,7 @@ impl CallbackTrait for WaterCallback {
         let start = Instant::now();
         let mut result = Ok(());
         if let Some(scene) = res.pending_scene.take() {
-            match MeshScene::new(device, queue, res.renderer.view_layout(), &scene) {
+            match MeshScene::new(device, queue, &res.renderer, &scene) {
                 Ok(s) => res.scene = s,
                 Err(e) => result = Err(e),
             }

@@ -158,8 +158,7 @@ fn parse_args() -> Result<Args, String> {
 fn headless(args: &Args) -> Result<(), String> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
     let adapter = pollster::block_on(instance.request_adapter(&Default::default())).map_err(|e| e.to_string())?;
-    let (device, queue) =
-        pollster::block_on(adapter.request_device(&Default::default())).map_err(|e| e.to_string())?;
+    let (device, queue) = pollster::block_on(adapter.request_device(&Default::default())).map_err(|e| e.to_string())?;
     let format = wgpu::TextureFormat::Rgba8UnormSrgb;
     let mut descriptor = WaterRendererDescriptor::new(format, args.size);
     descriptor.depth_format = DEPTH_FORMAT;
@@ -170,8 +169,16 @@ fn headless(args: &Args) -> Result<(), String> {
     let depth = depth_texture(&device, args.size);
     draw_frame(&device, &queue, &mut renderer, &mut scene, args.time, &color, &depth).map_err(|e| e.to_string())?;
     let image = water_core::read_texture(&device, &queue, &target).map_err(|e| e.to_string())?;
-    image.save(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    eprintln!("wrote {} ({}x{}, {})", args.out.display(), args.size.0, args.size.1, adapter.get_info().name);
+    image
+        .save(&args.out)
+        .map_err(|e| format!("{}: {e}", args.out.display()))?;
+    eprintln!(
+        "wrote {} ({}x{}, {})",
+        args.out.display(),
+        args.size.0,
+        args.size.1,
+        adapter.get_info().name
+    );
     Ok(())
 }
 
@@ -281,9 +288,15 @@ mod window {
                     };
                     let view = texture.texture.create_view(&Default::default());
                     let t = self.start.elapsed().as_secs_f32();
-                    if let Err(e) =
-                        draw_frame(&gpu.device, &gpu.queue, &mut gpu.renderer, &mut gpu.scene, t, &view, &gpu.depth)
-                    {
+                    if let Err(e) = draw_frame(
+                        &gpu.device,
+                        &gpu.queue,
+                        &mut gpu.renderer,
+                        &mut gpu.scene,
+                        t,
+                        &view,
+                        &gpu.depth,
+                    ) {
                         self.error = Some(e.to_string());
                         event_loop.exit();
                     }
@@ -309,7 +322,13 @@ mod window {
 }
 
 fn main() {
-    let result = parse_args().and_then(|args| if args.window { window::run(args.size) } else { headless(&args) });
+    let result = parse_args().and_then(|args| {
+        if args.window {
+            window::run(args.size)
+        } else {
+            headless(&args)
+        }
+    });
     if let Err(e) = result {
         eprintln!("error: {e}");
         std::process::exit(1);

@@ -173,9 +173,11 @@ impl MeshBuilder {
                 }
                 // u x v = n for the positive face: counter-clockwise from outside.
                 if sign > 0.0 {
-                    self.indices.extend_from_slice(&[first, first + 1, first + 2, first, first + 2, first + 3]);
+                    self.indices
+                        .extend_from_slice(&[first, first + 1, first + 2, first, first + 2, first + 3]);
                 } else {
-                    self.indices.extend_from_slice(&[first, first + 2, first + 1, first, first + 3, first + 2]);
+                    self.indices
+                        .extend_from_slice(&[first, first + 2, first + 1, first, first + 3, first + 2]);
                 }
             }
         }
@@ -245,7 +247,14 @@ impl OwnScene {
             let g = ((y - 1.2) / 0.8).clamp(0.0, 1.0);
             [0, 1, 2].map(|i| c[i] + (grass[i] - c[i]) * g)
         };
-        push(&mut mesh, &|m| m.terrain(160.0, 96, island, sand), false, Mat4::IDENTITY, [1.0, 1.0, 1.0, 0.0], false);
+        push(
+            &mut mesh,
+            &|m| m.terrain(160.0, 96, island, sand),
+            false,
+            Mat4::IDENTITY,
+            [1.0, 1.0, 1.0, 0.0],
+            false,
+        );
         let stripes = |y: f32| {
             if (y / 1.5).floor() as i32 % 2 == 0 {
                 [0.85, 0.12, 0.1]
@@ -272,7 +281,14 @@ impl OwnScene {
             );
         }
         // The buoy: moved every frame in `prepare`.
-        push(&mut mesh, &|m| m.ball(0.7, [1.0, 0.42, 0.05]), false, Mat4::IDENTITY, [1.0, 1.0, 1.0, 0.0], true);
+        push(
+            &mut mesh,
+            &|m| m.ball(0.7, [1.0, 0.42, 0.05]),
+            false,
+            Mat4::IDENTITY,
+            [1.0, 1.0, 1.0, 0.0],
+            true,
+        );
         // The crate: one-sided, half under water, checkered.
         push(
             &mut mesh,
@@ -402,7 +418,12 @@ impl OwnScene {
         }
     }
 
-    fn pipeline(&self, format: wgpu::TextureFormat, front: wgpu::FrontFace, culled: bool) -> Option<&wgpu::RenderPipeline> {
+    fn pipeline(
+        &self,
+        format: wgpu::TextureFormat,
+        front: wgpu::FrontFace,
+        culled: bool,
+    ) -> Option<&wgpu::RenderPipeline> {
         self.pipelines
             .iter()
             .find(|(k, _)| *k == (format, front, culled))
@@ -422,7 +443,11 @@ impl SceneDrawer for OwnScene {
         let t = frame.time_seconds;
         for (slot, o) in self.staging.iter_mut().zip(&self.objects) {
             let world = if o.bobbing {
-                let around = Vec3::new(6.0 * (t * 0.4).cos() - 2.0, 0.15 * (t * 2.1).sin(), 6.0 * (t * 0.4).sin() + 1.0);
+                let around = Vec3::new(
+                    6.0 * (t * 0.4).cos() - 2.0,
+                    0.15 * (t * 2.1).sin(),
+                    6.0 * (t * 0.4).sin() + 1.0,
+                );
                 Mat4::from_rotation_translation(Quat::from_rotation_z(0.12 * (t * 1.7).sin()), around)
             } else {
                 o.world_from_local

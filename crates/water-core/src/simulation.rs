@@ -1,0 +1,1069 @@
+//! Water that moves: a height-field wave simulation on the GPU (compute
+//! shaders `sim_step.wgsl`, `sim_push.wgsl`, `sim_ground.wgsl`), over a
+//! rectangle of the water, with the shore as walls.
+//!
+//! - **Grid**: `sim_resolution` x `sim_resolution` cells of height and
+//!   vertical velocity over the rectangle (`sim_area`: by default the
+//!   scene's bounds), ping-ponged between two `Rgba32Float` textures.
+//! - **Walls**: a top-down orthographic depth pass of the scene gives the
+//!   ground under each cell; where it rises above the water the cell is a
+//!   wall that waves reflect from; with `sim_shallow_water` waves run at
+//!   `min(sim_wave_speed, sqrt(g * depth))`, so they slow and bend towards
+//!   a beach.
+//! - **Time**: fixed steps of `1 / steps_per_second` seconds, as many per
+//!   second as stability needs: the Courant number `c dt / dx` is kept at
+//!   most [`COURANT`] (0.5; the scheme is stable up to `1 / sqrt(2)`). A
+//!   frame at time `t` is the simulation after `floor(t * steps_per_second)`
+//!   steps from 0 with the disturbances whose time falls in each step: the
+//!   same inputs give the same state whatever the frame rate, and going
+//!   back in time simulates again from 0.
+//! - **Volume**: the flux form moves as much water out of a cell as into its
+//!   neighbour, and damping acts on velocity, so the sum of heights only
+//!   changes by what pushes add.
+
+use crate::bounds::Aabb;
+use crate::gpu_types::GpuSim;
+use crate::gpu_util::{buffer_binding, uniform_entry};
+use crate::params::{SimArea, WaterParams};
+use crate::shaders;
+use crate::targets::{DEPTH_FORMAT, OFFSCREEN_FORMAT};
+use crate::view::{ClipMethod, PassView, ScenePass};
+use glam::{Mat4, Vec3};
+
+/// The largest Courant number `c dt / dx` the simulation steps with.
+pub const COURANT: f32 = 0.5;
+/// At least one step per frame at 60 frames per second.
+pub const MIN_STEPS_PER_SECOND: u32 = 60;
+/// At most this many steps per second: where the cells are so small that
+/// the wave speed would need more, the speed is lowered to fit (and a
+/// warning logged), so the simulation stays stable at any size.
+pub const MAX_STEPS_PER_SECOND: u32 = 2400;
+/// Steps recorded per submission.
+const CHUNK: usize = 256;
+/// Pushes applied in one step at most (rain beyond this is thinned).
+pub const MAX_PUSHES_PER_STEP: usize = 4096;
+/// A raindrop's depression at its centre, metres.
+pub const RAIN_STRENGTH: f32 = 0.03;
+/// A raindrop's radius: this many metres, or 1.5 cells where cells are larger.
+pub const RAIN_RADIUS: f32 = 0.3;
+/// Slot of one step's push range in the step buffer (the dynamic-offset alignment).
+const STEP_SLOT: u64 = 256;
+
+/// A push on the water at a point: a cosine-shaped depression of `strength`
+/// metres at its centre and `radius` metres wide, at a time.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Disturbance {
+    pub x: f32,
+    pub z: f32,
+    /// Metres; at least one cell is reached.
+    pub radius: f32,
+    /// Metres of depression at the centre (negative: a bump).
+    pub strength: f32,
+    /// Animation time of the push, seconds.
+    pub time_seconds: f32,
+}
+
+impl Disturbance {
+    /// A push of the default size (1.5 m wide, 0.5 m deep) at a point and time.
+    pub fn at(x: f32, z: f32, time_seconds: f32) -> Self {
+        Self {
+            x,
+            z,
+            radius: 1.5,
+            strength: 0.5,
+            time_seconds,
+        }
+    }
+
+    /// Why it cannot be used, if it cannot.
+    pub fn validate(&self) -> Result<(), String> {
+        let fields = [
+            ("x", self.x),
+            ("z", self.z),
+            ("radius", self.radius),
+            ("strength", self.strength),
+            ("time", self.time_seconds),
+        ];
+        for (name, v) in fields {
+            if !v.is_finite() {
+                return Err(format!("disturbance {name} must be finite, got {v}"));
+            }
+        }
+        if !(0.001..=1000.0).contains(&self.radius) {
+            return Err(format!(
+                "disturbance radius {} is out of range 0.001..=1000",
+                self.radius
+            ));
+        }
+        if self.strength.abs() > 100.0 {
+            return Err(format!(
+                "disturbance strength {} is out of range -100..=100",
+                self.strength
+            ));
+        }
+        if self.time_seconds < 0.0 {
+            return Err(format!("disturbance time {} must not be negative", self.time_seconds));
+        }
+        Ok(())
+    }
+}
+
+/// What the state depends on: when any of it changes, the simulation runs
+/// again from time 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SimKey {
+    rect: [f32; 4],
+    resolution: u32,
+    wave_speed: f32,
+    damping: f32,
+    shallow: bool,
+    water_height: f32,
+    rain_rate: f32,
+    rain_seed: u32,
+    scene_revision: u64,
+    scene_bounds: Option<[f32; 6]>,
+}
+
+/// The rectangle the simulation covers for these parameters and scene.
+pub fn sim_rect(params: &WaterParams, scene_bounds: Option<Aabb>, open_water: bool) -> [f32; 4] {
+    match params.sim_area {
+        SimArea::Rect(r) => r,
+        SimArea::Auto => match scene_bounds.filter(|b| !b.is_empty() && b.size().x > 0.0 && b.size().z > 0.0) {
+            Some(b) => {
+                // Open water around a model: twice its size, so rings fade before the edge.
+                let grow = if open_water { 1.0 } else { 0.0 };
+                let half = b.size() * 0.5 * (1.0 + grow);
+                let c = b.center();
+                [c.x - half.x, c.z - half.z, c.x + half.x, c.z + half.z]
+            }
+            None => [-32.0, -32.0, 32.0, 32.0],
+        },
+    }
+}
+
+/// Steps per second for a wave speed and the smaller cell size, and the
+/// wave speed used (lowered where the cells are too small for it).
+pub fn time_step(wave_speed: f32, cell: f32) -> (u32, f32) {
+    let needed = (wave_speed / (COURANT * cell)).ceil();
+    let steps = (needed.max(MIN_STEPS_PER_SECOND as f32) as u32).min(MAX_STEPS_PER_SECOND);
+    let speed = wave_speed.min(COURANT * cell * steps as f32);
+    (steps, speed)
+}
+
+/// A small, fast, seedable hash (splitmix64).
+fn mix64(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    x ^ (x >> 31)
+}
+
+fn uniform01(seed: u64) -> f32 {
+    (mix64(seed) >> 40) as f32 / (1u64 << 24) as f32
+}
+
+/// The raindrops of one step: a Poisson number of them (mean `rate * area
+/// * dt`), placed uniformly over the rectangle, all from `(seed, step)`.
+pub fn rain_drops(seed: u32, step: u64, rate: f32, rect: [f32; 4], dt: f32, radius: f32, out: &mut Vec<[f32; 4]>) {
+    let area = (rect[2] - rect[0]) * (rect[3] - rect[1]);
+    let mean = (rate * area * dt).max(0.0);
+    if mean.is_nan() || mean <= 0.0 {
+        return;
+    }
+    let key = (u64::from(seed) << 40) ^ step.wrapping_mul(0x2545_F491_4F6C_DD1D);
+    let count = if mean < 30.0 {
+        // Knuth: multiply uniforms until below e^-mean.
+        let limit = (-mean).exp();
+        let (mut k, mut p) = (0u64, 1.0f32);
+        loop {
+            p *= uniform01(key ^ (k + 1).wrapping_mul(0x9E37));
+            if p <= limit || k > 200 {
+                break k;
+            }
+            k += 1;
+        }
+    } else {
+        // Normal approximation (Box-Muller).
+        let (u1, u2) = (uniform01(key ^ 1).max(1e-7), uniform01(key ^ 2));
+        let g = (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos();
+        (mean + mean.sqrt() * g).round().max(0.0) as u64
+    };
+    for i in 0..count.min(MAX_PUSHES_PER_STEP as u64) {
+        let h = key ^ (i + 1).wrapping_mul(0xD6E8_FEB8_6659_FD93);
+        let (u, v) = (uniform01(h ^ 0xA5), uniform01(h ^ 0x5A));
+        out.push([
+            rect[0] + u * (rect[2] - rect[0]),
+            rect[1] + v * (rect[3] - rect[1]),
+            radius,
+            RAIN_STRENGTH,
+        ]);
+    }
+}
+
+struct Grid {
+    resolution: u32,
+    /// Height and velocity, ping-ponged: `state[current]` holds the latest.
+    state: [wgpu::Texture; 2],
+    state_views: [wgpu::TextureView; 2],
+    speed: wgpu::Texture,
+    speed_view: wgpu::TextureView,
+    pushed: wgpu::Buffer,
+    ground_color: wgpu::TextureView,
+    ground_depth: wgpu::TextureView,
+}
+
+impl Grid {
+    fn new(device: &wgpu::Device, resolution: u32) -> Self {
+        let texture = |label: &str, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: resolution,
+                    height: resolution,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let state_usage =
+            wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
+        let state = [
+            texture("water::sim state a", wgpu::TextureFormat::Rgba32Float, state_usage),
+            texture("water::sim state b", wgpu::TextureFormat::Rgba32Float, state_usage),
+        ];
+        let speed = texture("water::sim speed", wgpu::TextureFormat::Rgba32Float, state_usage);
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+        Self {
+            resolution,
+            state_views: [view(&state[0]), view(&state[1])],
+            state,
+            speed_view: view(&speed),
+            speed,
+            pushed: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("water::sim pushes"),
+                size: 4 * u64::from(resolution) * u64::from(resolution),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            ground_color: view(&texture("water::sim ground color", OFFSCREEN_FORMAT, attachment)),
+            ground_depth: view(&texture("water::sim ground depth", DEPTH_FORMAT, attachment)),
+        }
+    }
+}
+
+/// The pipelines and layouts, made once.
+struct Kernels {
+    step: wgpu::ComputePipeline,
+    clear: wgpu::ComputePipeline,
+    push: wgpu::ComputePipeline,
+    ground: wgpu::ComputePipeline,
+    step_layout: wgpu::BindGroupLayout,
+    push_layout: wgpu::BindGroupLayout,
+    ground_layout: wgpu::BindGroupLayout,
+    range_layout: wgpu::BindGroupLayout,
+}
+
+fn storage_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::StorageTexture {
+            access: wgpu::StorageTextureAccess::WriteOnly,
+            format: wgpu::TextureFormat::Rgba32Float,
+            view_dimension: wgpu::TextureViewDimension::D2,
+        },
+        count: None,
+    }
+}
+
+fn float_texture_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn storage_entry(binding: u32, read_only: bool, dynamic: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: dynamic,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn compute_uniform_entry() -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ..uniform_entry(0, std::mem::size_of::<GpuSim>())
+    }
+}
+
+impl Kernels {
+    fn new(device: &wgpu::Device) -> Self {
+        let layout = |label, entries: &[wgpu::BindGroupLayoutEntry]| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries,
+            })
+        };
+        let step_layout = layout(
+            "water::sim step layout",
+            &[
+                compute_uniform_entry(),
+                float_texture_entry(1, wgpu::ShaderStages::COMPUTE),
+                storage_texture_entry(2),
+                float_texture_entry(3, wgpu::ShaderStages::COMPUTE),
+                storage_entry(4, false, false),
+            ],
+        );
+        let push_layout = layout(
+            "water::sim push layout",
+            &[
+                compute_uniform_entry(),
+                storage_entry(1, true, false),
+                storage_entry(2, false, false),
+            ],
+        );
+        let range_layout = layout("water::sim step range layout", &[storage_entry(0, true, true)]);
+        let ground_layout = layout(
+            "water::sim ground layout",
+            &[
+                compute_uniform_entry(),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                storage_texture_entry(2),
+            ],
+        );
+        let pipeline = |label: &str, source: &str, entry: &str, layouts: &[&wgpu::BindGroupLayout]| {
+            let module = crate::gpu_util::shader_module(device, label, source);
+            let layout = crate::gpu_util::pipeline_layout(device, label, layouts);
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        Self {
+            step: pipeline("water::sim step", shaders::SIM_STEP, "step", &[&step_layout]),
+            clear: pipeline("water::sim clear", shaders::SIM_STEP, "clear", &[&step_layout]),
+            push: pipeline(
+                "water::sim push",
+                shaders::SIM_PUSH,
+                "push",
+                &[&push_layout, &range_layout],
+            ),
+            ground: pipeline("water::sim ground", shaders::SIM_GROUND, "ground", &[&ground_layout]),
+            step_layout,
+            push_layout,
+            ground_layout,
+            range_layout,
+        }
+    }
+}
+
+/// The wave simulation of one renderer. Made on first use by
+/// [`crate::WaterRenderer`]; its state is read through
+/// [`WaterSimulation::bind_group`] (group 2 of the water and the mesh scene).
+pub struct WaterSimulation {
+    available: bool,
+    kernels: Option<Kernels>,
+    grid: Option<Grid>,
+    uniform: wgpu::Buffer,
+    gpu: GpuSim,
+    drops: wgpu::Buffer,
+    drops_capacity: u64,
+    ranges: wgpu::Buffer,
+    /// Render bind groups: `[current]` reads `state[current]`.
+    render_layout: wgpu::BindGroupLayout,
+    render_groups: [wgpu::BindGroup; 2],
+    step_groups: Option<[wgpu::BindGroup; 2]>,
+    push_group: Option<wgpu::BindGroup>,
+    range_group: Option<wgpu::BindGroup>,
+    ground_group: Option<wgpu::BindGroup>,
+    key: Option<SimKey>,
+    ground_ready: bool,
+    needs_clear: bool,
+    steps_per_second: u32,
+    steps_done: u64,
+    current: usize,
+    /// Whether any step with something to move has run since the reset.
+    moved: bool,
+    scratch_drops: Vec<[f32; 4]>,
+    scratch_ranges: Vec<u8>,
+    rect: [f32; 4],
+    ground_range: (f32, f32),
+    /// What the uniform holds, so an unchanged frame writes nothing.
+    written: Option<GpuSim>,
+}
+
+fn dummy_state(device: &wgpu::Device) -> wgpu::TextureView {
+    device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: Some("water::sim state (none)"),
+            size: wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        })
+        .create_view(&Default::default())
+}
+
+impl WaterSimulation {
+    pub(crate) fn new(device: &wgpu::Device) -> Self {
+        // wgpu's WebGL2 backend has no compute shaders (its limits say 0).
+        let limits = device.limits();
+        let available = limits.max_compute_workgroups_per_dimension >= 1024
+            && limits.max_storage_textures_per_shader_stage > 0
+            && limits.max_storage_buffers_per_shader_stage >= 2;
+        let render_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("water::simulation layout"),
+            entries: &[
+                float_texture_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                uniform_entry(1, std::mem::size_of::<GpuSim>()),
+            ],
+        });
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("water::sim uniform"),
+            size: std::mem::size_of::<GpuSim>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let dummy = dummy_state(device);
+        let group = |view: &wgpu::TextureView| render_group(device, &render_layout, view, &uniform);
+        let render_groups = [group(&dummy), group(&dummy)];
+        let buffer = |label, size, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        Self {
+            available,
+            kernels: None,
+            grid: None,
+            uniform,
+            gpu: GpuSim::default(),
+            drops: buffer("water::sim drops", 16 * 64, storage),
+            drops_capacity: 64,
+            ranges: buffer("water::sim step ranges", STEP_SLOT * CHUNK as u64, storage),
+            render_layout,
+            render_groups,
+            step_groups: None,
+            push_group: None,
+            range_group: None,
+            ground_group: None,
+            key: None,
+            ground_ready: false,
+            needs_clear: true,
+            steps_per_second: MIN_STEPS_PER_SECOND,
+            steps_done: 0,
+            current: 0,
+            moved: false,
+            scratch_drops: Vec::new(),
+            scratch_ranges: Vec::new(),
+            rect: [0.0; 4],
+            ground_range: (1.0, -1.0),
+            written: None,
+        }
+    }
+
+    fn write_uniform(&mut self, queue: &wgpu::Queue, gpu: GpuSim) {
+        if self.written != Some(gpu) {
+            queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&gpu));
+            self.written = Some(gpu);
+        }
+    }
+
+    /// Whether this device can run the simulation (compute shaders and
+    /// storage textures; not wgpu's WebGL2 backend).
+    pub fn available(&self) -> bool {
+        self.available
+    }
+
+    /// The layout of group 2 for shaders that read the height field
+    /// (`shaders::WATER_SIMULATION`).
+    pub fn layout(&self) -> &wgpu::BindGroupLayout {
+        &self.render_layout
+    }
+
+    /// Group 2: the latest height field and its grid.
+    pub fn bind_group(&self) -> &wgpu::BindGroup {
+        &self.render_groups[self.current]
+    }
+
+    /// Whether the water has moved since the last reset (pushes or rain
+    /// reached): until then the surface is exactly the unsimulated one.
+    pub fn moved(&self) -> bool {
+        self.moved
+    }
+
+    /// Whether the water will have moved once stepped to `time_seconds`
+    /// (after [`Self::configure`]): a pure function of the inputs, so a
+    /// frame's shaders never depend on how it was reached.
+    pub fn moves_by(&self, params: &WaterParams, time_seconds: f32, pushes: &[Disturbance]) -> bool {
+        if !self.available || self.grid.is_none() {
+            return false;
+        }
+        let f = f64::from(self.steps_per_second);
+        let step_of = |t: f32| (f64::from(t.max(0.0)) * f).floor() as u64;
+        let target = step_of(time_seconds);
+        let first = if params.rain_rate > 0.0 {
+            Some(0)
+        } else {
+            pushes.iter().map(|p| step_of(p.time_seconds)).min()
+        };
+        first.is_some_and(|s| target > s)
+    }
+
+    /// Simulation steps per second of simulated time.
+    pub fn steps_per_second(&self) -> u32 {
+        self.steps_per_second
+    }
+
+    /// Steps taken since time 0 (including idle steps skipped).
+    pub fn steps_done(&self) -> u64 {
+        self.steps_done
+    }
+
+    /// The simulated rectangle `(min x, min z, max x, max z)`.
+    pub fn rect(&self) -> [f32; 4] {
+        self.rect
+    }
+
+    /// Cells per side.
+    pub fn resolution(&self) -> u32 {
+        self.grid.as_ref().map_or(0, |g| g.resolution)
+    }
+
+    /// The wave speed in use (lowered where cells are too small for the chosen one).
+    pub fn wave_speed(&self) -> f32 {
+        self.gpu.waves[0]
+    }
+
+    /// Reconfigures for this frame's parameters and scene. Returns true when
+    /// the ground must be read again (then call [`Self::ground_view`] and
+    /// draw the scene into [`Self::ground_targets`], then [`Self::finish_ground`]).
+    pub(crate) fn configure(
+        &mut self,
+        device: &wgpu::Device,
+        params: &WaterParams,
+        scene_bounds: Option<Aabb>,
+        open_water: bool,
+        scene_revision: u64,
+    ) -> bool {
+        if !self.available {
+            return false;
+        }
+        let rect = sim_rect(params, scene_bounds, open_water);
+        let resolution = params.sim_resolution.clamp(64, 1024);
+        let key = SimKey {
+            rect,
+            resolution,
+            wave_speed: params.sim_wave_speed,
+            damping: params.sim_damping,
+            shallow: params.sim_shallow_water,
+            water_height: params.water_height,
+            rain_rate: params.rain_rate,
+            rain_seed: params.rain_seed,
+            scene_revision,
+            scene_bounds: scene_bounds.map(|b| [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z]),
+        };
+        if self.key == Some(key) {
+            return !self.ground_ready;
+        }
+        self.key = Some(key);
+        self.ground_ready = false;
+        self.rect = rect;
+        let kernels_missing = self.kernels.is_none();
+        if kernels_missing {
+            self.kernels = Some(Kernels::new(device));
+        }
+        if self.grid.as_ref().map(|g| g.resolution) != Some(resolution) {
+            self.grid = Some(Grid::new(device, resolution));
+            self.step_groups = None;
+        }
+        let cell = [
+            (rect[2] - rect[0]) / resolution as f32,
+            (rect[3] - rect[1]) / resolution as f32,
+        ];
+        let (steps, speed) = time_step(params.sim_wave_speed, cell[0].min(cell[1]));
+        if speed < params.sim_wave_speed {
+            log::warn!(
+                "sim_wave_speed {} m/s is too fast for {:.3} m cells; simulating at {speed:.2} m/s",
+                params.sim_wave_speed,
+                cell[0].min(cell[1])
+            );
+        }
+        self.steps_per_second = steps;
+        let dt = 1.0 / steps as f32;
+        let (top, bottom) = match scene_bounds.filter(|b| !b.is_empty()) {
+            Some(b) => (
+                b.max.y.max(params.water_height) + 1.0,
+                b.min.y.min(params.water_height) - 1.0,
+            ),
+            None => (params.water_height + 100.0, params.water_height - 100.0),
+        };
+        self.ground_range = (top, bottom);
+        self.gpu = GpuSim {
+            rect,
+            grid: [resolution as f32, cell[0], cell[1], dt],
+            waves: [
+                speed,
+                (-params.sim_damping * dt).exp(),
+                f32::from(u8::from(params.sim_shallow_water)),
+                params.water_height,
+            ],
+            ground: [top, bottom, 1.0, 0.0],
+        };
+        self.rebuild_groups(device);
+        self.needs_clear = true;
+        true
+    }
+
+    fn rebuild_groups(&mut self, device: &wgpu::Device) {
+        let (Some(k), Some(g)) = (&self.kernels, &self.grid) else {
+            return;
+        };
+        let tex = wgpu::BindingResource::TextureView;
+        let uniform = || buffer_binding(&self.uniform, 0, std::mem::size_of::<GpuSim>());
+        let step = |from: usize| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("water::sim step"),
+                layout: &k.step_layout,
+                entries: &entries(vec![
+                    uniform(),
+                    tex(&g.state_views[from]),
+                    tex(&g.state_views[1 - from]),
+                    tex(&g.speed_view),
+                    g.pushed.as_entire_binding(),
+                ]),
+            })
+        };
+        self.step_groups = Some([step(0), step(1)]);
+        self.push_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("water::sim push"),
+            layout: &k.push_layout,
+            entries: &entries(vec![
+                uniform(),
+                self.drops.as_entire_binding(),
+                g.pushed.as_entire_binding(),
+            ]),
+        }));
+        self.range_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("water::sim step range"),
+            layout: &k.range_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &self.ranges,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(8),
+                }),
+            }],
+        }));
+        self.ground_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("water::sim ground"),
+            layout: &k.ground_layout,
+            entries: &entries(vec![uniform(), tex(&g.ground_depth), tex(&g.speed_view)]),
+        }));
+        self.render_groups =
+            [0, 1].map(|i| render_group(device, &self.render_layout, &g.state_views[i], &self.uniform));
+    }
+
+    /// The top-down orthographic view the ground is read with (no clipping,
+    /// depth 0 at the top of the scene, 1 at its bottom).
+    pub(crate) fn ground_view(&self) -> Option<PassView<'static>> {
+        let g = self.grid.as_ref()?;
+        let r = self.rect;
+        let (top, bottom) = self.ground_range;
+        let centre = Vec3::new((r[0] + r[2]) * 0.5, top, (r[1] + r[3]) * 0.5);
+        let view = glam::camera::rh::view::look_at_mat4(centre, centre - Vec3::Y, Vec3::NEG_Z);
+        let (hw, hd) = ((r[2] - r[0]) * 0.5, (r[3] - r[1]) * 0.5);
+        let proj = glam::camera::rh::proj::directx::orthographic(-hw, hw, -hd, hd, 0.0, top - bottom);
+        let m: Mat4 = proj * view;
+        Some(PassView {
+            pass: ScenePass::Ground,
+            clip_from_world: m,
+            world_from_clip: m.inverse(),
+            eye: centre,
+            clip_plane: crate::mirror::NO_CLIP_PLANE,
+            clip: ClipMethod::None,
+            mirrored: false,
+            color_format: OFFSCREEN_FORMAT,
+            depth_format: DEPTH_FORMAT,
+            size: (g.resolution, g.resolution),
+            projection_scale_px: g.resolution as f32 / (2.0 * hw).max(1e-6),
+            bind_group: None,
+            simulation: None,
+        })
+    }
+
+    /// The colour and depth targets of the ground pass.
+    pub(crate) fn ground_targets(&self) -> Option<(&wgpu::TextureView, &wgpu::TextureView)> {
+        self.grid.as_ref().map(|g| (&g.ground_color, &g.ground_depth))
+    }
+
+    /// After the ground pass: turns its depth into walls and wave speeds.
+    pub(crate) fn finish_ground(&mut self, queue: &wgpu::Queue, encoder: &mut wgpu::CommandEncoder) {
+        let gpu = self.gpu;
+        self.write_uniform(queue, gpu);
+        let (Some(k), Some(g), Some(group)) = (&self.kernels, &self.grid, &self.ground_group) else {
+            return;
+        };
+        let groups = g.resolution.div_ceil(8);
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("water::sim ground"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&k.ground);
+        pass.set_bind_group(0, group, &[]);
+        pass.dispatch_workgroups(groups, groups, 1);
+        self.ground_ready = true;
+    }
+
+    /// Forgets the state: the next advance starts again from time 0.
+    pub(crate) fn reset(&mut self) {
+        self.needs_clear = true;
+    }
+
+    /// Steps the simulation to `time_seconds` with `pushes` and the rain,
+    /// submitting the work; from 0 again if time went back. `timestamps`:
+    /// a query set and the indices the first pass begins and the last ends
+    /// with. Returns the steps run.
+    pub(crate) fn advance(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        params: &WaterParams,
+        time_seconds: f32,
+        pushes: &[Disturbance],
+        timestamps: Option<(&wgpu::QuerySet, u32, u32)>,
+    ) -> u64 {
+        if !self.available || self.grid.is_none() || !self.ground_ready {
+            return 0;
+        }
+        let f = self.steps_per_second;
+        let step_of = |t: f32| (f64::from(t.max(0.0)) * f64::from(f)).floor() as u64;
+        let target = step_of(time_seconds);
+        let rain = params.rain_rate > 0.0;
+        // Nothing moves before the first push (or the rain, from 0).
+        let first_event = pushes
+            .iter()
+            .map(|p| step_of(p.time_seconds))
+            .min()
+            .map_or(if rain { 0 } else { u64::MAX }, |s| if rain { 0 } else { s });
+        if target < self.steps_done {
+            self.needs_clear = true;
+        }
+        if self.needs_clear {
+            self.clear_state(device, queue);
+            self.needs_clear = false;
+        }
+        if !self.moved {
+            self.steps_done = self.steps_done.max(first_event.min(target));
+        }
+        let dt = 1.0 / f as f32;
+        let cell = self.gpu.grid[1].max(self.gpu.grid[2]);
+        let rain_radius = RAIN_RADIUS.max(1.5 * cell);
+        let mut ran = 0;
+        let mut first_pass = true;
+        while self.steps_done < target {
+            let count = ((target - self.steps_done) as usize).min(CHUNK);
+            // This chunk's pushes, step by step.
+            self.scratch_drops.clear();
+            self.scratch_ranges.clear();
+            let mut per_step = Vec::with_capacity(count);
+            for s in 0..count as u64 {
+                let step = self.steps_done + s;
+                let first = self.scratch_drops.len();
+                for p in pushes.iter().filter(|p| step_of(p.time_seconds) == step) {
+                    if self.scratch_drops.len() - first < MAX_PUSHES_PER_STEP {
+                        self.scratch_drops
+                            .push([p.x, p.z, p.radius.max(0.5 * cell), p.strength]);
+                    }
+                }
+                if rain {
+                    rain_drops(
+                        params.rain_seed,
+                        step,
+                        params.rain_rate,
+                        self.rect,
+                        dt,
+                        rain_radius,
+                        &mut self.scratch_drops,
+                    );
+                }
+                let n = self.scratch_drops.len() - first;
+                per_step.push(n as u32);
+                let mut slot = [0u8; STEP_SLOT as usize];
+                slot[..4].copy_from_slice(&(first as u32).to_le_bytes());
+                slot[4..8].copy_from_slice(&(n as u32).to_le_bytes());
+                self.scratch_ranges.extend_from_slice(&slot);
+            }
+            self.ensure_drop_capacity(device, self.scratch_drops.len() as u64);
+            if !self.scratch_drops.is_empty() {
+                queue.write_buffer(&self.drops, 0, bytemuck::cast_slice(&self.scratch_drops));
+            }
+            queue.write_buffer(&self.ranges, 0, &self.scratch_ranges);
+            let mut gpu = self.gpu;
+            gpu.ground[3] = 1.0;
+            self.write_uniform(queue, gpu);
+            let last = self.steps_done + count as u64 >= target;
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("water::sim steps"),
+            });
+            {
+                let (Some(k), Some(g), Some(steps), Some(push), Some(range)) = (
+                    &self.kernels,
+                    &self.grid,
+                    &self.step_groups,
+                    &self.push_group,
+                    &self.range_group,
+                ) else {
+                    return ran;
+                };
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("water::sim steps"),
+                    timestamp_writes: timestamps.and_then(|(query_set, begin, end)| {
+                        (first_pass || last).then_some(wgpu::ComputePassTimestampWrites {
+                            query_set,
+                            beginning_of_pass_write_index: first_pass.then_some(begin),
+                            end_of_pass_write_index: last.then_some(end),
+                        })
+                    }),
+                });
+                let groups = g.resolution.div_ceil(8);
+                for (s, &n) in per_step.iter().enumerate() {
+                    if n > 0 {
+                        pass.set_pipeline(&k.push);
+                        pass.set_bind_group(0, push, &[]);
+                        pass.set_bind_group(1, range, &[(s as u64 * STEP_SLOT) as u32]);
+                        pass.dispatch_workgroups(n, 1, 1);
+                    }
+                    pass.set_pipeline(&k.step);
+                    pass.set_bind_group(0, &steps[self.current], &[]);
+                    pass.dispatch_workgroups(groups, groups, 1);
+                    self.current = 1 - self.current;
+                }
+            }
+            queue.submit([encoder.finish()]);
+            first_pass = false;
+            self.steps_done += count as u64;
+            ran += count as u64;
+            self.moved = true;
+        }
+        let mut gpu = self.gpu;
+        gpu.ground[3] = f32::from(u8::from(self.moved));
+        gpu.ground[2] = 2.0
+            * pushes
+                .iter()
+                .filter(|p| p.time_seconds <= time_seconds)
+                .map(|p| p.strength.abs())
+                .fold(if rain { RAIN_STRENGTH } else { 0.0 }, f32::max);
+        self.write_uniform(queue, gpu);
+        ran
+    }
+
+    fn ensure_drop_capacity(&mut self, device: &wgpu::Device, needed: u64) {
+        if needed <= self.drops_capacity {
+            return;
+        }
+        let capacity = needed.next_power_of_two();
+        self.drops = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("water::sim drops"),
+            size: 16 * capacity,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.drops_capacity = capacity;
+        self.rebuild_groups(device);
+    }
+
+    /// Zeroes both states and the push sums.
+    fn clear_state(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) {
+        let gpu = self.gpu;
+        self.write_uniform(queue, gpu);
+        let (Some(k), Some(g), Some(steps)) = (&self.kernels, &self.grid, &self.step_groups) else {
+            return;
+        };
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("water::sim reset"),
+        });
+        encoder.clear_buffer(&g.pushed, 0, None);
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&k.clear);
+            let groups = g.resolution.div_ceil(8);
+            for group in steps {
+                pass.set_bind_group(0, group, &[]);
+                pass.dispatch_workgroups(groups, groups, 1);
+            }
+        }
+        queue.submit([encoder.finish()]);
+        self.steps_done = 0;
+        self.current = 0;
+        self.moved = false;
+    }
+
+    /// Reads the latest heights and velocities back (blocking; for tests and
+    /// tools, never per frame): `resolution * resolution` `[h, v]`, row by row
+    /// along +z.
+    pub fn read_state(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<Vec<[f32; 2]>> {
+        let g = self.grid.as_ref()?;
+        let texels = crate::headless::read_texture_floats(device, queue, &g.state[self.current]).ok()?;
+        Some(texels.into_iter().map(|t| [t[0], t[1]]).collect())
+    }
+
+    /// Reads the wave speed squared and water depth per cell back (blocking;
+    /// for tests): `c^2` is 0 on walls.
+    pub fn read_speeds(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<Vec<[f32; 2]>> {
+        let g = self.grid.as_ref()?;
+        let texels = crate::headless::read_texture_floats(device, queue, &g.speed).ok()?;
+        Some(texels.into_iter().map(|t| [t[0], t[1]]).collect())
+    }
+}
+
+/// Bind group entries numbered in order.
+fn entries(list: Vec<wgpu::BindingResource<'_>>) -> Vec<wgpu::BindGroupEntry<'_>> {
+    list.into_iter()
+        .enumerate()
+        .map(|(i, resource)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource,
+        })
+        .collect()
+}
+
+fn render_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    state: &wgpu::TextureView,
+    uniform: &wgpu::Buffer,
+) -> wgpu::BindGroup {
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("water::simulation"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(state),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: buffer_binding(uniform, 0, std::mem::size_of::<GpuSim>()),
+            },
+        ],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_time_step_keeps_the_courant_number() {
+        // 6 m/s on 1 m cells: 12 steps would do, at least 60 are taken.
+        assert_eq!(time_step(6.0, 1.0), (60, 6.0));
+        // 50 m/s on 10 cm cells: 1000 steps, Courant 0.5.
+        let (steps, speed) = time_step(50.0, 0.1);
+        assert_eq!((steps, speed), (1000, 50.0));
+        assert!(speed / steps as f32 / 0.1 <= COURANT + 1e-6);
+        // Too small cells: the speed is lowered, never the stability.
+        let (steps, speed) = time_step(50.0, 0.001);
+        assert_eq!(steps, MAX_STEPS_PER_SECOND);
+        assert!(speed / steps as f32 / 0.001 <= COURANT + 1e-6 && speed < 50.0);
+    }
+
+    #[test]
+    fn rain_is_seeded_and_has_its_rate() {
+        let rect = [0.0, 0.0, 100.0, 100.0];
+        let dt = 1.0 / 60.0;
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let mut total = 0usize;
+        for step in 0..600 {
+            a.clear();
+            b.clear();
+            rain_drops(7, step, 0.5, rect, dt, 0.3, &mut a);
+            rain_drops(7, step, 0.5, rect, dt, 0.3, &mut b);
+            assert_eq!(a, b, "same seed and step, same drops");
+            total += a.len();
+            assert!(
+                a.iter()
+                    .all(|d| (0.0..=100.0).contains(&d[0]) && (0.0..=100.0).contains(&d[1]))
+            );
+        }
+        // 0.5 drops per second per m² over 10,000 m² for 10 s: 50,000 drops.
+        assert!((total as f32 - 50_000.0).abs() < 1500.0, "{total}");
+        let mut c = Vec::new();
+        rain_drops(8, 5, 0.5, rect, dt, 0.3, &mut c);
+        rain_drops(7, 5, 0.5, rect, dt, 0.3, &mut a);
+        assert_ne!(a, c, "another seed, other drops");
+    }
+
+    #[test]
+    fn the_area_follows_the_scene_or_the_parameters() {
+        let b = Aabb::new(Vec3::new(-10.0, -1.0, -20.0), Vec3::new(10.0, 2.0, 20.0));
+        let p = WaterParams::default();
+        assert_eq!(sim_rect(&p, Some(b), false), [-10.0, -20.0, 10.0, 20.0]);
+        assert_eq!(sim_rect(&p, Some(b), true), [-20.0, -40.0, 20.0, 40.0]);
+        let r = WaterParams {
+            sim_area: SimArea::Rect([1.0, 2.0, 3.0, 4.0]),
+            ..p
+        };
+        assert_eq!(sim_rect(&r, Some(b), true), [1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(sim_rect(&p, None, false), [-32.0, -32.0, 32.0, 32.0]);
+    }
+
+    #[test]
+    fn disturbances_are_checked() {
+        assert!(Disturbance::at(1.0, 2.0, 0.5).validate().is_ok());
+        let bad = Disturbance {
+            radius: 0.0,
+            ..Disturbance::at(0.0, 0.0, 0.0)
+        };
+        assert!(bad.validate().unwrap_err().contains("radius"));
+        let bad = Disturbance {
+            time_seconds: f32::NAN,
+            ..Disturbance::at(0.0, 0.0, 0.0)
+        };
+        assert!(bad.validate().unwrap_err().contains("time"));
+    }
+}

@@ -1,0 +1,33 @@
+// The simulation's walls and wave speeds, from a top-down orthographic
+// depth pass of the scene (needs sim_common.wgsl before it): where the
+// ground rises above the water a cell is a wall (c = 0); elsewhere waves run
+// at the deep-water speed, or, with shallow water on, at
+// min(speed, sqrt(g * depth)). Where the ground pass saw nothing the water
+// is deep.
+
+@group(0) @binding(1) var ground_depth: texture_depth_2d;
+@group(0) @binding(2) var speed_out: texture_storage_2d<rgba32float, write>;
+
+const GRAVITY: f32 = 9.81;
+
+@compute @workgroup_size(8, 8)
+fn ground(@builtin(global_invocation_id) id: vec3<u32>) {
+    let n = i32(sim.grid.x);
+    let p = vec2<i32>(id.xy);
+    if (any(p >= vec2<i32>(n))) {
+        return;
+    }
+    // The ground pass looks down with +z of the texture along +z of the world.
+    let d = textureLoad(ground_depth, p, 0);
+    let top = sim.ground.x;
+    let bottom = sim.ground.y;
+    let ground_height = mix(top, bottom, d);
+    let nothing = d >= 1.0;
+    let depth = select(sim.waves.w - ground_height, 1e6, nothing);
+    let c = sim.waves.x;
+    let shallow_c = min(c, sqrt(GRAVITY * max(depth, 0.0)));
+    let speed = select(c, shallow_c, sim.waves.z > 0.5);
+    // At or above the water: a wall.
+    let c2 = select(speed * speed, 0.0, depth <= 0.0);
+    textureStore(speed_out, p, vec4<f32>(c2, depth, 0.0, 0.0));
+}
