@@ -8,6 +8,8 @@
 //!    prepared, encoded, submitted and waited for.
 //! 2. The CPU side of a frame: `prepare` + recording the passes + `finish`.
 //! 3. The built-in terrain at 64k, 256k, 1M and 4M triangles.
+//! 4. The wave simulation: its steps' GPU time at 256² and 512² cells, and
+//!    the frame with ripples running against the calm frame, in turns.
 
 use std::time::Instant;
 use water_core::terrain::{TerrainOptions, terrain_scene};
@@ -305,6 +307,63 @@ fn triangle_series(ctx: &GpuContext, frames: usize) {
     }
 }
 
+/// The frame with the simulation moving (a push at the start, then a step
+/// or more per frame) against the calm frame, and the steps' GPU time.
+fn simulation(ctx: &GpuContext, frames: usize) {
+    use water_core::Disturbance;
+    let scene = builtin_scene();
+    let camera = scene.default_camera(55.0);
+    println!("\nWave simulation, built-in scene, 1280x720, {frames} frames each:");
+    println!("| cells | steps per frame | calm ms | simulating ms | simulating / calm | simulation GPU ms |");
+    println!("|---|---|---|---|---|---|");
+    for cells in [256u32, 512] {
+        let params = WaterParams {
+            sim_resolution: cells,
+            ..WaterParams::default()
+        };
+        let mut calm = HeadlessRenderer::new(ctx, &scene, 1280, 720).expect("renderer");
+        let mut moving = HeadlessRenderer::new(ctx, &scene, 1280, 720).expect("renderer");
+        moving.renderer.set_tuning(RenderTuning {
+            gpu_timestamps: true,
+            ..RenderTuning::default()
+        });
+        moving
+            .renderer
+            .push_disturbance(Disturbance::at(0.0, -12.0, 0.0))
+            .expect("push");
+        let (mut t_calm, mut t_moving, mut gpu) = (Vec::new(), Vec::new(), Vec::new());
+        let mut steps = 0;
+        for i in 0..frames + 3 {
+            let frame = Frame {
+                camera,
+                params,
+                time_seconds: 1.0 + i as f32 / 60.0,
+                view: DebugView::Final,
+            };
+            for (r, times) in [(&mut calm, &mut t_calm), (&mut moving, &mut t_moving)] {
+                let start = Instant::now();
+                r.render(ctx, &frame).expect("frame");
+                if i >= 3 {
+                    times.push(start.elapsed().as_secs_f64() * 1e3);
+                }
+            }
+            steps = moving.renderer.simulation_steps_last_frame();
+            if i >= 3
+                && let Some(ms) = moving.renderer.pass_timings().and_then(|t| t.simulation_ms)
+            {
+                gpu.push(f64::from(ms));
+            }
+        }
+        let (c, m) = (percentile(&mut t_calm, 0.5), percentile(&mut t_moving, 0.5));
+        let g = if gpu.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{:.2}", percentile(&mut gpu, 0.5))
+        };
+        println!("| {cells}² | {steps} | {c:.2} | {m:.2} | {:.2}x | {g} |", m / c);
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |name: &str| {
@@ -332,6 +391,7 @@ fn main() {
     println!("adapter: {}", ctx.adapter_description());
     frame_tables(&ctx, &sizes, frames);
     cpu_side(&ctx, frames.max(50));
+    simulation(&ctx, frames);
     if !args.iter().any(|a| a == "--no-series") {
         triangle_series(&ctx, series_frames);
     }

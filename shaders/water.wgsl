@@ -329,6 +329,7 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     color = select(color, vec3<f32>(min(water_depth / 10.0, 1.0)), (view_mode > 1.5) & (view_mode < 2.5));
     color = select(color, n * 0.5 + 0.5, (view_mode > 2.5) & (view_mode < 3.5));
     let height_grey = clamp(0.5 + 0.5 * sim.x / max(water_sim.ground.z, 1e-6), 0.0, 1.0);
+    // (ground.z: a quarter of the strongest push, so spreading rings still show.)
     color = select(color, vec3<f32>(height_grey), view_mode > 3.5);
     return vec4<f32>(encode_output(color), 1.0);
 }

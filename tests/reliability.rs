@@ -257,6 +257,7 @@ fn field_at(field: &str, value: f32) -> WaterParams {
     let mut json = serde_json::to_value(WaterParams::default()).unwrap();
     json[field] = match json[field] {
         serde_json::Value::Array(_) => serde_json::json!([value, value, value]),
+        serde_json::Value::Number(ref n) if n.is_u64() => serde_json::json!(value as u64),
         _ => serde_json::json!(value),
     };
     serde_json::from_value(json).unwrap()
@@ -291,6 +292,7 @@ fn every_parameter_at_its_limits_keeps_the_frame_finite() {
             let v = if pick == 0 { min } else { max };
             json[field] = match json[field] {
                 serde_json::Value::Array(_) => serde_json::json!([v, v.max(0.01), v]),
+                serde_json::Value::Number(ref n) if n.is_u64() => serde_json::json!(v as u64),
                 _ => serde_json::json!(v),
             };
         }

@@ -22,7 +22,7 @@ pub enum DebugView {
     /// The rippled water normal as RGB (`n * 0.5 + 0.5`).
     Normals,
     /// The simulated height as grey: mid grey is the calm surface, white and
-    /// black twice the strongest push above and below it.
+    /// black a quarter of the strongest push above and below it.
     Height,
 }
 

@@ -123,7 +123,8 @@ pub struct GpuSim {
     /// waves slow in shallow water, w: water height.
     pub waves: [f32; 4],
     /// x, y: the ground pass's top and bottom heights, z: the height the
-    /// height view shows as white, w: 1 when the simulation has moved.
+    /// height view shows as white (a quarter of the strongest push), w: 1
+    /// when the simulation has moved.
     pub ground: [f32; 4],
 }
 

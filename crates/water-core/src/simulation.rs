@@ -64,12 +64,12 @@ pub struct Disturbance {
 }
 
 impl Disturbance {
-    /// A push of the default size (1.5 m wide, 0.5 m deep) at a point and time.
+    /// A push of the default size (3 m wide, 0.5 m deep) at a point and time.
     pub fn at(x: f32, z: f32, time_seconds: f32) -> Self {
         Self {
             x,
             z,
-            radius: 1.5,
+            radius: 3.0,
             strength: 0.5,
             time_seconds,
         }

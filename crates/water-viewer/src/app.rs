@@ -2,7 +2,7 @@
 
 use crate::orbit::Orbit;
 use crate::presets;
-use crate::view3d::{ViewResources, ViewStatus, WaterCallback};
+use crate::view3d::{ViewResources, ViewStatus, WaterCallback, WaterInbox};
 use egui::{Color32, RichText, Slider};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -45,6 +45,15 @@ pub struct WaterApp {
     gpu_times: VecDeque<water_core::PassTimings>,
     screenshot: Option<(PathBuf, u64)>,
     setup_error: Option<String>,
+    /// Pushes and resets for the renderer, taken with the next painted frame.
+    inbox: Arc<Mutex<WaterInbox>>,
+    /// Size of the pushes a click makes.
+    pub push_radius: f32,
+    pub push_strength: f32,
+    /// Whether the primary drag in progress pushes the water (it started on it).
+    pushing: bool,
+    /// Where and when the last push of a drag landed.
+    last_push: Option<(glam::Vec2, f64)>,
 }
 
 fn sun_angles(dir: [f32; 3]) -> (f32, f32) {
@@ -70,13 +79,21 @@ impl WaterApp {
             .unwrap_or_else(|| scene.default_camera(crate::setup::DEFAULT_FOV_DEG));
         let orbit = Orbit::from_camera(&camera);
         let status = Arc::new(Mutex::new(ViewStatus::default()));
+        let inbox = Arc::new(Mutex::new(WaterInbox::default()));
         let mut adapter = String::from("no wgpu device");
         let mut setup_error = None;
         match &cc.wgpu_render_state {
             Some(rs) => {
                 let info = rs.adapter.get_info();
                 adapter = format!("{} ({:?})", info.name, info.backend);
-                match ViewResources::new(&rs.device, &rs.queue, rs.target_format, &scene, status.clone()) {
+                match ViewResources::new(
+                    &rs.device,
+                    &rs.queue,
+                    rs.target_format,
+                    &scene,
+                    status.clone(),
+                    inbox.clone(),
+                ) {
                     Ok(res) => {
                         rs.renderer.write().callback_resources.insert(res);
                     }
@@ -111,6 +128,55 @@ impl WaterApp {
             gpu_times: VecDeque::with_capacity(60),
             screenshot: options.screenshot,
             setup_error,
+            inbox,
+            push_radius: 3.0,
+            push_strength: 0.5,
+            pushing: false,
+            last_push: None,
+        }
+    }
+
+    /// Where the ray through a point of the 3D view meets the water plane,
+    /// if in front of the camera.
+    pub fn water_point(&self, rect: egui::Rect, pos: egui::Pos2) -> Option<glam::Vec2> {
+        let camera = self.orbit.camera(&self.bounds);
+        let m = camera.clip_from_world(rect.width() / rect.height().max(1.0)).inverse();
+        let ndc_x = 2.0 * (pos.x - rect.min.x) / rect.width() - 1.0;
+        let ndc_y = 1.0 - 2.0 * (pos.y - rect.min.y) / rect.height();
+        let near = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 0.0));
+        let far = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 1.0));
+        let dir = far - near;
+        let h = self.params.water_height;
+        if dir.y.abs() < 1e-9 {
+            return None;
+        }
+        let t = (h - near.y) / dir.y;
+        (t > 0.0 && t.is_finite()).then(|| {
+            let p = near + dir * t;
+            glam::Vec2::new(p.x, p.z)
+        })
+    }
+
+    /// Pushes the water at a point now (with the next frame).
+    pub fn push_water(&mut self, at: glam::Vec2) {
+        let d = water_core::Disturbance {
+            x: at.x,
+            z: at.y,
+            radius: self.push_radius,
+            strength: self.push_strength,
+            time_seconds: self.time as f32,
+        };
+        if let Ok(mut inbox) = self.inbox.lock() {
+            inbox.pushes.push(d);
+        }
+        self.last_push = Some((at, self.time));
+    }
+
+    /// Clears the pushes and the simulated water with the next frame.
+    pub fn reset_water(&mut self) {
+        if let Ok(mut inbox) = self.inbox.lock() {
+            inbox.pushes.clear();
+            inbox.reset = true;
         }
     }
 
@@ -149,6 +215,8 @@ impl WaterApp {
                 self.params.water_height = self.defaults.water_height;
                 self.default_orbit = Orbit::from_camera(&scene.default_camera(self.orbit.fov_y_degrees));
                 self.orbit = self.default_orbit;
+                // Pushes on the old scene's water mean nothing on the new one.
+                self.reset_water();
                 if let Some(rs) = frame.wgpu_render_state()
                     && let Some(res) = rs.renderer.write().callback_resources.get_mut::<ViewResources>()
                 {
@@ -229,6 +297,33 @@ impl WaterApp {
             Self::slider(ui, &mut p.wave_length, "wave_length", "Wave length", " m");
             Self::slider(ui, &mut p.wave_steepness, "wave_steepness", "Wave steepness", "");
         });
+        egui::CollapsingHeader::new("Simulation")
+            .default_open(true)
+            .show(ui, |ui| {
+                ui.add(
+                    egui::Label::new(
+                        RichText::new(
+                            "Left-drag on the water pushes it; right-drag orbits (or left-drag off the water); middle- or shift-drag pans.",
+                        )
+                        .small(),
+                    )
+                    .wrap_mode(egui::TextWrapMode::Wrap),
+                );
+                let p = &mut self.params;
+                Self::slider(ui, &mut p.sim_wave_speed, "sim_wave_speed", "Simulated wave speed", " m/s");
+                Self::slider(ui, &mut p.sim_damping, "sim_damping", "Simulation damping", " /s");
+                ui.add(Slider::new(&mut p.sim_resolution, 64..=1024).text("Simulation cells").suffix(" per side"));
+                ui.checkbox(&mut p.sim_shallow_water, "Shallow water slows waves");
+                Self::slider(ui, &mut p.rain_rate, "rain_rate", "Rain", " drops/s/m²");
+                ui.horizontal(|ui| {
+                    ui.add(egui::DragValue::new(&mut p.rain_seed).prefix("rain seed "));
+                });
+                ui.add(Slider::new(&mut self.push_radius, 0.2..=10.0).text("Push radius").suffix(" m"));
+                ui.add(Slider::new(&mut self.push_strength, -2.0..=2.0).text("Push strength").suffix(" m"));
+                if ui.button("Reset water").clicked() {
+                    self.reset_water();
+                }
+            });
         egui::CollapsingHeader::new("Ripples")
             .default_open(true)
             .show(ui, |ui| {
@@ -492,11 +587,12 @@ impl WaterApp {
                 }
             };
             ui.label(format!(
-                "GPU ms (mean of {n}): reflection {}, refraction {}, scene {}, water {}",
+                "GPU ms (mean of {n}): reflection {}, refraction {}, scene {}, water {}, simulation {}",
                 avg(|t| t.reflection_ms),
                 avg(|t| t.refraction_ms),
                 avg(|t| t.scene_ms),
                 avg(|t| t.water_ms),
+                avg(|t| t.simulation_ms),
             ));
         }
         if let Some(st) = status.stats {
@@ -524,11 +620,34 @@ impl WaterApp {
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let shift = ui.input(|i| i.modifiers.shift);
         let delta = response.drag_delta();
-        if response.dragged_by(egui::PointerButton::Primary) && !shift {
-            self.orbit.rotate(delta.x, delta.y);
-        } else if response.dragged_by(egui::PointerButton::Secondary)
-            || (response.dragged_by(egui::PointerButton::Primary) && shift)
+        let pointer = response.interact_pointer_pos();
+        let primary_down = ui.input(|i| i.pointer.primary_down());
+        // A press on the water pushes it, and so does every step of a drag
+        // that started there; a drag started elsewhere orbits.
+        if response.is_pointer_button_down_on() && primary_down && !shift {
+            let on_water = pointer.and_then(|p| self.water_point(rect, p));
+            if ui.input(|i| i.pointer.primary_pressed()) {
+                self.pushing = on_water.is_some();
+                self.last_push = None;
+            }
+            if self.pushing {
+                if let Some(at) = on_water {
+                    let far_enough = self
+                        .last_push
+                        .is_none_or(|(last, t)| last.distance(at) > self.push_radius * 0.5 || self.time - t > 0.1);
+                    if far_enough {
+                        self.push_water(at);
+                    }
+                }
+            }
+        } else if !primary_down {
+            self.pushing = false;
+        }
+        if response.dragged_by(egui::PointerButton::Primary) && !shift && !self.pushing
+            || response.dragged_by(egui::PointerButton::Secondary) && !shift
         {
+            self.orbit.rotate(delta.x, delta.y);
+        } else if response.dragged_by(egui::PointerButton::Middle) || (response.dragged() && shift) {
             self.orbit.pan(delta.x, delta.y, rect.height());
         }
         if response.hovered() {
@@ -564,7 +683,9 @@ impl eframe::App for WaterApp {
         }
         self.frame_times.push_back(dt);
         if self.playing {
-            self.time += (dt * self.speed) as f64;
+            // A stalled frame (a window hidden for a while) moves the clock by at most
+            // a quarter second, so the simulation never has hours to catch up on.
+            self.time += (dt.min(0.25) * self.speed) as f64;
             ui.ctx().request_repaint();
         }
         let dropped: Vec<PathBuf> = ui.input(|i| {

@@ -59,6 +59,10 @@ pub struct RenderArgs {
     pub time: f32,
     pub view: DebugView,
     pub frames: Option<u32>,
+    /// `--drop`: pushes on the water, simulated from time 0.
+    pub drops: Vec<water_core::Disturbance>,
+    /// `--rain`: drops per second per square metre.
+    pub rain: Option<f32>,
 }
 
 pub const RENDER_HELP: &str = "\
@@ -76,8 +80,14 @@ OPTIONS:
     --eye X,Y,Z         camera position (default: framed from the scene)
     --target X,Y,Z      point the camera looks at (default: framed from the scene)
     --fov-deg DEGREES   vertical field of view, 1..170 (default: 55)
-    --view VIEW         final | scene | reflection | refraction | fresnel | depth | normals
-                        (default: final)
+    --view VIEW         final | scene | reflection | refraction | fresnel | depth | normals | height
+                        (default: final; height: the simulated surface as grey)
+    --drop X,Z[,RADIUS,STRENGTH[,TIME]]
+                        push the water at (X, Z): RADIUS metres wide (default 3),
+                        STRENGTH metres deep (default 0.5), at TIME seconds (default 0);
+                        repeatable. The frame at --time is the simulation stepped
+                        from 0 with every push
+    --rain RATE         raindrops per second per square metre (default: the parameters')
     --frames N          render N frames, time advancing 1/60 s each, waiting for the GPU
                         each frame; write the last and print one JSON line with
                         frames, width, height, view, median_ms, p95_ms, adapter
@@ -152,6 +162,27 @@ pub fn parse_scene_flag<'a>(
     Ok(true)
 }
 
+/// `X,Z[,RADIUS,STRENGTH[,TIME]]`.
+pub fn parse_drop(s: &str) -> Result<water_core::Disturbance, CliError> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if !(2..=5).contains(&parts.len()) || parts.len() == 3 {
+        return Err(CliError::Input(format!(
+            "--drop: expected X,Z or X,Z,RADIUS,STRENGTH or X,Z,RADIUS,STRENGTH,TIME, got `{s}`"
+        )));
+    }
+    let n = |i: usize| number("--drop", parts[i]);
+    let mut d = water_core::Disturbance::at(n(0)?, n(1)?, 0.0);
+    if parts.len() >= 4 {
+        d.radius = n(2)?;
+        d.strength = n(3)?;
+    }
+    if parts.len() == 5 {
+        d.time_seconds = n(4)?;
+    }
+    d.validate().map_err(|e| CliError::Input(format!("--drop: {e}")))?;
+    Ok(d)
+}
+
 /// `Ok(None)` means help was asked for.
 pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
     let mut r = RenderArgs {
@@ -161,6 +192,8 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
         time: 0.0,
         view: DebugView::Final,
         frames: None,
+        drops: Vec::new(),
+        rain: None,
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
@@ -182,6 +215,14 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
                         names.join(", ")
                     ))
                 })?;
+            }
+            "--drop" => r.drops.push(parse_drop(value(flag, &mut it)?)?),
+            "--rain" => {
+                let v = number(flag, value(flag, &mut it)?)?;
+                if !(0.0..=20.0).contains(&v) {
+                    return Err(CliError::Input(format!("--rain: {v} is out of range 0..=20")));
+                }
+                r.rain = Some(v);
             }
             "--frames" => {
                 let v = value(flag, &mut it)?;
@@ -214,10 +255,17 @@ mod tests {
     #[test]
     fn parses_every_flag() {
         let r = parse_render(&args(
-            "--out a.png --size 64x32 --time 2.5 --eye 1,2,3 --target 0,0,0 --fov-deg 40 --view fresnel --frames 3 --scene s.obj --params p.json",
+            "--out a.png --size 64x32 --time 2.5 --eye 1,2,3 --target 0,0,0 --fov-deg 40 --view fresnel --frames 3 --scene s.obj --params p.json --drop 1,2 --drop 3,4,2,0.25,1.5 --rain 0.5",
         ))
         .unwrap()
         .unwrap();
+        assert_eq!(r.drops.len(), 2);
+        assert_eq!((r.drops[0].x, r.drops[0].z, r.drops[0].radius), (1.0, 2.0, 3.0));
+        assert_eq!(
+            (r.drops[1].radius, r.drops[1].strength, r.drops[1].time_seconds),
+            (2.0, 0.25, 1.5)
+        );
+        assert_eq!(r.rain, Some(0.5));
         assert_eq!(r.size, (64, 32));
         assert_eq!(r.view, DebugView::Fresnel);
         assert_eq!(r.frames, Some(3));
@@ -237,6 +285,11 @@ mod tests {
             ("--time", "--time needs a value"),
             ("--frames 0", "--frames"),
             ("--fov-deg 500", "--fov-deg"),
+            ("--drop 1", "--drop: expected X,Z"),
+            ("--drop 1,2,3", "--drop: expected X,Z"),
+            ("--drop 1,2,0,0.5", "--drop: disturbance radius"),
+            ("--drop 1,2,1,1,-3", "--drop: disturbance time"),
+            ("--rain 50", "--rain"),
             ("--bogus", "unknown option `--bogus`"),
         ] {
             let e = parse_render(&args(input)).unwrap_err();

@@ -7,7 +7,10 @@ use water_core::{Frame, GpuContext, HeadlessOptions, HeadlessRenderer};
 
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let scene = setup::load_scene(&args.common)?;
-    let params = setup::load_params(&args.common, &scene)?;
+    let mut params = setup::load_params(&args.common, &scene)?;
+    if let Some(rain) = args.rain {
+        params.rain_rate = rain;
+    }
     let camera = setup::camera(&args.common, &scene)?;
     let [dudv, normal] = setup::load_maps(&args.common)?;
     let ctx = GpuContext::new(&HeadlessOptions::default())?;
@@ -19,6 +22,9 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     if let Some(img) = &normal {
         r.renderer.set_normal_map(&ctx.device, &ctx.queue, img);
     }
+    r.renderer
+        .set_disturbances(&args.drops)
+        .map_err(|e| CliError::Input(format!("--drop: {e}")))?;
     let frames = args.frames.unwrap_or(1);
     let mut times_ms = Vec::with_capacity(frames as usize);
     for i in 0..frames {

@@ -26,6 +26,19 @@ pub struct ViewStatus {
     pub gpu: Option<water_core::PassTimings>,
     /// Draw calls and triangles of the last frame, per pass.
     pub stats: Option<water_core::FrameStats>,
+    /// Pushes on the water so far.
+    pub pushes: usize,
+    /// Simulation steps of the last frame.
+    pub sim_steps: u64,
+}
+
+/// What the UI asks of the water besides the frame: pushes made since the
+/// last painted frame, and a reset. Shared, so nothing is lost when a frame
+/// is laid out but not painted.
+#[derive(Debug, Default)]
+pub struct WaterInbox {
+    pub pushes: Vec<water_core::Disturbance>,
+    pub reset: bool,
 }
 
 /// Lives in egui-wgpu's callback resources for the whole run.
@@ -38,6 +51,7 @@ pub struct ViewResources {
     blit_bind_group: wgpu::BindGroup,
     pending_scene: Option<Scene>,
     status: Arc<Mutex<ViewStatus>>,
+    inbox: Arc<Mutex<WaterInbox>>,
 }
 
 fn create_target(device: &wgpu::Device, size: (u32, u32)) -> wgpu::Texture {
@@ -67,6 +81,7 @@ impl ViewResources {
         egui_format: wgpu::TextureFormat,
         scene: &Scene,
         status: Arc<Mutex<ViewStatus>>,
+        inbox: Arc<Mutex<WaterInbox>>,
     ) -> Result<Self, water_core::RenderError> {
         let size = (64, 64);
         let mut renderer = WaterRenderer::new(device, queue, &WaterRendererDescriptor::new(VIEW_FORMAT, size))?;
@@ -92,6 +107,7 @@ impl ViewResources {
             blit_bind_group,
             pending_scene: None,
             status,
+            inbox,
         })
     }
 
@@ -145,6 +161,18 @@ impl CallbackTrait for WaterCallback {
         if (res.target.width(), res.target.height()) != self.size {
             result = res.resize(device, self.size);
         }
+        let (pushes, reset) = match res.inbox.lock() {
+            Ok(mut inbox) => (std::mem::take(&mut inbox.pushes), std::mem::take(&mut inbox.reset)),
+            Err(_) => (Vec::new(), false),
+        };
+        if reset {
+            res.renderer.clear_disturbances();
+        }
+        for d in pushes {
+            if let Err(e) = res.renderer.push_disturbance(d) {
+                result = result.and(Err(e));
+            }
+        }
         let result = result.and_then(|_| res.renderer.prepare(device, queue, &self.frame, &mut res.scene));
         let ok = result.is_ok();
         if ok {
@@ -159,6 +187,8 @@ impl CallbackTrait for WaterCallback {
                 s.size = self.size;
                 s.gpu = res.renderer.pass_timings();
                 s.stats = Some(res.renderer.frame_stats(|p| res.scene.pass_stats(p)));
+                s.pushes = res.renderer.disturbances().len();
+                s.sim_steps = res.renderer.simulation_steps_last_frame();
             }
         }
         Vec::new()

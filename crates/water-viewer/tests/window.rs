@@ -236,3 +236,42 @@ fn default_window_matches_its_snapshot() {
             .max_failed_pixels(2000),
     );
 }
+
+/// A click on the lake pushes the water: half a second later the view
+/// around the click differs from the same moment without the click, and
+/// far from it (the sky) it does not.
+#[test]
+fn clicking_the_water_makes_ripples_around_the_click() {
+    let (Some(mut clicked), Some(mut calm)) = (harness(), harness()) else {
+        return;
+    };
+    // Low in the 3D view: the lake in front of the camera.
+    let at = egui::pos2(SIZE[0] - 120.0, SIZE[1] * 0.82);
+    clicked.hover_at(at);
+    clicked.drag_at(at);
+    clicked.run_steps(2);
+    clicked.drop_at(at);
+    clicked.run_steps(2);
+    view_pixels(&mut clicked);
+    assert_eq!(clicked.state().status().pushes, 1, "the click pushed the water once");
+    for h in [&mut clicked, &mut calm] {
+        h.state_mut().time += 0.5;
+        h.run_steps(3);
+    }
+    assert!(clicked.state().status().sim_steps > 0 || clicked.state().status().pushes == 1);
+    let (a, b) = (view_pixels(&mut clicked), view_pixels(&mut calm));
+    let region =
+        |img: &image::RgbaImage, y0: u32, y1: u32| image::imageops::crop_imm(img, 40, y0, 160, y1 - y0).to_image();
+    let (y, h) = ((SIZE[1] * 0.82) as u32, img_height(&a));
+    let near = mean_diff(
+        &region(&a, y - 40, (y + 40).min(h)),
+        &region(&b, y - 40, (y + 40).min(h)),
+    );
+    let sky = mean_diff(&region(&a, 0, 30), &region(&b, 0, 30));
+    println!("around the click: {near:.3}, in the sky: {sky:.3}");
+    assert!(near > 1.0 && sky < near / 10.0, "near {near}, sky {sky}");
+}
+
+fn img_height(img: &image::RgbaImage) -> u32 {
+    img.height()
+}
