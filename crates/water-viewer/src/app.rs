@@ -630,14 +630,14 @@ impl WaterApp {
                 self.pushing = on_water.is_some();
                 self.last_push = None;
             }
-            if self.pushing {
-                if let Some(at) = on_water {
-                    let far_enough = self
-                        .last_push
-                        .is_none_or(|(last, t)| last.distance(at) > self.push_radius * 0.5 || self.time - t > 0.1);
-                    if far_enough {
-                        self.push_water(at);
-                    }
+            if self.pushing
+                && let Some(at) = on_water
+            {
+                let far_enough = self
+                    .last_push
+                    .is_none_or(|(last, t)| last.distance(at) > self.push_radius * 0.5 || self.time - t > 0.1);
+                if far_enough {
+                    self.push_water(at);
                 }
             }
         } else if !primary_down {
