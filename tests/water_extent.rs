@@ -99,6 +99,22 @@ fn a_model_floats_in_open_water_that_fades_into_the_horizon() {
     // The same scene with the water cut at its bounds: beyond the edge, the sky's ground.
     let (cut, extent) = render_from(&ctx, &scene, WaterExtent::Scene, camera);
     cut.save(out_dir().join("extent-scene.png")).ok();
+    // Some 10 degrees under the horizon: open water mirrors the blue sky;
+    // where the water ends short of it (cut at the model's bounds) the sky's
+    // lower half is grey ground.
+    let (open, ground) = (
+        mean_color(&img, 0, horizon + 30, W / 4, horizon + 34),
+        mean_color(&cut, 0, horizon + 30, W / 4, horizon + 34),
+    );
+    println!("under the horizon: {open:?} with open water, {ground:?} cut at the bounds");
+    assert!(open[2] > open[0] + 30.0, "distant water is blue: {open:?}");
+    assert!(ground[2] < ground[0] + 12.0, "ground is grey: {ground:?}");
+    // Between the surface's faded end and the horizon line the sky itself
+    // shows distant water (the sky mirrored), not the ground of a cut lake.
+    let band = |i: &image::RgbaImage| image::imageops::crop_imm(i, 0, horizon + 6, W / 4, 6).to_image();
+    let between = mean_diff(&band(&img), &band(&cut), 0, 0, W / 4, 6);
+    println!("just under the horizon, open water against ground: {between:.2}");
+    assert!(between > 5.0, "{between}");
     assert!(extent[2] - extent[0] < 2.0 * scene.bounds.size().x, "{extent:?}");
     let differing = img.pixels().zip(cut.pixels()).filter(|(a, b)| a != b).count();
     assert!(

@@ -115,3 +115,20 @@ pub fn check_size(device: &wgpu::Device, width: u32, height: u32) -> Result<(), 
     }
     Ok(())
 }
+
+/// Why a headless device or frame failed.
+#[derive(Debug, thiserror::Error)]
+pub enum HeadlessError {
+    #[error("no GPU adapter found{0}")]
+    NoAdapter(String),
+    #[error("could not create the GPU device: {0}")]
+    Device(String),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    #[error("GPU device lost: {0}")]
+    DeviceLost(String),
+    #[error("reading the frame back failed: {0}")]
+    Readback(String),
+}

@@ -6,27 +6,15 @@ use crate::renderer::{WaterRenderer, WaterRendererDescriptor};
 use crate::scene::Scene;
 use crate::stats::FrameStats;
 use crate::view::SceneDrawer;
+
+use crate::readback::read_texture_bytes;
+pub use crate::readback::{create_target, read_texture, read_texture_floats};
 use std::sync::{Arc, Mutex};
 
 /// Format of headless output images.
 pub const HEADLESS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
-/// Why a headless device or frame failed.
-#[derive(Debug, thiserror::Error)]
-pub enum HeadlessError {
-    #[error("no GPU adapter found{0}")]
-    NoAdapter(String),
-    #[error("could not create the GPU device: {0}")]
-    Device(String),
-    #[error(transparent)]
-    Render(#[from] crate::frame::RenderError),
-    #[error("GPU error: {0}")]
-    Gpu(String),
-    #[error("GPU device lost: {0}")]
-    DeviceLost(String),
-    #[error("reading the frame back failed: {0}")]
-    Readback(String),
-}
+pub use crate::frame::HeadlessError;
 
 /// Which adapter to use.
 #[derive(Clone, Debug, Default)]
@@ -237,24 +225,6 @@ impl HeadlessRenderer {
     }
 }
 
-/// A texture frames can be rendered into and read back from.
-pub fn create_target(device: &wgpu::Device, format: wgpu::TextureFormat, (width, height): (u32, u32)) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("water::headless target"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    })
-}
-
 /// Prepares, records and submits one frame of any scene (an app's
 /// [`SceneDrawer`] or a [`MeshScene`]) into `target`, and waits for it.
 pub fn render_scene(
@@ -273,94 +243,6 @@ pub fn render_scene(
         ctx.queue.submit([encoder.finish()]);
         ctx.wait()
     })
-}
-
-/// Copies an RGBA8 texture (with `COPY_SRC` usage) back to the CPU, waiting
-/// for the GPU. Handles the 256-byte row alignment of any width.
-pub fn read_texture(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    texture: &wgpu::Texture,
-) -> Result<image::RgbaImage, HeadlessError> {
-    let pixels = read_texture_bytes(device, queue, texture, 4)?;
-    image::RgbaImage::from_raw(texture.width(), texture.height(), pixels)
-        .ok_or_else(|| HeadlessError::Readback("short buffer".into()))
-}
-
-/// Copies an `Rgba32Float` texture (with `COPY_SRC` usage) back to the CPU,
-/// waiting for the GPU.
-pub fn read_texture_floats(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    texture: &wgpu::Texture,
-) -> Result<Vec<[f32; 4]>, HeadlessError> {
-    if texture.format() != wgpu::TextureFormat::Rgba32Float {
-        return Err(HeadlessError::Readback(format!(
-            "{:?} is not Rgba32Float",
-            texture.format()
-        )));
-    }
-    let bytes = read_texture_bytes(device, queue, texture, 16)?;
-    Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes))
-}
-
-/// The rows of a texture of `bytes_per_pixel`, without row padding.
-fn read_texture_bytes(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    texture: &wgpu::Texture,
-    bytes_per_pixel: u32,
-) -> Result<Vec<u8>, HeadlessError> {
-    let (width, height) = (texture.width(), texture.height());
-    let row = width * bytes_per_pixel;
-    let padded_row = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("water::readback"),
-        size: padded_row as u64 * height as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&Default::default());
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &readback,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded_row),
-                rows_per_image: Some(height),
-            },
-        },
-        texture.size(),
-    );
-    queue.submit([encoder.finish()]);
-    let slice = readback.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| HeadlessError::Gpu(e.to_string()))?;
-    rx.recv()
-        .map_err(|e| HeadlessError::Readback(e.to_string()))?
-        .map_err(|e| HeadlessError::Readback(e.to_string()))?;
-    let mut pixels = Vec::with_capacity((row * height) as usize);
-    {
-        let data = slice
-            .get_mapped_range()
-            .map_err(|e| HeadlessError::Readback(e.to_string()))?;
-        for padded in data.chunks_exact(padded_row as usize) {
-            pixels.extend_from_slice(&padded[..row as usize]);
-        }
-    }
-    readback.unmap();
-    Ok(pixels)
 }
 
 /// Creates a device, renders one frame of `scene` and returns it as RGBA.

@@ -68,6 +68,7 @@ pub mod obj;
 pub mod oblique;
 pub mod params;
 pub mod pass_views;
+pub mod readback;
 pub mod renderer;
 pub mod scene;
 pub mod shaders;
@@ -100,3 +101,8 @@ pub use simulation::{Disturbance, WaterSimulation};
 pub use stats::{FrameStats, PassStats};
 pub use terrain::builtin_scene;
 pub use view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, ScenePass};
+
+/// The README's Rust examples, compiled as doc tests so they keep building.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeExamples;

@@ -948,7 +948,7 @@ impl WaterSimulation {
     /// along +z.
     pub fn read_state(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<Vec<[f32; 2]>> {
         let g = self.grid.as_ref()?;
-        let texels = crate::headless::read_texture_floats(device, queue, &g.state[self.current]).ok()?;
+        let texels = crate::readback::read_texture_floats(device, queue, &g.state[self.current]).ok()?;
         Some(texels.into_iter().map(|t| [t[0], t[1]]).collect())
     }
 
@@ -956,7 +956,7 @@ impl WaterSimulation {
     /// for tests): `c^2` is 0 on walls.
     pub fn read_speeds(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<Vec<[f32; 2]>> {
         let g = self.grid.as_ref()?;
-        let texels = crate::headless::read_texture_floats(device, queue, &g.speed).ok()?;
+        let texels = crate::readback::read_texture_floats(device, queue, &g.speed).ok()?;
         Some(texels.into_iter().map(|t| [t[0], t[1]]).collect())
     }
 }

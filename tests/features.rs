@@ -1,0 +1,118 @@
+//! Features the other tests leave uncovered, each checked so that taking its
+//! line out of the shader fails here: edge fade, the Blinn-Phong highlight,
+//! total internal reflection from below, and distant open water in the sky.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use water_core::{Camera, DebugView, SpecularModel, WaterParams, builtin_scene};
+
+const W: u32 = 256;
+const H: u32 = 144;
+
+/// Mean absolute difference per channel over the outer band of the image.
+fn border_diff(a: &image::RgbaImage, b: &image::RgbaImage, band: u32) -> f64 {
+    let (mut sum, mut n) = (0.0, 0.0);
+    for (x, y, p) in a.enumerate_pixels() {
+        if x < band || y < band || x >= W - band || y >= H - band {
+            let q = b.get_pixel(x, y);
+            sum += (0..3).map(|c| (p[c] as f64 - q[c] as f64).abs()).sum::<f64>();
+            n += 3.0;
+        }
+    }
+    sum / n
+}
+
+/// Near the edges of the offscreen textures distortion fades out, so the
+/// image there is closer to the undistorted one than without the fade.
+#[test]
+fn edge_fade_calms_the_lookups_at_the_texture_edges() {
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let camera = scene.default_camera(55.0);
+    let shot = |distortion: f32, fade: f32| {
+        let p = WaterParams {
+            distortion_strength: distortion,
+            edge_fade: fade,
+            ..WaterParams::default()
+        };
+        let mut f = frame(camera, p, DebugView::Final);
+        f.time_seconds = 1.25;
+        render(&ctx, &scene, &f, W, H)
+    };
+    let still = shot(0.0, 0.0);
+    let faded = border_diff(&shot(0.2, 0.3), &still, 8);
+    let sharp = border_diff(&shot(0.2, 0.0), &still, 8);
+    println!("distortion at the border: {faded:.3} with edge fade, {sharp:.3} without");
+    assert!(
+        sharp > 0.5 && faded * 2.0 < sharp,
+        "faded {faded}, without fade {sharp}"
+    );
+}
+
+/// Blinn-Phong is a highlight of its own: there, bright, and not Phong's.
+#[test]
+fn blinn_phong_gives_its_own_highlight() {
+    let Some(ctx) = gpu() else { return };
+    let scene = box_scene(&[], true);
+    let camera = Camera {
+        eye: Vec3::new(0.0, 5.0, 10.0),
+        target: Vec3::new(0.0, 0.0, -10.0),
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: 500.0,
+    };
+    let shot = |model: SpecularModel, strength: f32| {
+        let p = WaterParams {
+            specular_model: model,
+            specular_strength: strength,
+            specular_shininess: 100.0,
+            sun_direction: [0.3, 0.35, -1.0],
+            ..calm_params()
+        };
+        render(&ctx, &scene, &frame(camera, p, DebugView::Final), W, H)
+    };
+    let dark = shot(SpecularModel::Blinn, 0.0);
+    let blinn = shot(SpecularModel::Blinn, 2.0);
+    let phong = shot(SpecularModel::Phong, 2.0);
+    let lit = |img: &image::RgbaImage| {
+        img.pixels()
+            .zip(dark.pixels())
+            .filter(|(p, q)| (0..3).map(|c| p[c] as i32 - q[c] as i32).sum::<i32>() > 60)
+            .count()
+    };
+    let (b, p) = (lit(&blinn), lit(&phong));
+    let differ = blinn.pixels().zip(phong.pixels()).filter(|(a, b)| a != b).count();
+    println!("bright pixels: Blinn {b}, Phong {p}; {differ} pixels differ");
+    assert!(b > 10 && p > 10, "both highlights show");
+    assert!(differ > 50, "Blinn's highlight is not Phong's");
+}
+
+/// From under the water, beyond the critical angle the surface mirrors the
+/// water below (total internal reflection): looking along it shows no sky,
+/// looking up through Snell's window does.
+#[test]
+fn beyond_the_critical_angle_the_surface_mirrors_the_deep() {
+    let Some(ctx) = gpu() else { return };
+    let scene = box_scene(&[], true);
+    let p = WaterParams {
+        underwater_fog: 0.02,
+        ..WaterParams::default()
+    };
+    // 3 m under, looking 15 degrees up: the surface ahead meets the view
+    // ray at 75 degrees from its normal, past the critical 48.6.
+    let grazing = Camera {
+        eye: Vec3::new(0.0, -3.0, 20.0),
+        target: Vec3::new(0.0, -3.0 + 10.0 * 15f32.to_radians().tan(), 10.0),
+        fov_y_degrees: 40.0,
+        near: 0.1,
+        far: 500.0,
+    };
+    let img = render(&ctx, &scene, &frame(grazing, p, DebugView::Final), W, H);
+    img.save(out_dir().join("underwater-grazing.png")).ok();
+    let top = mean_color(&img, 0, 0, W, H / 4);
+    println!("the surface at a grazing angle from below: {top:?}");
+    // The mirrored deep is dark; the sky through it would be bright blue.
+    assert!(top[2] < 120.0 && top[0] + top[1] + top[2] < 300.0, "{top:?}");
+}
