@@ -49,9 +49,11 @@
 pub mod blit;
 pub mod camera;
 pub mod culling;
+pub mod gltf_scene;
 pub mod gpu_timer;
 pub mod gpu_types;
 pub mod headless;
+pub mod loader;
 pub mod lod;
 pub mod maps;
 pub mod mirror;
@@ -70,9 +72,10 @@ pub use gpu_timer::PassTimings;
 pub use headless::{
     GpuContext, HEADLESS_FORMAT, HeadlessError, HeadlessOptions, HeadlessRenderer, read_texture, render_image,
 };
+pub use loader::{FsResources, MemoryResources, NoResources, ResourceReader, SceneError, load_scene, load_scene_bytes};
 pub use maps::TextureError;
-pub use obj::{SceneError, load_obj};
+pub use obj::load_obj;
 pub use params::{ClipMode, FresnelModel, OffscreenDetail, ParamsError, SpecularModel, WaterParams};
 pub use renderer::{DebugView, Frame, FrameStats, GpuScene, PassStats, RenderError, RenderTuning, WaterRenderer};
-pub use scene::{Aabb, Scene};
+pub use scene::{Aabb, Scene, WrapMode};
 pub use terrain::builtin_scene;

@@ -2,24 +2,14 @@
 //! colour from MTL `Kd`, `map_Kd`, vertex colours, else by height.
 
 use crate::gpu_types::GpuVertex;
+use crate::loader::{FsResources, ResourceReader, sibling};
 use crate::maps::{TextureError, decode_image};
 use crate::scene::{Aabb, Chunk, Material, Scene, TRIANGLES_PER_CHUNK, split_spatially};
 use crate::terrain::terrain_color;
 use glam::Vec3;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// An OBJ file that cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum SceneError {
-    #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
-    #[error("{path}: not a valid OBJ file: {message}")]
-    Parse { path: String, message: String },
-    #[error("{path}: no triangles to draw (faces with at least 3 valid vertices)")]
-    NoTriangles { path: String },
-    #[error("{path}: {count} vertices exceed the limit of {limit}")]
-    TooLarge { path: String, count: usize, limit: usize },
-}
+pub use crate::loader::SceneError;
 
 /// Most vertices accepted from one file (keeps memory bounded).
 pub const MAX_VERTICES: usize = 1 << 25;
@@ -138,13 +128,18 @@ pub fn load_obj(path: &Path) -> Result<Scene, SceneError> {
         path: shown.clone(),
         source,
     })?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    load_obj_bytes(&bytes, &shown, &dir)
+    load_obj_from(&bytes, &shown, &FsResources::beside(path))
 }
 
 /// Loads OBJ text from memory; `shown_path` names it in errors, `dir` is
 /// where its MTL files are looked up.
 pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scene, SceneError> {
+    load_obj_from(bytes, shown_path, &FsResources::new(dir))
+}
+
+/// Loads OBJ text from memory, its MTL files and textures through
+/// `resources` (MTL paths relative to the OBJ, textures to their MTL).
+pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceReader) -> Result<Scene, SceneError> {
     let parse_err = |message: String| SceneError::Parse {
         path: shown_path.to_string(),
         message,
@@ -166,19 +161,18 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
         ignore_points: true,
         ignore_lines: true,
     };
-    let mtl_dirs: std::cell::RefCell<Vec<PathBuf>> = Default::default();
+    let mtl_files: std::cell::RefCell<Vec<String>> = Default::default();
     let mut reader = std::io::BufReader::new(text.as_bytes());
     let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl_path| {
-        let full = dir.join(mtl_path);
-        let file = std::fs::File::open(&full).map_err(|_| tobj::LoadError::OpenFileFailed)?;
-        mtl_dirs
-            .borrow_mut()
-            .push(full.parent().map(Path::to_path_buf).unwrap_or_default());
-        tobj::load_mtl_buf(&mut std::io::BufReader::new(file))
+        let relative = mtl_path.to_string_lossy().into_owned();
+        let bytes = resources.read(&relative).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+        mtl_files.borrow_mut().push(relative);
+        tobj::load_mtl_buf(&mut std::io::BufReader::new(bytes.as_slice()))
     })
     .map_err(|e| parse_err(e.to_string()))?;
 
-    let tex_dir = mtl_dirs.borrow().first().cloned().unwrap_or_else(|| dir.to_path_buf());
+    // Textures are relative to the (first) MTL file that names them.
+    let first_mtl = mtl_files.borrow().first().cloned();
     let materials = match materials {
         Ok(m) => m,
         Err(e) => {
@@ -193,9 +187,13 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
     let mut scene_materials = vec![Material::default()];
     for m in &materials {
         let texture = m.diffuse_texture.as_ref().and_then(|t| {
-            let p = tex_dir.join(t.trim());
-            let shown = p.display().to_string();
-            let result = std::fs::read(&p)
+            let relative = match &first_mtl {
+                Some(mtl) => sibling(mtl, t.trim()),
+                None => t.trim().to_string(),
+            };
+            let shown = resources.shown(&relative);
+            let result = resources
+                .read(&relative)
                 .map_err(|source| TextureError::Io {
                     path: shown.clone(),
                     source,
@@ -212,6 +210,7 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
         scene_materials.push(Material {
             name: m.name.clone(),
             texture,
+            wrap: Default::default(),
         });
     }
 

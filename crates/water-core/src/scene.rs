@@ -99,11 +99,27 @@ pub struct Chunk {
     pub material: u32,
 }
 
+/// How a texture is sampled outside 0..1 along one axis (glTF's sampler
+/// `wrapS` / `wrapT`; OBJ textures repeat).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum WrapMode {
+    /// The texture tiles (`REPEAT`, glTF's default).
+    #[default]
+    Repeat,
+    /// The edge texel continues (`CLAMP_TO_EDGE`).
+    ClampToEdge,
+    /// The texture tiles, every other copy mirrored (`MIRRORED_REPEAT`).
+    MirrorRepeat,
+}
+
 /// A material: an optional diffuse texture (sRGB), multiplied by the vertex colour.
 #[derive(Clone, Debug, Default)]
 pub struct Material {
     pub name: String,
     pub texture: Option<image::RgbaImage>,
+    /// How [`Material::texture`] wraps along u and v (the renderer does
+    /// not honour this yet: it repeats).
+    pub wrap: [WrapMode; 2],
 }
 
 /// Triangles ready for the GPU.
