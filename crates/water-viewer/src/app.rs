@@ -126,17 +126,16 @@ impl WaterApp {
         self.status.lock().map(|s| s.clone()).unwrap_or_default()
     }
 
-    /// Loads an OBJ; on failure the current scene stays and the error is shown.
+    /// Loads a scene file (OBJ, glTF or GLB); on failure the current scene stays and the error is shown.
     pub fn load_scene(&mut self, path: &Path, frame: &eframe::Frame) {
-        let loaded =
-            water_core::load_obj(path)
-                .map_err(|e| e.to_string())
-                .and_then(|scene| match frame.wgpu_render_state() {
-                    Some(rs) => water_core::renderer::check_scene(&rs.device, &scene)
-                        .map(|_| scene)
-                        .map_err(|e| format!("{}: {e}", path.display())),
-                    None => Ok(scene),
-                });
+        let loaded = water_core::load_scene(path)
+            .map_err(|e| e.to_string())
+            .and_then(|scene| match frame.wgpu_render_state() {
+                Some(rs) => water_core::renderer::check_scene(&rs.device, &scene)
+                    .map(|_| scene)
+                    .map_err(|e| format!("{}: {e}", path.display())),
+                None => Ok(scene),
+            });
         match loaded {
             Ok(scene) => {
                 self.scene_error = None;
@@ -366,10 +365,10 @@ impl WaterApp {
         ui.separator();
         ui.label(format!("Scene: {}", self.scene_label));
         ui.horizontal(|ui| {
-            let label = ui.label("OBJ path");
-            ui.add(egui::TextEdit::singleline(&mut self.scene_path).hint_text("path/to/scene.obj"))
+            let label = ui.label("Scene path");
+            ui.add(egui::TextEdit::singleline(&mut self.scene_path).hint_text("path/to/scene.obj, .gltf or .glb"))
                 .labelled_by(label.id);
-            if ui.button("Load OBJ").clicked() {
+            if ui.button("Load scene").clicked() {
                 let path = PathBuf::from(self.scene_path.trim());
                 self.load_scene(&path, frame);
             }

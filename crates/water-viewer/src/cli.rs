@@ -70,7 +70,7 @@ USAGE:
 OPTIONS:
     --out PATH          output PNG (default: water.png)
     --size WxH          output size in pixels (default: 1280x720)
-    --scene PATH.obj    OBJ scene (default: the built-in procedural terrain)
+    --scene PATH        scene file (.obj, .gltf or .glb; default: the built-in procedural terrain)
     --params PATH.json  water parameters; missing fields take their defaults
     --time SECONDS      animation time (default: 0)
     --eye X,Y,Z         camera position (default: framed from the scene)

@@ -1,14 +1,14 @@
 //! Turning command-line options into a scene, parameters and a camera.
 
 use crate::cli::{CliError, SceneArgs};
-use water_core::{Camera, Scene, WaterParams, builtin_scene, load_obj};
+use water_core::{Camera, Scene, WaterParams, builtin_scene, load_scene as load_scene_file};
 
 pub const DEFAULT_FOV_DEG: f32 = 55.0;
 
 /// The scene of `--scene`, or the built-in one. Warnings go to stderr.
 pub fn load_scene(args: &SceneArgs) -> Result<Scene, CliError> {
     let scene = match &args.scene {
-        Some(path) => load_obj(path).map_err(|e| CliError::Input(e.to_string()))?,
+        Some(path) => load_scene_file(path).map_err(|e| CliError::Input(e.to_string()))?,
         None => builtin_scene(),
     };
     for w in &scene.warnings {

@@ -14,7 +14,7 @@ USAGE:
     water-viewer render [OPTIONS]     (headless; see `water-viewer render --help`)
 
 OPTIONS:
-    --scene PATH.obj      OBJ scene (default: the built-in terrain)
+    --scene PATH          scene file (.obj, .gltf or .glb; default: the built-in terrain)
     --params PATH.json    starting parameters (the format presets are saved in)
     --eye X,Y,Z           starting camera position
     --target X,Y,Z        starting camera target

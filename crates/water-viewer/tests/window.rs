@@ -122,7 +122,7 @@ fn every_parameter_has_a_control_found_by_its_label() {
         "Foreground rejection",
         "Paper's look",
         "Reset to defaults",
-        "Load OBJ",
+        "Load scene",
         "Save preset",
         "Load preset",
         "Screenshot",
@@ -184,14 +184,14 @@ fn a_bad_obj_shows_an_error_and_keeps_the_scene() {
     let before = view_pixels(&mut h);
     let bad = std::env::temp_dir().join(format!("water-bad-{}.obj", std::process::id()));
     std::fs::write(&bad, "v 1 2\nf 1 2 3\n").unwrap();
-    h.get_by_label("OBJ path").scroll_to_me();
+    h.get_by_label("Scene path").scroll_to_me();
     h.run();
-    h.get_by_label("OBJ path").focus();
+    h.get_by_label("Scene path").focus();
     h.run();
-    h.get_by_label("OBJ path").type_text(&bad.display().to_string());
+    h.get_by_label("Scene path").type_text(&bad.display().to_string());
     h.run();
     assert_eq!(h.state().scene_path, bad.display().to_string());
-    press(&mut h, None, "Load OBJ");
+    press(&mut h, None, "Load scene");
     let err = h.state().scene_error.clone().expect("an error is shown");
     assert!(err.contains(&bad.display().to_string()), "{err}");
     h.get_by_label_contains("error: ");
