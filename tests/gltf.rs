@@ -727,6 +727,37 @@ fn bad_gltf_files_fail_or_warn_naming_the_file() {
             Loads("1 nodes reached a second time"),
         ),
         (
+            "deep-chain.glb",
+            edited(&good, |j| {
+                // 50,000 nodes each the only child of the one before: no recursion to overflow.
+                let n = 50_000;
+                let mut nodes: Vec<Value> = (1..n)
+                    .map(|c| json!({"children": [c], "translation": [0.0, 1e-3, 0.0]}))
+                    .collect();
+                nodes.push(json!({"mesh": 0}));
+                j["nodes"] = nodes.into();
+            }),
+            Loads(""),
+        ),
+        (
+            "diamonds.glb",
+            edited(&good, |j| {
+                // 40 levels of two nodes both parents of the next two: 2^40 paths, each node drawn once.
+                let mut nodes = Vec::new();
+                for level in 0..40 {
+                    for _ in 0..2 {
+                        let next = [2 * level + 2, 2 * level + 3];
+                        nodes.push(json!({"children": next, "mesh": 0}));
+                    }
+                }
+                nodes.push(json!({"mesh": 0}));
+                nodes.push(json!({"mesh": 0}));
+                j["nodes"] = nodes.into();
+                j["scenes"][0]["nodes"] = json!([0, 1]);
+            }),
+            Loads("80 nodes reached a second time (a node has one parent) drawn once: 80, 81, 78 and 77 more"),
+        ),
+        (
             "missing-node.glb",
             edited(&good, |j| j["scenes"][0]["nodes"] = json!([5])),
             Fails("the scene lists node 5, which does not exist"),
@@ -914,6 +945,18 @@ fn bad_gltf_files_fail_or_warn_naming_the_file() {
             Fails("2000000 elements with no buffer view exceed the limit of 1048576"),
         ),
         (
+            "sparse-read-twice.glb",
+            edited(&good, |j| {
+                j["accessors"][0] = json!({"componentType": FLOAT, "count": 600_000, "type": "VEC3",
+                    "min": [0, 0, 0], "max": [0, 0, 0],
+                    "sparse": {"count": 1, "indices": {"bufferView": 0, "componentType": U8},
+                               "values": {"bufferView": 0}}});
+                let p = j["meshes"][0]["primitives"][0].clone();
+                j["meshes"][0]["primitives"] = json!([p.clone(), p]);
+            }),
+            Fails("600000 elements with no buffer view exceed the limit of 1048576 for all such accessors"),
+        ),
+        (
             "sparse-index-past-count.glb",
             edited(&good, |j| {
                 j["accessors"][0] = json!({"componentType": FLOAT, "count": 3, "type": "VEC3",
@@ -990,6 +1033,11 @@ fn content_decides_the_loader_where_the_extension_lies() {
     let cases: Vec<(&str, Vec<u8>, &str)> = vec![
         (
             "really-glb.obj",
+            doc.glb(),
+            "is a binary glTF (GLB) file despite its name",
+        ),
+        (
+            "really-glb.gltf",
             doc.glb(),
             "is a binary glTF (GLB) file despite its name",
         ),

@@ -35,8 +35,9 @@ use std::collections::HashMap;
 /// Most triangles accepted from one file, instances included.
 pub const MAX_TRIANGLES: usize = 1 << 26;
 
-/// Most elements of an accessor with no buffer view (all zeros but its
-/// sparse values): its count is not backed by any data, so it is bounded.
+/// Most elements read from accessors with no buffer view (all zeros but
+/// their sparse values), all of them together: their counts are not backed
+/// by any data, so they are bounded.
 pub const MAX_IMPLICIT_ELEMENTS: usize = 1 << 20;
 
 /// Extensions this loader reads, which a file may therefore require.
@@ -95,6 +96,7 @@ pub(crate) fn load_gltf_bytes(bytes: &[u8], shown: &str, resources: &dyn Resourc
         glb,
         buffers: HashMap::new(),
         images: HashMap::new(),
+        implicit_left: MAX_IMPLICIT_ELEMENTS,
         warnings: Vec::new(),
     };
     let scene = loader.build()?;
@@ -210,6 +212,8 @@ struct Loader<'a> {
     glb: bool,
     buffers: HashMap<usize, Cow<'a, [u8]>>,
     images: HashMap<usize, Result<image::RgbaImage, String>>,
+    /// What remains of [`MAX_IMPLICIT_ELEMENTS`].
+    implicit_left: usize,
     warnings: Vec<String>,
 }
 
@@ -618,11 +622,12 @@ impl<'a> Loader<'a> {
             if acc.sparse.is_none() {
                 return Err(self.err(format!("{what}: has neither bufferView nor sparse values")));
             }
-            if count > MAX_IMPLICIT_ELEMENTS {
+            if count > self.implicit_left {
                 return Err(self.err(format!(
-                    "{what}: {count} elements with no buffer view exceed the limit of {MAX_IMPLICIT_ELEMENTS}"
+                    "{what}: {count} elements with no buffer view exceed the limit of {MAX_IMPLICIT_ELEMENTS} for all such accessors"
                 )));
             }
+            self.implicit_left -= count;
             out = vec![T::default(); count * n];
         }
 

@@ -43,6 +43,10 @@
 //! # Ok(()) }
 //! ```
 //!
+//! Scenes come from OBJ, glTF 2.0 (`.gltf`) and binary glTF (`.glb`) files
+//! through [`load_scene`] (or [`load_scene_bytes`] with a [`ResourceReader`]
+//! for the files they refer to); [`builtin_scene`] is a procedural terrain.
+//!
 //! Without a window, [`render_image`] creates a device and returns one frame
 //! as an RGBA image; [`HeadlessRenderer`] renders many.
 
