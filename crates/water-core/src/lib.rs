@@ -46,6 +46,10 @@
 //! # Ok(()) }
 //! ```
 //!
+//! Scenes come from OBJ, glTF 2.0 (`.gltf`) and binary glTF (`.glb`) files
+//! through [`load_scene`] (or [`load_scene_bytes`] with a [`ResourceReader`]
+//! for the files they refer to); [`builtin_scene`] is a procedural terrain.
+//!
 //! Without a window, [`render_image`] creates a device and returns one frame
 //! as an RGBA image; [`HeadlessRenderer`] renders many.
 
@@ -54,10 +58,12 @@ pub mod bounds;
 pub mod camera;
 pub mod culling;
 pub mod frame;
+pub mod gltf_scene;
 pub mod gpu_timer;
 pub mod gpu_types;
 pub mod gpu_util;
 pub mod headless;
+pub mod loader;
 pub mod lod;
 pub mod maps;
 mod mesh_pipelines;
@@ -89,9 +95,10 @@ pub use headless::{
     GpuContext, HEADLESS_FORMAT, HeadlessError, HeadlessOptions, HeadlessRenderer, read_texture, render_image,
     render_scene,
 };
+pub use loader::{FsResources, MemoryResources, NoResources, ResourceReader, SceneError, load_scene, load_scene_bytes};
 pub use maps::TextureError;
 pub use mesh_scene::{MeshScene, MeshTuning};
-pub use obj::{SceneError, load_obj};
+pub use obj::load_obj;
 pub use params::{
     ClipMode, FresnelModel, OffscreenDetail, ParamsError, SimArea, SpecularModel, WaterExtent, WaterParams,
 };

@@ -48,12 +48,16 @@ pub struct Chunk {
     pub material: u32,
 }
 
-/// How a texture coordinate outside 0..1 wraps (glTF's sampler wrap modes).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// How a texture is sampled outside 0..1 along one axis (glTF's sampler
+/// `wrapS` / `wrapT`; OBJ textures repeat).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum WrapMode {
+    /// The texture tiles (`REPEAT`, glTF's default).
     #[default]
     Repeat,
+    /// The edge texel continues (`CLAMP_TO_EDGE`).
     ClampToEdge,
+    /// The texture tiles, every other copy mirrored (`MIRRORED_REPEAT`).
     MirrorRepeat,
 }
 
@@ -62,7 +66,7 @@ pub enum WrapMode {
 pub struct Material {
     pub name: String,
     pub texture: Option<image::RgbaImage>,
-    /// Wrap modes of the texture's coordinates (u, v).
+    /// How [`Material::texture`] wraps along u and v (the mesh scene's sampler follows it).
     pub wrap: [WrapMode; 2],
 }
 
