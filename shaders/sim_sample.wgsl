@@ -20,7 +20,8 @@ struct WaterSim {
 @group(2) @binding(1) var<uniform> water_sim: WaterSim;
 
 // Height (m) at a point, and its slope (dh/dx, dh/dz): bilinear over the
-// four cells around it.
+// four cells around it, faded to 0 over the last 8 cells of the simulated
+// rectangle so its edge leaves no seam on the surface.
 fn water_sim_sample(xz: vec2<f32>) -> vec3<f32> {
     let n = i32(water_sim.grid.x);
     let cell = water_sim.grid.yz;
@@ -37,7 +38,9 @@ fn water_sim_sample(xz: vec2<f32>) -> vec3<f32> {
     let dx = mix(h10 - h00, h11 - h01, f.y) / cell.x;
     let dz = mix(h01 - h00, h11 - h10, f.x) / cell.y;
     let inside = all(xz >= water_sim.rect.xy) & all(xz <= water_sim.rect.zw);
-    return select(vec3<f32>(0.0), vec3<f32>(h, dx, dz), inside);
+    let edge = min(xz - water_sim.rect.xy, water_sim.rect.zw - xz) / (8.0 * cell);
+    let fade = smoothstep(0.0, 1.0, clamp(min(edge.x, edge.y), 0.0, 1.0));
+    return select(vec3<f32>(0.0), vec3<f32>(h, dx, dz) * fade, inside);
 }
 
 // The height field's curvature (Laplacian, 1/m) at a point: where it is
