@@ -172,11 +172,6 @@ fn ripples(world: vec3<f32>, wave_normal: vec3<f32>) -> Ripples {
     return Ripples(dv, normalize(n));
 }
 
-// Keeps a distorted lookup inside the texture.
-fn keep_inside(uv: vec2<f32>) -> vec2<f32> {
-    return clamp(uv, vec2<f32>(0.001), vec2<f32>(0.999));
-}
-
 // The view-space distances of the 2x2 texels a bilinear lookup at `uv`
 // reads, and the weights within them. Texels nothing was drawn into
 // (cleared to 1) count as `empty`.
@@ -268,7 +263,9 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     let fade_width = water.absorption.w;
     let edge_fade = select(1.0, smoothstep(0.0, fade_width, min(edge.x, edge.y)), fade_width > 0.0);
     let offset = r.offset * shallow * edge_fade;
-    let distorted_uv = keep_inside(uv + offset);
+    // (The screen and depth samplers clamp to the edge: a distorted lookup
+    // never reads outside the texture.)
+    let distorted_uv = uv + offset;
     // Foreground rejection: a distorted lookup landing on something in front
     // of the water falls back to the undistorted one.
     var refraction_blocked = false;

@@ -1,12 +1,12 @@
 //! Features the other tests leave uncovered, each checked so that taking its
 //! line out of the shader fails here: edge fade, the Blinn-Phong highlight,
-//! total internal reflection from below, and distant open water in the sky.
+//! Schlick's Fresnel, total internal reflection from below.
 
 mod common;
 
 use common::*;
 use glam::Vec3;
-use water_core::{Camera, DebugView, SpecularModel, WaterParams, builtin_scene};
+use water_core::{Camera, DebugView, FresnelModel, SpecularModel, WaterParams, builtin_scene};
 
 const W: u32 = 256;
 const H: u32 = 144;
@@ -115,4 +115,31 @@ fn beyond_the_critical_angle_the_surface_mirrors_the_deep() {
     println!("the surface at a grazing angle from below: {top:?}");
     // The mirrored deep is dark; the sky through it would be bright blue.
     assert!(top[2] < 120.0 && top[0] + top[1] + top[2] < 300.0, "{top:?}");
+}
+
+/// Schlick's reflectance with water's F0 = 0.02 lets much more of the
+/// refraction through at middle angles than the paper's `(N·V)^0.5`:
+/// at N·V = 0.5, 95% against 71%. The Fresnel view shows F as grey.
+#[test]
+fn schlick_lets_more_refraction_through_than_the_power_law() {
+    let Some(ctx) = gpu() else { return };
+    let scene = box_scene(&[], true);
+    let camera = Camera {
+        eye: Vec3::new(0.0, 6.0, 12.0),
+        target: Vec3::new(0.0, 0.0, -4.0),
+        fov_y_degrees: 55.0,
+        near: 0.1,
+        far: 500.0,
+    };
+    let grey = |model: FresnelModel| {
+        let p = WaterParams {
+            fresnel_model: model,
+            ..calm_params()
+        };
+        let img = render(&ctx, &scene, &frame(camera, p, DebugView::Fresnel), W, H);
+        mean_color(&img, 0, H / 2, W, H)[0]
+    };
+    let (schlick, power) = (grey(FresnelModel::Schlick), grey(FresnelModel::Power));
+    println!("F on the near water: Schlick {schlick:.1}, (N.V)^0.5 {power:.1} (of 255)");
+    assert!(schlick > power + 15.0, "Schlick {schlick}, power {power}");
 }

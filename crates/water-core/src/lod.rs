@@ -41,13 +41,13 @@ pub const LOCK_WIDTH_FACTOR: f32 = 8.0;
 const ATTRIBUTES: usize = 6;
 
 /// What changing a vertex's sRGB colour from black to white costs in
-/// simplification error, as a share of its chunk's extent: a level's error
+/// simplification error, as a share of its chunk's extent (1%): a level's error
 /// bounds its colour change too, so a far chunk may blur its colours a
 /// little, a near one not at all (positions alone would smear a sandy
 /// shore's colour over the grass in long thin wedges).
-pub const COLOR_ERROR_SHARE: f32 = 0.05;
+pub const COLOR_ERROR_SHARE: f32 = 0.01;
 /// The same for turning a normal by a unit length (shading).
-pub const NORMAL_ERROR_SHARE: f32 = 0.02;
+pub const NORMAL_ERROR_SHARE: f32 = 0.005;
 
 /// A level that keeps more than this share of the previous level's
 /// triangles is not worth its memory: the previous one is used instead.
