@@ -143,3 +143,32 @@ fn schlick_lets_more_refraction_through_than_the_power_law() {
     println!("F on the near water: Schlick {schlick:.1}, (N.V)^0.5 {power:.1} (of 255)");
     assert!(schlick > power + 15.0, "Schlick {schlick}, power {power}");
 }
+
+/// From under the water the surface itself is fogged with distance: with
+/// dense fog, the sky seen through Snell's window turns towards the water's
+/// colour.
+#[test]
+fn the_surface_seen_from_below_is_fogged() {
+    let Some(ctx) = gpu() else { return };
+    let scene = box_scene(&[], true);
+    let up = Camera {
+        eye: Vec3::new(0.0, -2.0, 0.0),
+        target: Vec3::new(0.0, 10.0, -3.0),
+        fov_y_degrees: 50.0,
+        near: 0.1,
+        far: 500.0,
+    };
+    let shot = |fog: f32| {
+        let p = WaterParams {
+            underwater_fog: fog,
+            ..WaterParams::default()
+        };
+        let img = render(&ctx, &scene, &frame(up, p, DebugView::Final), W, H);
+        mean_color(&img, W / 4, H / 4, 3 * W / 4, 3 * H / 4)
+    };
+    let (clear, dense) = (shot(0.0), shot(1.0));
+    println!("the surface from below: {clear:?} without fog, {dense:?} with 1/m");
+    // Dense fog turns the blue sky towards the dark blue-green deep colour.
+    let sum = |c: [f32; 3]| c[0] + c[1] + c[2];
+    assert!(sum(dense) < sum(clear) * 0.8 && dense[2] + 40.0 < clear[2], "{dense:?} vs {clear:?}");
+}
