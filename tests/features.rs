@@ -170,5 +170,8 @@ fn the_surface_seen_from_below_is_fogged() {
     println!("the surface from below: {clear:?} without fog, {dense:?} with 1/m");
     // Dense fog turns the blue sky towards the dark blue-green deep colour.
     let sum = |c: [f32; 3]| c[0] + c[1] + c[2];
-    assert!(sum(dense) < sum(clear) * 0.8 && dense[2] + 40.0 < clear[2], "{dense:?} vs {clear:?}");
+    assert!(
+        sum(dense) < sum(clear) * 0.8 && dense[2] + 40.0 < clear[2],
+        "{dense:?} vs {clear:?}"
+    );
 }

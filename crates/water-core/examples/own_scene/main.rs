@@ -4,6 +4,7 @@
 //! ```sh
 //! cargo run -p water-core --example own_scene -- --out own.png      # headless, a PNG
 //! cargo run -p water-core --example own_scene -- --window           # a window (winit)
+//! cargo run -p water-core --example own_scene -- --window --frames 60  # ... closing after 60 frames
 //! ```
 //!
 //! Each frame: `renderer.prepare` (views, uniforms; our scene moves its
@@ -120,6 +121,8 @@ struct Args {
     size: (u32, u32),
     time: f32,
     window: bool,
+    /// In the window: close after this many frames.
+    frames: Option<u64>,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -128,6 +131,7 @@ fn parse_args() -> Result<Args, String> {
         size: (960, 540),
         time: 2.0,
         window: false,
+        frames: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -144,8 +148,15 @@ fn parse_args() -> Result<Args, String> {
                 );
             }
             "--window" => args.window = true,
+            "--frames" => {
+                args.frames = Some(
+                    value()?
+                        .parse()
+                        .map_err(|_| "--frames: not a whole number".to_string())?,
+                )
+            }
             "-h" | "--help" => {
-                println!("own_scene [--out PATH.png] [--size WxH] [--time SECONDS] [--window]");
+                println!("own_scene [--out PATH.png] [--size WxH] [--time SECONDS] [--window [--frames N]]");
                 std::process::exit(0);
             }
             other => return Err(format!("unknown option {other}")),
@@ -207,6 +218,7 @@ mod window {
         gpu: Option<Gpu>,
         start: std::time::Instant,
         error: Option<String>,
+        frames_left: Option<u64>,
     }
 
     impl App {
@@ -301,6 +313,16 @@ mod window {
                         event_loop.exit();
                     }
                     gpu.queue.present(texture);
+                    if let Some(n) = &mut self.frames_left {
+                        *n = n.saturating_sub(1);
+                        if *n == 0 {
+                            eprintln!(
+                                "drew the requested frames in a {}x{} window",
+                                gpu.config.width, gpu.config.height
+                            );
+                            event_loop.exit();
+                        }
+                    }
                     gpu.window.request_redraw();
                 }
                 _ => {}
@@ -308,13 +330,14 @@ mod window {
         }
     }
 
-    pub fn run(size: (u32, u32)) -> Result<(), String> {
+    pub fn run(size: (u32, u32), frames: Option<u64>) -> Result<(), String> {
         let event_loop = EventLoop::new().map_err(|e| e.to_string())?;
         let mut app = App {
             size,
             gpu: None,
             start: std::time::Instant::now(),
             error: None,
+            frames_left: frames,
         };
         event_loop.run_app(&mut app).map_err(|e| e.to_string())?;
         app.error.map_or(Ok(()), Err)
@@ -324,7 +347,7 @@ mod window {
 fn main() {
     let result = parse_args().and_then(|args| {
         if args.window {
-            window::run(args.size)
+            window::run(args.size, args.frames)
         } else {
             headless(&args)
         }
