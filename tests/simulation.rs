@@ -388,6 +388,95 @@ fn the_limits_are_stable() {
     }
 }
 
+/// Simulating again long after the first push replays only the history
+/// damping leaves visible: with damping 1/s (13.8 s of history) and pushes
+/// at 0.2 s and 17 s, a fresh renderer at 20 s runs the 3 s since the
+/// second push, not 20 s, and its waves match the water stepped all the way
+/// from 0 to within a thousandth of a push (what differs is the mean level
+/// the first push lowered, its volume over the pool). With a step budget
+/// the water is behind at first and catches up over frames at the same time
+/// to the state without one.
+#[test]
+fn simulating_again_is_bounded_and_a_budget_catches_up() {
+    let Some(ctx) = gpu() else { return };
+    let scene = pool(64.0, 40.0, &[]);
+    let p = params(4.0, 1.0);
+    let pushes = [
+        push_at_centre(0.2),
+        Disturbance {
+            x: 8.0,
+            ..push_at_centre(17.0)
+        },
+    ];
+    let start = |budget: Option<u32>| {
+        let mut s = Sim::new(&ctx, &scene, 64.0);
+        s.r.renderer.set_simulation_step_budget(budget);
+        for d in pushes {
+            s.push(d);
+        }
+        s
+    };
+    let mut all = start(None);
+    let mut stepped = None;
+    for i in 1..=40 {
+        stepped = Some(all.at(&ctx, p, i as f32 * 0.5));
+    }
+    let stepped = stepped.unwrap();
+    let mut fresh = start(None);
+    let replayed = fresh.at(&ctx, p, 20.0);
+    let f = fresh.renderer().simulation().steps_per_second();
+    let ran = fresh.renderer().simulation_steps_last_frame();
+    let window = (f64::from(water_core::simulation::history_seconds(1.0)) * f64::from(f)).ceil() as u64;
+    let mean = |f: &Field| (f.volume() / f.h.len() as f64) as f32;
+    let level = mean(&stepped) - mean(&replayed);
+    let diff = stepped
+        .h
+        .iter()
+        .zip(&replayed.h)
+        .map(|(a, b)| (a - b - level).abs())
+        .fold(0.0, f32::max);
+    let peak = stepped.h.iter().map(|h| h.abs()).fold(0.0, f32::max);
+    println!(
+        "replayed {ran} steps (window {window}, all {}); largest wave difference {diff:.2e} m (ring peak {peak:.3} m), mean level {level:.2e} m",
+        20 * f
+    );
+    assert_eq!(ran, u64::from(3 * f), "from the second push on");
+    assert!(ran <= window);
+    assert!(peak > 0.002, "the second push's ring is there: {peak}");
+    assert!(diff < 1e-3 * 0.3, "{diff}");
+    // The first push's volume (a cosine bump 0.3 m deep, 1 m wide) over the 64 m pool.
+    let lowered = -0.3 * (0.5 - 2.0 / std::f32::consts::PI.powi(2)) * std::f32::consts::PI / (64.0 * 64.0);
+    assert!((level - lowered).abs() < 0.5 * lowered.abs(), "{level} vs {lowered}");
+
+    let mut budgeted = start(Some(50));
+    let first = budgeted.at(&ctx, p, 20.0);
+    assert_eq!(budgeted.renderer().simulation_steps_last_frame(), 50);
+    assert_eq!(budgeted.renderer().simulation().steps_behind(), ran - 50);
+    let first_diff = first
+        .h
+        .iter()
+        .zip(&replayed.h)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    assert!(first_diff > 0.001, "behind, the water differs: {first_diff}");
+    let mut frames = 1;
+    let mut last = first;
+    while budgeted.renderer().simulation().steps_behind() > 0 {
+        assert!(frames < 10, "catches up");
+        last = budgeted.at(&ctx, p, 20.0);
+        frames += 1;
+    }
+    let caught = last
+        .h
+        .iter()
+        .zip(&replayed.h)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    println!("with a budget of 50 steps: caught up in {frames} frames, largest difference {caught:.2e}");
+    assert_eq!(frames, ran.div_ceil(50) as usize);
+    assert!(caught < 1e-6, "{caught}");
+}
+
 #[test]
 fn bad_simulation_parameters_name_their_field() {
     for (json, field) in [

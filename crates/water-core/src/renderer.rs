@@ -366,6 +366,15 @@ impl WaterRenderer {
         self.sim_steps_last
     }
 
+    /// At most `budget` simulation steps per `prepare` (`None`, the default:
+    /// every step the frame's time needs, so a frame depends only on its
+    /// inputs). For interactive use: after a change that simulates again,
+    /// the water catches up over several frames instead of stalling one;
+    /// [`WaterSimulation::steps_behind`] says how far it still has to go.
+    pub fn set_simulation_step_budget(&mut self, budget: Option<u32>) {
+        self.sim.set_step_budget(budget);
+    }
+
     /// The layout of the simulation's bind group (group 2 of shaders that
     /// read the water's heights: [`crate::shaders::WATER_SIMULATION`]).
     pub fn simulation_layout(&self) -> &wgpu::BindGroupLayout {

@@ -17,6 +17,14 @@
 //!   steps from 0 with the disturbances whose time falls in each step: the
 //!   same inputs give the same state whatever the frame rate, and going
 //!   back in time simulates again from 0.
+//! - **History**: simulating again (time went back, a push landed in the
+//!   past, a simulation parameter changed) starts calm at most
+//!   [`history_seconds`] before the frame: damping has shrunk any wave
+//!   older than that to under [`HISTORY_FALLOFF`] of its height, so the
+//!   cost of simulating again is bounded however long the water has been
+//!   played with. A renderer may also be given a step budget per frame
+//!   ([`crate::WaterRenderer::set_simulation_step_budget`]): the
+//!   simulation then catches up over several frames instead of stalling one.
 //! - **Volume**: the flux form moves as much water out of a cell as into its
 //!   neighbour, and damping acts on velocity, so the sum of heights only
 //!   changes by what pushes add.
@@ -48,6 +56,50 @@ pub const RAIN_STRENGTH: f32 = 0.03;
 pub const RAIN_RADIUS: f32 = 0.3;
 /// Slot of one step's push range in the step buffer (the dynamic-offset alignment).
 const STEP_SLOT: u64 = 256;
+/// What is left of a wave after [`history_seconds`] of damping: a
+/// simulation started calm that long before a frame differs from one run
+/// from 0 by less than this fraction of the pushes' heights.
+pub const HISTORY_FALLOFF: f32 = 1e-3;
+
+/// Seconds of history a fresh simulation replays before a frame: damping
+/// multiplies a wave's height by `exp(-damping t / 2)` (velocity falls by
+/// `exp(-damping t)`), so after `2 ln(1 / HISTORY_FALLOFF) / damping`
+/// seconds it is under [`HISTORY_FALLOFF`] of what it was. Unbounded
+/// without damping.
+pub fn history_seconds(damping: f32) -> f32 {
+    if damping > 0.0 {
+        2.0 * (1.0 / HISTORY_FALLOFF).ln() / damping
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// The step a fresh simulation starts from to reach step `target`:
+/// `target` minus the history, never before the first step with something
+/// to move (`events`: the steps of the pushes, sorted or not; `rain`: every
+/// step has drops). `target` when nothing moves in the window.
+pub fn replay_start(
+    target: u64,
+    steps_per_second: u32,
+    damping: f32,
+    events: impl IntoIterator<Item = u64>,
+    rain: bool,
+) -> u64 {
+    let history = f64::from(history_seconds(damping)) * f64::from(steps_per_second);
+    let earliest = if history.is_finite() {
+        target.saturating_sub(history.ceil() as u64)
+    } else {
+        0
+    };
+    if rain {
+        return earliest;
+    }
+    events
+        .into_iter()
+        .filter(|&s| s >= earliest)
+        .min()
+        .map_or(target, |s| s.min(target))
+}
 
 /// A push on the water at a point: a cosine-shaped depression of `strength`
 /// metres at its centre and `radius` metres wide, at a time.
@@ -422,6 +474,10 @@ pub struct WaterSimulation {
     ground_range: (f32, f32),
     /// What the uniform holds, so an unchanged frame writes nothing.
     written: Option<GpuSim>,
+    /// Steps one `advance` may run at most (`None`: all it needs).
+    step_budget: Option<u64>,
+    /// Steps the last `advance` left for later frames.
+    behind: u64,
 }
 
 fn dummy_state(device: &wgpu::Device) -> wgpu::TextureView {
@@ -502,6 +558,8 @@ impl WaterSimulation {
             rect: [0.0; 4],
             ground_range: (1.0, -1.0),
             written: None,
+            step_budget: None,
+            behind: 0,
         }
     }
 
@@ -551,6 +609,16 @@ impl WaterSimulation {
             pushes.iter().map(|p| step_of(p.time_seconds)).min()
         };
         first.is_some_and(|s| target > s)
+    }
+
+    /// Steps the last advance left for later frames (with a step budget):
+    /// the water shown is this many steps behind the frame's time.
+    pub fn steps_behind(&self) -> u64 {
+        self.behind
+    }
+
+    pub(crate) fn set_step_budget(&mut self, budget: Option<u32>) {
+        self.step_budget = budget.map(u64::from);
     }
 
     /// Simulation steps per second of simulated time.
@@ -784,12 +852,6 @@ impl WaterSimulation {
         let step_of = |t: f32| (f64::from(t.max(0.0)) * f64::from(f)).floor() as u64;
         let target = step_of(time_seconds);
         let rain = params.rain_rate > 0.0;
-        // Nothing moves before the first push (or the rain, from 0).
-        let first_event = pushes
-            .iter()
-            .map(|p| step_of(p.time_seconds))
-            .min()
-            .map_or(if rain { 0 } else { u64::MAX }, |s| if rain { 0 } else { s });
         if target < self.steps_done {
             self.needs_clear = true;
         }
@@ -798,15 +860,22 @@ impl WaterSimulation {
             self.needs_clear = false;
         }
         if !self.moved {
-            self.steps_done = self.steps_done.max(first_event.min(target));
+            // Calm water: nothing moves before the first push (or the rain)
+            // within the history.
+            let events = pushes.iter().map(|p| step_of(p.time_seconds));
+            let start = replay_start(target, f, params.sim_damping, events, rain);
+            self.steps_done = self.steps_done.max(start);
         }
+        let goal = self
+            .step_budget
+            .map_or(target, |b| target.min(self.steps_done.saturating_add(b.max(1))));
         let dt = 1.0 / f as f32;
         let cell = self.gpu.grid[1].max(self.gpu.grid[2]);
         let rain_radius = RAIN_RADIUS.max(1.5 * cell);
         let mut ran = 0;
         let mut first_pass = true;
-        while self.steps_done < target {
-            let count = ((target - self.steps_done) as usize).min(CHUNK);
+        while self.steps_done < goal {
+            let count = ((goal - self.steps_done) as usize).min(CHUNK);
             // This chunk's pushes, step by step.
             self.scratch_drops.clear();
             self.scratch_ranges.clear();
@@ -846,7 +915,7 @@ impl WaterSimulation {
             let mut gpu = self.gpu;
             gpu.ground[3] = 1.0;
             self.write_uniform(queue, gpu);
-            let last = self.steps_done + count as u64 >= target;
+            let last = self.steps_done + count as u64 >= goal;
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("water::sim steps"),
             });
@@ -890,6 +959,7 @@ impl WaterSimulation {
             ran += count as u64;
             self.moved = true;
         }
+        self.behind = target.saturating_sub(self.steps_done);
         let mut gpu = self.gpu;
         gpu.ground[3] = f32::from(u8::from(self.moved));
         gpu.ground[2] = 2.0
@@ -1010,6 +1080,30 @@ mod tests {
         let (steps, speed) = time_step(50.0, 0.001);
         assert_eq!(steps, MAX_STEPS_PER_SECOND);
         assert!(speed / steps as f32 / 0.001 <= COURANT + 1e-6 && speed < 50.0);
+    }
+
+    #[test]
+    fn simulating_again_replays_a_bounded_history() {
+        // Default damping 0.25/s: a wave falls to 0.1% in 2 ln(1000) / 0.25 = 55.3 s.
+        let h = history_seconds(0.25);
+        assert!((h - 55.26).abs() < 0.01, "{h}");
+        assert!((-0.25 * h / 2.0).exp() <= HISTORY_FALLOFF * 1.0001);
+        assert!(history_seconds(0.0).is_infinite());
+        let window = (h as f64 * 60.0).ceil() as u64; // 3316 steps at 60 steps per second
+        // Ten minutes in, a push at 1 s and one 10 s ago: from the one in the window.
+        let target = 600 * 60;
+        assert_eq!(replay_start(target, 60, 0.25, [60, target - 600], false), target - 600);
+        // Only the old push: nothing moves in the window, nothing to run.
+        assert_eq!(replay_start(target, 60, 0.25, [60], false), target);
+        // Rain: every step has drops, the whole window runs.
+        assert_eq!(replay_start(target, 60, 0.25, [], true), target - window);
+        // Early on the window reaches back to the first push, or to 0 for the rain.
+        assert_eq!(replay_start(600, 60, 0.25, [120, 300], false), 120);
+        assert_eq!(replay_start(600, 60, 0.25, [], true), 0);
+        // Without damping nothing fades: from the first push however long ago.
+        assert_eq!(replay_start(target, 60, 0.0, [60], false), 60);
+        // A push after the frame moves nothing yet.
+        assert_eq!(replay_start(100, 60, 0.25, [500], false), 100);
     }
 
     #[test]

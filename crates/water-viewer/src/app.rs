@@ -609,6 +609,15 @@ impl WaterApp {
             "clipping: {}",
             status.active_clip.map(|c| c.name()).unwrap_or("-")
         ));
+        let behind = if status.sim_behind_s > 0.0 {
+            format!(", catching up ({:.1} s behind)", status.sim_behind_s)
+        } else {
+            String::new()
+        };
+        ui.label(format!(
+            "simulation: {} pushes, {} steps last frame{behind}",
+            status.pushes, status.sim_steps
+        ));
         if let Some(e) = &status.error {
             Self::note(ui, Color32::from_rgb(255, 110, 110), format!("render error: {e}"));
         }

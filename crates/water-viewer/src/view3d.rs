@@ -11,6 +11,9 @@ use water_core::{ClipMode, Frame, MeshScene, Scene, WaterRenderer, WaterRenderer
 /// Format of the 3D view's own target (what screenshots read back).
 pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
+/// Fewest simulation steps a frame of the viewer may run.
+const SIM_STEPS_PER_FRAME: u32 = 256;
+
 /// What the render side reports back to the UI.
 #[derive(Clone, Debug, Default)]
 pub struct ViewStatus {
@@ -30,6 +33,9 @@ pub struct ViewStatus {
     pub pushes: usize,
     /// Simulation steps of the last frame.
     pub sim_steps: u64,
+    /// Seconds of simulated time the water shown is behind the frame's time
+    /// (catching up after a change that simulates again).
+    pub sim_behind_s: f32,
 }
 
 /// What the UI asks of the water besides the frame: pushes made since the
@@ -173,6 +179,12 @@ impl CallbackTrait for WaterCallback {
                 result = result.and(Err(e));
             }
         }
+        // Simulating again (a slider moved, time went back) catches up over
+        // frames instead of stalling one: a second of simulated time (and at
+        // least 256 steps) per frame, as much as the clock moves in one at
+        // most (a quarter second at 4x speed), so playing never falls behind.
+        let steps = res.renderer.simulation().steps_per_second().max(SIM_STEPS_PER_FRAME);
+        res.renderer.set_simulation_step_budget(Some(steps));
         let result = result.and_then(|_| res.renderer.prepare(device, queue, &self.frame, &mut res.scene));
         let ok = result.is_ok();
         if ok {
@@ -189,6 +201,8 @@ impl CallbackTrait for WaterCallback {
                 s.stats = Some(res.renderer.frame_stats(|p| res.scene.pass_stats(p)));
                 s.pushes = res.renderer.disturbances().len();
                 s.sim_steps = res.renderer.simulation_steps_last_frame();
+                let sim = res.renderer.simulation();
+                s.sim_behind_s = sim.steps_behind() as f32 / sim.steps_per_second().max(1) as f32;
             }
         }
         Vec::new()
