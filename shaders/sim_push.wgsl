@@ -20,18 +20,18 @@ fn push(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_id) l
     let d = drops[step_drops.first + group.x];
     let n = i32(sim.grid.x);
     let cell = sim.grid.yz;
-    // The push's centre and reach in cells.
+    // The push's centre and reach in cells, cut to the grid (a push far
+    // wider than the grid, or off it, visits no more than the grid's cells).
     let centre = (d.xy - sim.rect.xy) / cell - 0.5;
-    let reach = vec2<i32>(ceil(vec2<f32>(d.z) / cell));
-    let lo = vec2<i32>(floor(centre)) - reach;
-    let span = 2 * reach + 2;
-    for (var y = i32(local.y); y < span.y; y += 8) {
-        for (var x = i32(local.x); x < span.x; x += 8) {
-            let p = lo + vec2<i32>(x, y);
+    let reach = vec2<f32>(ceil(vec2<f32>(d.z) / cell));
+    let lo = vec2<i32>(clamp(floor(centre) - reach, vec2<f32>(0.0), vec2<f32>(f32(n))));
+    let hi = vec2<i32>(clamp(floor(centre) + reach + 2.0, vec2<f32>(0.0), vec2<f32>(f32(n))));
+    for (var y = lo.y + i32(local.y); y < hi.y; y += 8) {
+        for (var x = lo.x + i32(local.x); x < hi.x; x += 8) {
+            let p = vec2<i32>(x, y);
             let world = sim.rect.xy + (vec2<f32>(p) + 0.5) * cell;
             let r = length(world - d.xy) / max(d.z, 1e-4);
-            let inside = all(p >= vec2<i32>(0)) & all(p < vec2<i32>(n)) & (r < 1.0);
-            if (inside) {
+            if (r < 1.0) {
                 let depth = (0.5 + 0.5 * cos(3.14159265 * r)) * d.w;
                 atomicAdd(&pushed[u32(p.y) * u32(n) + u32(p.x)], i32(round(depth * 1e6)));
             }

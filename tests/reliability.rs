@@ -309,6 +309,72 @@ fn every_parameter_at_its_limits_keeps_the_frame_finite() {
     }
 }
 
+/// Pushes at the limits `Disturbance::validate` allows keep the frame
+/// finite: 100 m deep and high, a millimetre and a kilometre wide, far off
+/// the grid, 4,000 in one cell in one step (2,000 m of depression summed);
+/// and a kilometre-wide push on millimetre cells, a million cells past the
+/// grid each way, which the push kernel once walked in full from its corner
+/// (4e12 cells: on lavapipe the push never landed) and now cuts to the
+/// grid's 64 x 64.
+#[test]
+fn pushes_at_their_limits_keep_the_frame_finite() {
+    use water_core::Disturbance;
+    let Some(ctx) = gpu() else { return };
+    let scene = builtin_scene();
+    let camera = scene.default_camera(55.0);
+    let mut r = HeadlessRenderer::with_format(&ctx, &scene, 48, 32, wgpu::TextureFormat::Rgba32Float).unwrap();
+    let push = |x, radius, strength, t| Disturbance {
+        x,
+        z: -10.0,
+        radius,
+        strength,
+        time_seconds: t,
+    };
+    let mut pushes = vec![
+        push(0.0, 0.001, 100.0, 0.1),
+        push(10.0, 1000.0, -100.0, 0.2),
+        push(1.0e30, 1000.0, 100.0, 0.3),
+        push(-5.0, 3.0, 100.0, 0.4),
+    ];
+    pushes.extend((0..4000).map(|_| push(-20.0, 2.0, 0.5, 0.5)));
+    for p in &pushes {
+        p.validate().unwrap();
+    }
+    r.renderer.set_disturbances(&pushes).unwrap();
+    let p = WaterParams {
+        sim_resolution: 512,
+        ..WaterParams::default()
+    };
+    for t in [0.15, 0.6, 2.0] {
+        for view in [DebugView::Final, DebugView::Height, DebugView::Normals] {
+            let f = water_core::Frame {
+                time_seconds: t,
+                ..frame(camera, p, view)
+            };
+            assert_finite(&ctx, &mut r, &f, &format!("pushes at their limits, {t} s, {view:?}"));
+        }
+    }
+    let state = r.renderer.simulation().read_state(&ctx.device, &ctx.queue).unwrap();
+    assert!(state.iter().all(|s| s[0].is_finite() && s[1].is_finite()));
+    let deepest = state.iter().map(|s| s[0]).fold(0.0, f32::min);
+    assert!(deepest < -1.0, "the pushes moved the water: {deepest}");
+
+    let tiny = WaterParams {
+        sim_resolution: 64,
+        sim_area: water_core::SimArea::Rect([-0.032, -0.032, 0.032, 0.032]),
+        ..WaterParams::default()
+    };
+    r.renderer.set_disturbances(&[push(0.0, 1000.0, 0.5, 0.0)]).unwrap();
+    let f = water_core::Frame {
+        time_seconds: 0.01,
+        ..frame(camera, tiny, DebugView::Height)
+    };
+    assert_finite(&ctx, &mut r, &f, "a kilometre-wide push on millimetre cells");
+    let state = r.renderer.simulation().read_state(&ctx.device, &ctx.queue).unwrap();
+    assert_eq!(state.len(), 64 * 64);
+    assert!(state.iter().any(|s| s[0] != 0.0), "the push reached the grid");
+}
+
 #[test]
 fn odd_cameras_render_finite_frames() {
     let Some(ctx) = gpu() else { return };
