@@ -585,3 +585,49 @@ fn the_height_view_shows_the_simulated_surface() {
         "calm water is mid grey: {corner:?}"
     );
 }
+
+/// The simulated slope tilts the surface normal: just after a push (a
+/// crater 0.5 m deep and 3 m wide, 0.26 of slope half way out), the
+/// normals view leans away from its centre, red (the normal's x) lower on
+/// its +x side and higher on its -x side than in the same frame without the
+/// push, and the same either way far from it.
+#[test]
+fn the_simulated_slope_tilts_the_normal() {
+    let Some(ctx) = gpu() else { return };
+    let scene = pool(24.0, 3.0, &[]);
+    let camera = looking_down(24.0);
+    let p = WaterParams {
+        normal_map_strength: 0.0,
+        ..params(4.0, 0.0)
+    };
+    let normals = |push: bool| {
+        let mut r = HeadlessRenderer::new(&ctx, &scene, 192, 128).unwrap();
+        if push {
+            r.renderer.push_disturbance(Disturbance::at(0.0, 0.0, 0.0)).unwrap();
+        }
+        let mut f = frame(camera, p, DebugView::Normals);
+        f.time_seconds = 0.05;
+        r.render(&ctx, &f).unwrap();
+        r.read_image(&ctx).unwrap()
+    };
+    let (calm, pushed) = (normals(false), normals(true));
+    pushed.save(out_dir().join("sim-normals.png")).ok();
+    // Mean red over 3 x 3 pixels where the world point (x, 0, z) is seen.
+    let red = |img: &image::RgbaImage, x: f32, z: f32| {
+        let uv = water_core::mirror::projective_uv(camera.clip_from_world(1.5) * glam::Vec4::new(x, 0.0, z, 1.0));
+        let (px, py) = ((uv.x * 192.0) as i32, (uv.y * 128.0) as i32);
+        let mut sum = 0.0;
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                sum += f32::from(img.get_pixel((px + dx) as u32, (py + dy) as u32)[0]);
+            }
+        }
+        sum / 9.0
+    };
+    let lean = |x: f32, z: f32| red(&pushed, x, z) - red(&calm, x, z);
+    let (right, left, far) = (lean(1.5, 0.0), lean(-1.5, 0.0), lean(8.0, 6.0));
+    println!("red, pushed minus calm: {right:.1} at +x, {left:.1} at -x, {far:.1} far away");
+    assert!(right < -10.0, "the normal leans to -x on the crater's +x side: {right}");
+    assert!(left > 10.0, "and to +x on its -x side: {left}");
+    assert!(far.abs() < 2.0, "calm far away: {far}");
+}
