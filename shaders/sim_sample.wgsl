@@ -43,12 +43,22 @@ fn water_sim_sample(xz: vec2<f32>) -> vec3<f32> {
     return select(vec3<f32>(0.0), vec3<f32>(h, dx, dz) * fade, inside);
 }
 
-// The height field's curvature (Laplacian, 1/m) at a point: where it is
-// negative the surface bulges up and focuses the sun below it.
+// The height field's curvature (Laplacian, 1/m) at a point, bilinear over
+// the four cells around it (the step keeps each cell's in the state's z):
+// where it is negative the surface bulges up and focuses the sun below it.
 fn water_sim_curvature(xz: vec2<f32>) -> f32 {
-    let d = water_sim.grid.yz;
-    let c = water_sim_sample(xz).x;
-    let x = water_sim_sample(xz + vec2<f32>(d.x, 0.0)).x + water_sim_sample(xz - vec2<f32>(d.x, 0.0)).x;
-    let z = water_sim_sample(xz + vec2<f32>(0.0, d.y)).x + water_sim_sample(xz - vec2<f32>(0.0, d.y)).x;
-    return (x - 2.0 * c) / (d.x * d.x) + (z - 2.0 * c) / (d.y * d.y);
+    let n = i32(water_sim.grid.x);
+    let t = (xz - water_sim.rect.xy) / water_sim.grid.yz - 0.5;
+    let base = vec2<i32>(floor(t));
+    let f = t - floor(t);
+    let lo = clamp(base, vec2<i32>(0), vec2<i32>(n - 1));
+    let hi = clamp(base + 1, vec2<i32>(0), vec2<i32>(n - 1));
+    let c00 = textureLoad(water_sim_state, lo, 0).z;
+    let c10 = textureLoad(water_sim_state, vec2<i32>(hi.x, lo.y), 0).z;
+    let c01 = textureLoad(water_sim_state, vec2<i32>(lo.x, hi.y), 0).z;
+    let c11 = textureLoad(water_sim_state, hi, 0).z;
+    let inside = all(xz >= water_sim.rect.xy) & all(xz <= water_sim.rect.zw);
+    let edge = min(xz - water_sim.rect.xy, water_sim.rect.zw - xz) / (8.0 * water_sim.grid.yz);
+    let fade = smoothstep(0.0, 1.0, clamp(min(edge.x, edge.y), 0.0, 1.0));
+    return select(0.0, mix(mix(c00, c10, f.x), mix(c01, c11, f.x), f.y) * fade, inside);
 }

@@ -46,6 +46,9 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     let ki = k(p, n);
     let dt = sim.grid.w;
     var flux = 0.0;
+    // The height's Laplacian over the water neighbours, kept for the
+    // caustics (the curvature that focuses the sun), one step behind.
+    var laplacian = 0.0;
     let offsets = array<vec2<i32>, 4>(vec2<i32>(1, 0), vec2<i32>(-1, 0), vec2<i32>(0, 1), vec2<i32>(0, -1));
     let inv_dx2 = vec2<f32>(1.0 / (sim.grid.y * sim.grid.y), 1.0 / (sim.grid.z * sim.grid.z));
     for (var i = 0; i < 4; i++) {
@@ -54,7 +57,9 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
         // An edge counts only between two water cells.
         let kij = select(0.5 * (ki + kj), 0.0, ki == 0.0 || kj == 0.0);
         let hj = state(clamp(q, vec2<i32>(0), vec2<i32>(n - 1))).x;
-        flux += kij * (hj - here.x) * select(inv_dx2.y, inv_dx2.x, i < 2);
+        let d = (hj - here.x) * select(inv_dx2.y, inv_dx2.x, i < 2);
+        flux += kij * d;
+        laplacian += select(d, 0.0, kij == 0.0);
     }
     let v = (here.y + dt * flux) * sim.waves.y;
     // This step's pushes: a depression where each one landed.
@@ -63,7 +68,11 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     let h = here.x + dt * v - push;
     // Walls hold no water that moves.
     let wall = ki == 0.0;
-    textureStore(state_out, p, vec4<f32>(select(h, 0.0, wall), select(v, 0.0, wall), 0.0, 0.0));
+    textureStore(
+        state_out,
+        p,
+        vec4<f32>(select(h, 0.0, wall), select(v, 0.0, wall), select(laplacian, 0.0, wall), 0.0),
+    );
 }
 
 // Zeroes the state (a reset).

@@ -118,18 +118,35 @@ fn gerstner(xz: vec2<f32>, t: f32) -> Displaced {
     return Displaced(p, normalize(n));
 }
 
-// A grid of cells x cells quads spanning the water extent (one quad when flat).
+// Where grid coordinate `u` (0..1) falls between `lo` and `hi` along one
+// axis: cells grow with the distance from the eye's coordinate `eye` (held
+// inside), `(distance + d0)` apart, so with `d0` the eye's height above the
+// water they look about the same size on screen near and far (no crowd of
+// tiny far triangles). The ends are exact, so the grid covers the extent.
+fn grid_axis(u: f32, lo: f32, hi: f32, eye: f32, d0: f32) -> f32 {
+    let c = clamp(eye, lo, hi);
+    let a = log((c - lo + d0) / d0);
+    let b = log((hi - c + d0) / d0);
+    let s = u * (a + b);
+    let left = c - d0 * (exp(a - s) - 1.0);
+    let right = c + d0 * (exp(s - a) - 1.0);
+    let x = clamp(select(right, left, s < a), lo, hi);
+    return select(select(x, hi, u >= 1.0), lo, u <= 0.0);
+}
+
+// A grid of cells x cells quads spanning the water extent (one quad when
+// flat), finer near the eye and coarser away from it.
 @vertex
 fn vs_water(@builtin(vertex_index) vertex_index: u32) -> WaterOut {
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 0.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(0.0, 0.0), vec2<f32>(1.0, 1.0), vec2<f32>(0.0, 1.0),
-    );
+    // Indexed: vertex j * (cells + 1) + i is grid corner (i, j).
     let cells = u32(water.waves.w);
-    let cell = vertex_index / 6u;
-    let c = (vec2<f32>(f32(cell % cells), f32(cell / cells)) + corners[vertex_index % 6u]) / f32(cells);
+    let row = cells + 1u;
+    let c = vec2<f32>(f32(vertex_index % row), f32(vertex_index / row)) / f32(cells);
     let e = water.extent;
-    var d = gerstner(mix(e.xy, e.zw, c), water_view.eye_time.w);
+    let eye = water_view.eye_time.xyz;
+    let d0 = max(abs(eye.y - water.surface.x), 1.0);
+    let xz = vec2<f32>(grid_axis(c.x, e.x, e.z, eye.x, d0), grid_axis(c.y, e.y, e.w, eye.z, d0));
+    var d = gerstner(xz, water_view.eye_time.w);
     if (SIMULATION) {
         d.position.y += water_sim_sample(d.position.xz).x;
     }

@@ -77,8 +77,9 @@ impl Default for RenderTuning {
     }
 }
 
-/// Cells per side of the water grid when Gerstner waves are on.
-pub const WAVE_GRID_CELLS: u32 = 192;
+/// Cells per side of the water grid when the surface is displaced (Gerstner
+/// waves, or the simulation moving); they grow with the distance from the eye.
+pub const WAVE_GRID_CELLS: u32 = 128;
 
 /// The colour the offscreen targets are cleared to before the scene draws.
 const REFLECTION_CLEAR: wgpu::Color = wgpu::Color {
@@ -164,6 +165,7 @@ impl WaterRenderer {
             descriptor.color_format,
             descriptor.depth_format,
             &targets,
+            WAVE_GRID_CELLS,
         );
         let sky = Sky::new(device, &views.layout, descriptor.color_format, descriptor.depth_format);
         let blitter = Blitter::new(device, descriptor.color_format);

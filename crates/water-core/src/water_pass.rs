@@ -116,9 +116,28 @@ pub(crate) struct WaterPass {
     dudv: wgpu::TextureView,
     normal: wgpu::TextureView,
     bind_group: wgpu::BindGroup,
+    /// The flat quad's 6 indices, then the grid's (shared vertices, so each
+    /// is shaded once, not six times).
+    indices: wgpu::Buffer,
+    grid_cells: u32,
+}
+
+/// Indices of a `cells` x `cells` grid of quads whose vertex `j * (cells + 1) + i`
+/// is corner `(i, j)`, each quad split along the same diagonal as the flat quad.
+pub(crate) fn grid_indices(cells: u32) -> Vec<u32> {
+    let row = cells + 1;
+    let mut out = Vec::with_capacity(6 * (cells * cells) as usize);
+    for j in 0..cells {
+        for i in 0..cells {
+            let (a, b, c, d) = (j * row + i, j * row + i + 1, (j + 1) * row + i, (j + 1) * row + i + 1);
+            out.extend_from_slice(&[a, b, d, a, d, c]);
+        }
+    }
+    out
 }
 
 impl WaterPass {
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -127,6 +146,7 @@ impl WaterPass {
         output_format: wgpu::TextureFormat,
         depth_format: wgpu::TextureFormat,
         targets: &Targets,
+        grid_cells: u32,
     ) -> Self {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("water::water layout"),
@@ -162,7 +182,19 @@ impl WaterPass {
         let normal = map("water::normal map", &maps::procedural_normal(256, 11));
         let samplers = Samplers::new(device);
         let bind_group = Self::make_bind_group(device, &layout, &uniform, &samplers, &dudv, &normal, targets);
+        let mut indices = grid_indices(1);
+        indices.extend(grid_indices(grid_cells));
+        let indices = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("water::water grid indices"),
+                contents: bytemuck::cast_slice(&indices),
+                usage: wgpu::BufferUsages::INDEX,
+            },
+        );
         Self {
+            indices,
+            grid_cells,
             output_format,
             depth_format,
             module: shader_module(device, "water::water shader", shaders::WATER),
@@ -286,8 +318,9 @@ impl WaterPass {
         self.pipelines[v.index()] = Some(pipeline);
     }
 
-    /// Records the surface (`cells` x `cells` quads) into a pass with the
-    /// main view and the simulation's heights. Nothing if the variant was never made.
+    /// Records the surface (`cells` x `cells` quads: 1, or the grid's) into a
+    /// pass with the main view and the simulation's heights. Nothing if the
+    /// variant was never made.
     pub fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
@@ -303,7 +336,13 @@ impl WaterPass {
         pass.set_bind_group(0, main_view, &[]);
         pass.set_bind_group(1, &self.bind_group, &[]);
         pass.set_bind_group(2, simulation, &[]);
-        pass.draw(0..6 * cells * cells, 0..1);
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        if cells == 1 {
+            pass.draw_indexed(0..6, 0, 0..1);
+        } else {
+            debug_assert_eq!(cells, self.grid_cells);
+            pass.draw_indexed(6..6 + 6 * self.grid_cells * self.grid_cells, 0, 0..1);
+        }
     }
 
     /// How many variants exist (for tests).
@@ -332,5 +371,27 @@ mod tests {
             };
             assert!(seen.insert(v.index()) && v.index() < WATER_VARIANTS);
         }
+    }
+
+    #[test]
+    fn the_grid_indices_cover_every_cell_once_with_shared_corners() {
+        // The flat quad: corners (0,0) (1,0) (0,1) (1,1), split along (0,0)-(1,1).
+        assert_eq!(grid_indices(1), vec![0, 1, 3, 0, 3, 2]);
+        let n = 5;
+        let idx = grid_indices(n);
+        assert_eq!(idx.len(), 6 * (n * n) as usize);
+        let corner = |v: u32| glam::Vec2::new((v % (n + 1)) as f32, (v / (n + 1)) as f32);
+        let mut area = 0.0;
+        for t in idx.chunks(3) {
+            let [a, b, c] = [corner(t[0]), corner(t[1]), corner(t[2])];
+            // Counter-clockwise in (x, z), each half a cell.
+            let twice = (b - a).perp_dot(c - a);
+            assert_eq!(twice, 1.0, "{t:?}");
+            area += twice / 2.0;
+        }
+        assert_eq!(area, (n * n) as f32);
+        // Every vertex of the (n + 1)^2 is used: shared, not repeated.
+        let used: std::collections::HashSet<u32> = idx.iter().copied().collect();
+        assert_eq!(used.len(), ((n + 1) * (n + 1)) as usize);
     }
 }
