@@ -631,3 +631,134 @@ fn the_simulated_slope_tilts_the_normal() {
     assert!(left > 10.0, "and to +x on its -x side: {left}");
     assert!(far.abs() < 2.0, "calm far away: {far}");
 }
+
+/// A pool `depth` metres deep whose floor is striped (dark strips 0.5 m wide
+/// every 1 m along x), so a shifted lookup shows.
+fn striped_pool(depth: f32) -> Scene {
+    let strips: Vec<(Vec3, Vec3)> = (-12..12)
+        .map(|i| {
+            let x = i as f32;
+            (
+                Vec3::new(x, -depth - 0.5, -12.0),
+                Vec3::new(x + 0.5, -depth + 0.02, 12.0),
+            )
+        })
+        .collect();
+    // Strips below the water are no walls: the pool's walls() are boxes rising out of it.
+    pool(24.0, depth, &strips)
+}
+
+/// Renders `view` of `scene` at `t` with or without a push at the centre
+/// (`strength` metres; negative: a bump) at time 0.
+fn view_at(
+    ctx: &GpuContext,
+    scene: &Scene,
+    p: WaterParams,
+    view: DebugView,
+    push: Option<f32>,
+    t: f32,
+) -> image::RgbaImage {
+    let mut r = HeadlessRenderer::new(ctx, scene, 192, 128).unwrap();
+    if let Some(strength) = push {
+        r.renderer
+            .push_disturbance(Disturbance {
+                strength,
+                ..Disturbance::at(0.0, 0.0, 0.0)
+            })
+            .unwrap();
+    }
+    let mut f = frame(looking_down(24.0), p, view);
+    f.time_seconds = t;
+    r.render(ctx, &f).unwrap();
+    r.read_image(ctx).unwrap()
+}
+
+/// Mean red over 5 x 5 pixels where the world point (x, 0, z) is seen.
+fn red_near(img: &image::RgbaImage, x: f32, z: f32) -> f32 {
+    let uv =
+        water_core::mirror::projective_uv(looking_down(24.0).clip_from_world(1.5) * glam::Vec4::new(x, 0.0, z, 1.0));
+    let (px, py) = ((uv.x * 192.0) as i32, (uv.y * 128.0) as i32);
+    let mut sum = 0.0;
+    for dy in -2..=2 {
+        for dx in -2..=2 {
+            sum += f32::from(img.get_pixel((px + dx) as u32, (py + dy) as u32)[0]);
+        }
+    }
+    sum / 25.0
+}
+
+/// The heights displace the surface: just after a push of -1 m (a bump
+/// 1 m high), the depth view (the distance the view ray travels under
+/// water) is brighter on the bump than in the same frame without it, by
+/// about the metre it adds to the 3 m of water, and equal far from it.
+#[test]
+fn the_simulated_heights_displace_the_surface() {
+    let Some(ctx) = gpu() else { return };
+    let scene = pool(24.0, 3.0, &[]);
+    let p = params(4.0, 0.0);
+    let calm = view_at(&ctx, &scene, p, DebugView::Depth, None, 0.05);
+    let bump = view_at(&ctx, &scene, p, DebugView::Depth, Some(-1.0), 0.05);
+    bump.save(out_dir().join("sim-depth.png")).ok();
+    let (on, off) = (red_near(&bump, 0.0, 0.0), red_near(&calm, 0.0, 0.0));
+    let far = red_near(&bump, 8.0, 6.0) - red_near(&calm, 8.0, 6.0);
+    println!("depth view on the bump {on:.1}, calm {off:.1}, far difference {far:.1}");
+    assert!(on > off + 8.0, "the bump lengthens the ray under water: {on} vs {off}");
+    assert!(far.abs() < 2.0, "{far}");
+}
+
+/// The slope shifts the reflection and refraction lookups: over a striped
+/// floor, with no maps, no highlight and nearly all refraction, the crater
+/// of a push moves the stripes it covers (many pixels change by a lot),
+/// where the tilt alone (Fresnel at r = 0.05) changes them little.
+#[test]
+fn the_simulated_slope_shifts_the_lookups() {
+    let Some(ctx) = gpu() else { return };
+    let scene = striped_pool(2.0);
+    let p = WaterParams {
+        normal_map_strength: 0.0,
+        distortion_strength: 0.0,
+        specular_strength: 0.0,
+        fresnel_power: 0.05,
+        caustic_strength: 0.0,
+        ..params(4.0, 0.0)
+    };
+    let calm = view_at(&ctx, &scene, p, DebugView::Final, None, 0.05);
+    let pushed = view_at(&ctx, &scene, p, DebugView::Final, Some(0.5), 0.05);
+    pushed.save(out_dir().join("sim-stripes.png")).ok();
+    calm.save(out_dir().join("sim-stripes-calm.png")).ok();
+    let changed = calm
+        .pixels()
+        .zip(pushed.pixels())
+        .filter(|(a, b)| (0..3).any(|c| (i32::from(a[c]) - i32::from(b[c])).abs() > 20))
+        .count();
+    println!("pixels changed by more than 20: {changed}");
+    assert!(changed > 150, "the stripes under the crater move: {changed}");
+}
+
+/// The caustics follow the simulated surface: in the refraction view (the
+/// pool floor as the water pass samples it, undistorted), a push's crater
+/// (curved up: it spreads the sun) darkens the floor under its middle and
+/// its rim (curved down: it focuses it) brightens it, where nothing else of
+/// the simulation shows; calm far from it.
+#[test]
+fn the_caustics_follow_the_simulation() {
+    let Some(ctx) = gpu() else { return };
+    let scene = pool(24.0, 1.5, &[]);
+    let p = WaterParams {
+        caustic_strength: 2.0,
+        ..params(4.0, 0.0)
+    };
+    let calm = view_at(&ctx, &scene, p, DebugView::Refraction, None, 0.05);
+    let ring = view_at(&ctx, &scene, p, DebugView::Refraction, Some(1.0), 0.05);
+    ring.save(out_dir().join("sim-caustics.png")).ok();
+    let (mut brighter, mut darker) = (0, 0);
+    for (a, b) in calm.pixels().zip(ring.pixels()) {
+        let d = i32::from(b[0]) - i32::from(a[0]);
+        brighter += usize::from(d > 6);
+        darker += usize::from(d < -6);
+    }
+    let far = red_near(&ring, 9.0, 8.0) - red_near(&calm, 9.0, 8.0);
+    println!("refraction view: {brighter} pixels brighter, {darker} darker by more than 6; far {far:.1}");
+    assert!(brighter > 15 && darker > 15, "{brighter} brighter, {darker} darker");
+    assert!(far.abs() < 1.0, "{far}");
+}

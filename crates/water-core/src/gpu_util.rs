@@ -146,10 +146,15 @@ pub fn create_pipeline(device: &wgpu::Device, spec: PipelineSpec<'_>) -> wgpu::R
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(spec.label),
         layout: Some(spec.layout),
+        // The override constants reach both stages (the water's vertex
+        // stage displaces the surface only in its simulated variant).
         vertex: wgpu::VertexState {
             module: spec.module,
             entry_point: Some(spec.vs),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            },
             buffers: spec.vertex_buffers,
         },
         primitive: wgpu::PrimitiveState {
