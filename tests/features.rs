@@ -1,6 +1,7 @@
 //! Features the other tests leave uncovered, each checked so that taking its
 //! line out of the shader fails here: edge fade, the Blinn-Phong highlight,
-//! Schlick's Fresnel, total internal reflection from below.
+//! Schlick's Fresnel, total internal reflection from below, the fog on
+//! the surface seen from below, the sun disc.
 
 mod common;
 
@@ -174,4 +175,45 @@ fn the_surface_seen_from_below_is_fogged() {
         sum(dense) < sum(clear) * 0.8 && dense[2] + 40.0 < clear[2],
         "{dense:?} vs {clear:?}"
     );
+}
+
+/// The sun is a disc in the sky where its direction points: looking at it
+/// (in linear colour, unclamped), the sky at its direction is several times
+/// brighter than 2.5 degrees away, just past the disc's 1.2 degrees; with
+/// the sun below the horizon there is no disc.
+#[test]
+fn the_sun_is_a_disc_where_it_points() {
+    let Some(ctx) = gpu() else { return };
+    let scene = box_scene(&[], true);
+    let sun = Vec3::new(0.3, 0.6, -0.74).normalize();
+    let camera = Camera {
+        eye: Vec3::new(0.0, 2.0, 0.0),
+        target: Vec3::new(0.0, 2.0, 0.0) + sun,
+        fov_y_degrees: 30.0,
+        near: 0.1,
+        far: 500.0,
+    };
+    let mut r =
+        water_core::HeadlessRenderer::with_format(&ctx, &scene, W, H, wgpu::TextureFormat::Rgba32Float).unwrap();
+    let mut shot = |dir: Vec3| {
+        let p = WaterParams {
+            sun_direction: dir.to_array(),
+            ..WaterParams::default()
+        };
+        r.render(&ctx, &frame(camera, p, DebugView::Final)).unwrap();
+        r.read_floats(&ctx).unwrap()
+    };
+    let luminance = |px: &[[f32; 4]], x: u32, y: u32| {
+        let p = px[(y * W + x) as usize];
+        0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]
+    };
+    // The sun is at the centre of the view; 2.5 degrees is 12 px at 30 degrees over 144.
+    let (cx, cy) = (W / 2, H / 2);
+    let up = shot(sun);
+    let (at, beside) = (luminance(&up, cx, cy), luminance(&up, cx, cy - 12));
+    let set = shot(Vec3::new(0.3, -0.3, -0.74).normalize());
+    let gone = luminance(&set, cx, cy);
+    println!("sky luminance at the sun {at:.2}, 2.5 degrees away {beside:.2}; with the sun set {gone:.2}");
+    assert!(at > 3.0 * beside, "a bright disc, not the whole sky: {at} vs {beside}");
+    assert!(gone < at / 3.0, "no disc where the sun is not: {gone}");
 }
