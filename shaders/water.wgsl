@@ -71,8 +71,11 @@ struct Water {
 @group(1) @binding(4) var dudv_map: texture_2d<f32>;
 @group(1) @binding(5) var normal_map: texture_2d<f32>;
 @group(1) @binding(6) var map_sampler: sampler;
-@group(1) @binding(7) var refraction_depth: texture_depth_2d;
-@group(1) @binding(8) var reflection_depth: texture_depth_2d;
+// Bindings 7 and 8, `refraction_depth` and `reflection_depth` (of type
+// `WaterDepthTexture`), and `depth_texels` come from water_depth_gather.wgsl
+// (textureGather on depth textures) or water_depth_sampled.wgsl (WebGL2,
+// whose GLSL ES 3.0 has neither textureGather nor reads of depth textures
+// without a comparison).
 @group(1) @binding(9) var depth_sampler: sampler;
 
 struct WaterOut {
@@ -185,14 +188,12 @@ struct DepthQuad {
     f: vec2<f32>,
 };
 
-fn depth_quad(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>, empty: f32) -> DepthQuad {
+fn depth_quad(tex: WaterDepthTexture, row: vec4<f32>, uv: vec2<f32>, empty: f32) -> DepthQuad {
     let size = vec2<f32>(textureDimensions(tex));
     let texel = uv * size - 0.5;
     let f = fract(texel);
-    // One gather reads the footprint: x (i, j+1), y (i+1, j+1), z (i+1, j), w (i, j);
-    // the edge texels repeat past the border.
-    let g = textureGather(tex, depth_sampler, uv);
-    let raw = vec4<f32>(g.w, g.z, g.x, g.y);
+    // (i, j), (i+1, j), (i, j+1), (i+1, j+1); the edge texels repeat past the border.
+    let raw = depth_texels(tex, uv, texel, size);
     // Each texel's centre in NDC, to linearise through the pass's own matrix.
     let lo = (floor(texel) + 0.5) / size;
     let hi = lo + 1.0 / size;
@@ -214,7 +215,7 @@ fn depth_quad(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>, empty: f32) 
 // the water was clipped, that keeps the water shallow (no dark seam). Where
 // all four are empty nothing lies under the water at all (open water
 // beyond a model, to the horizon): `open`, bottomless.
-fn view_depth(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>, open: f32) -> f32 {
+fn view_depth(tex: WaterDepthTexture, row: vec4<f32>, uv: vec2<f32>, open: f32) -> f32 {
     let q = depth_quad(tex, row, uv, 1e30);
     let filled = q.z < vec4<f32>(1e29);
     let nearest = min(min(q.z.x, q.z.y), min(q.z.z, q.z.w));
@@ -225,7 +226,7 @@ fn view_depth(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>, open: f32) -
 
 // The nearest of the texels a colour lookup at `uv` blends: a lookup is
 // rejected if any of them lies in front of the water.
-fn nearest_depth(tex: texture_depth_2d, row: vec4<f32>, uv: vec2<f32>) -> f32 {
+fn nearest_depth(tex: WaterDepthTexture, row: vec4<f32>, uv: vec2<f32>) -> f32 {
     let z = depth_quad(tex, row, uv, 1e9).z;
     return min(min(z[0], z[1]), min(z[2], z[3]));
 }

@@ -49,7 +49,16 @@ impl GpuContext {
     /// Creates a device: backends from `WGPU_BACKEND`, the adapter chosen
     /// by name (see [`HeadlessOptions`]), with `CLIP_DISTANCES` and
     /// `TIMESTAMP_QUERY` where the adapter has them and the adapter's limits.
+    ///
+    /// Not on the web (wasm32): this waits for the adapter and the device,
+    /// which a browser's main thread cannot do; there the app creates them
+    /// asynchronously (eframe does) and this returns an error at once.
     pub fn new(options: &HeadlessOptions) -> Result<Self, HeadlessError> {
+        if cfg!(target_arch = "wasm32") {
+            return Err(HeadlessError::Device(
+                "a blocking device creation is not available on the web (create the device asynchronously)".into(),
+            ));
+        }
         let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
         desc.backends = backends;

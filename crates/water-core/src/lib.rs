@@ -57,6 +57,8 @@ pub mod blit;
 pub mod bounds;
 pub mod camera;
 pub mod culling;
+#[cfg(target_arch = "wasm32")]
+mod cxx_shim;
 pub mod frame;
 pub mod gltf_scene;
 pub mod gpu_timer;

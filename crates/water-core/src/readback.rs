@@ -1,5 +1,8 @@
 //! Copying textures back to the CPU (blocking: for headless frames, tests
-//! and tools, never inside a frame), and textures to copy from.
+//! and tools, never inside a frame), and textures to copy from. Not on the
+//! web (wasm32), where waiting for a map hangs the page for good: there the
+//! reads return an error at once; map a buffer asynchronously instead (as
+//! `gpu_timer.rs` does).
 
 use crate::frame::HeadlessError;
 
@@ -57,6 +60,11 @@ pub(crate) fn read_texture_bytes(
     texture: &wgpu::Texture,
     bytes_per_pixel: u32,
 ) -> Result<Vec<u8>, HeadlessError> {
+    if cfg!(target_arch = "wasm32") {
+        return Err(HeadlessError::Readback(
+            "a blocking readback is not available on the web (map a buffer asynchronously)".into(),
+        ));
+    }
     let (width, height) = (texture.width(), texture.height());
     let row = width * bytes_per_pixel;
     let padded_row = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;

@@ -45,11 +45,25 @@ pub const SCENE_CLIPPED: &str = wgsl!(
     "scene_clip_hw.wgsl",
 );
 pub const SKY: &str = wgsl!("color.wgsl", "water_view.wgsl", "common.wgsl", "sky.wgsl");
+/// The water surface, reading depth with `textureGather` (every backend but GL).
 pub const WATER: &str = wgsl!(
     "color.wgsl",
     "water_view.wgsl",
     "sim_sample.wgsl",
     "common.wgsl",
+    "water_depth_gather.wgsl",
+    "water.wgsl"
+);
+/// The water surface for wgpu's GL backend (WebGL2): the same shader with
+/// the depth targets bound as unfilterable float textures and read with
+/// four nearest lookups (GLSL ES 3.0 has no `textureGather`, and no read of
+/// a depth texture without a comparison).
+pub const WATER_SAMPLED_DEPTH: &str = wgsl!(
+    "color.wgsl",
+    "water_view.wgsl",
+    "sim_sample.wgsl",
+    "common.wgsl",
+    "water_depth_sampled.wgsl",
     "water.wgsl"
 );
 pub const BLIT: &str = wgsl!("color.wgsl", "blit.wgsl");
@@ -67,6 +81,7 @@ pub const ALL: &[(&str, &str)] = &[
     ("scene_clipped", SCENE_CLIPPED),
     ("sky", SKY),
     ("water", WATER),
+    ("water_sampled_depth", WATER_SAMPLED_DEPTH),
     ("blit", BLIT),
     ("sim_step", SIM_STEP),
     ("sim_push", SIM_PUSH),
@@ -119,6 +134,51 @@ mod tests {
         for (name, src) in every_shader() {
             validate(name, src);
         }
+    }
+
+    /// The fragment stage of a water shader as wgpu's GL backend writes it
+    /// for WebGL2: GLSL ES 3.00 from naga. (Run in a browser by web/test_browser.py.)
+    fn webgl_fragment(src: &str) -> Result<String, String> {
+        use naga::back::glsl;
+        let (module, info) = validate("water", src);
+        let stage = Some((naga::ShaderStage::Fragment, "fs_water"));
+        let (module, info) =
+            naga::back::pipeline_constants::process_overrides(&module, &info, stage, &Default::default())
+                .map_err(|e| format!("{e:?}"))?;
+        let options = glsl::Options {
+            version: glsl::Version::Embedded {
+                version: 300,
+                is_webgl: true,
+            },
+            ..Default::default()
+        };
+        let pipeline = glsl::PipelineOptions {
+            shader_stage: naga::ShaderStage::Fragment,
+            entry_point: "fs_water".into(),
+            multiview: None,
+        };
+        let mut out = String::new();
+        glsl::Writer::new(&mut out, &module, &info, &options, &pipeline, Default::default())
+            .and_then(|mut w| w.write())
+            .map_err(|e| format!("{e:?}"))?;
+        Ok(out)
+    }
+
+    #[test]
+    fn only_the_sampled_depth_water_is_valid_glsl_es_300() {
+        let sampled = webgl_fragment(WATER_SAMPLED_DEPTH).expect("the WebGL2 variant becomes GLSL ES 3.00");
+        assert!(
+            !sampled.contains("textureGather") && !sampled.contains("Shadow"),
+            "{sampled}"
+        );
+        assert!(sampled.contains("textureLod("), "four nearest lookups: {sampled}");
+        // naga writes the gather as `textureGather` of a sampler2DShadow,
+        // which GLSL ES 3.00 (WebGL2) does not have: ANGLE rejects it.
+        let gathering = webgl_fragment(WATER).expect("naga writes the gathering variant too");
+        assert!(
+            gathering.contains("sampler2DShadow") && gathering.contains("textureGather("),
+            "{gathering}"
+        );
     }
 
     fn struct_size(module: &naga::Module, name: &str) -> u32 {

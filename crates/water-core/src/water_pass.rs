@@ -7,6 +7,48 @@ use crate::gpu_util::{
     PipelineSpec, buffer_binding, create_pipeline, depth_texture_entry, pipeline_layout, sampler_entry, shader_module,
     texture_entry, texture_from_image, uniform_entry,
 };
+
+/// How the water shader reads the offscreen depth targets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum DepthReads {
+    /// One `textureGather` of a depth texture (Vulkan, Metal, DX12, WebGPU).
+    Gather,
+    /// Bound as unfilterable float and read with four nearest lookups: wgpu's
+    /// GL backend (WebGL2), where naga makes a depth texture a
+    /// `sampler2DShadow` and GLSL ES 3.0 has no gather. The same texels, so
+    /// the same pixels (it costs a few percent more on lavapipe).
+    Sampled,
+}
+
+impl DepthReads {
+    pub fn for_device(device: &wgpu::Device) -> Self {
+        match device.adapter_info().backend {
+            wgpu::Backend::Gl => DepthReads::Sampled,
+            _ => DepthReads::Gather,
+        }
+    }
+
+    fn shader(self) -> &'static str {
+        match self {
+            DepthReads::Gather => shaders::WATER,
+            DepthReads::Sampled => shaders::WATER_SAMPLED_DEPTH,
+        }
+    }
+
+    fn entry(self, binding: u32) -> wgpu::BindGroupLayoutEntry {
+        match self {
+            DepthReads::Gather => depth_texture_entry(binding),
+            DepthReads::Sampled => wgpu::BindGroupLayoutEntry {
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                ..depth_texture_entry(binding)
+            },
+        }
+    }
+}
 use crate::maps;
 use crate::shaders;
 use crate::targets::Targets;
@@ -128,6 +170,7 @@ impl WaterPass {
         depth_format: wgpu::TextureFormat,
         targets: &Targets,
     ) -> Self {
+        let depth_reads = DepthReads::for_device(device);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("water::water layout"),
             entries: &[
@@ -138,8 +181,8 @@ impl WaterPass {
                 texture_entry(4),
                 texture_entry(5),
                 sampler_entry(6, true),
-                depth_texture_entry(7),
-                depth_texture_entry(8),
+                depth_reads.entry(7),
+                depth_reads.entry(8),
                 sampler_entry(9, false),
             ],
         });
@@ -165,7 +208,7 @@ impl WaterPass {
         Self {
             output_format,
             depth_format,
-            module: shader_module(device, "water::water shader", shaders::WATER),
+            module: shader_module(device, "water::water shader", depth_reads.shader()),
             pipelines: std::array::from_fn(|_| None),
             layout,
             pipeline_layout,
