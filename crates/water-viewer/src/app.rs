@@ -1,8 +1,9 @@
 //! The egui window: a 3D view and a side panel of every parameter.
 
+use crate::files::{self, Inbox};
 use crate::orbit::Orbit;
 use crate::presets;
-use crate::view3d::{ViewResources, ViewStatus, WaterCallback, WaterInbox};
+use crate::view3d::{PendingShot, ViewResources, ViewStatus, WaterCallback, WaterInbox};
 use egui::{Color32, RichText, Slider};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -54,6 +55,21 @@ pub struct WaterApp {
     pushing: bool,
     /// Where and when the last push of a drag landed.
     last_push: Option<(glam::Vec2, f64)>,
+    /// The side panel is shown (off: the 3D view alone fills the window).
+    pub show_panel: bool,
+    /// The 3D view's size in physical pixels, at the top left of its area;
+    /// `None`: all of its area.
+    pub view_size: Option<(u32, u32)>,
+    /// The wgpu backend the device runs on.
+    pub backend: Option<wgpu::Backend>,
+    /// Files read asynchronously (dropped on the web page, or picked in its
+    /// file dialog), loaded at the next frame.
+    incoming: Inbox,
+    /// A Screenshot on its way back from the GPU, and the file it goes to.
+    pending_shot: Option<(PendingShot, PathBuf)>,
+    /// Where some buttons were drawn this frame, when visible (a page test
+    /// clicks them there: a browser has no accessibility tree of egui).
+    pub button_rects: Vec<(&'static str, egui::Rect)>,
 }
 
 fn sun_angles(dir: [f32; 3]) -> (f32, f32) {
@@ -81,11 +97,18 @@ impl WaterApp {
         let status = Arc::new(Mutex::new(ViewStatus::default()));
         let inbox = Arc::new(Mutex::new(WaterInbox::default()));
         let mut adapter = String::from("no wgpu device");
+        let mut backend = None;
         let mut setup_error = None;
         match &cc.wgpu_render_state {
             Some(rs) => {
                 let info = rs.adapter.get_info();
-                adapter = format!("{} ({:?})", info.name, info.backend);
+                backend = Some(info.backend);
+                // (A browser's WebGPU hides the adapter's name.)
+                adapter = if info.name.is_empty() {
+                    format!("{:?}", info.backend)
+                } else {
+                    format!("{} ({:?})", info.name, info.backend)
+                };
                 match ViewResources::new(
                     &rs.device,
                     &rs.queue,
@@ -133,7 +156,29 @@ impl WaterApp {
             push_strength: 0.5,
             pushing: false,
             last_push: None,
+            show_panel: true,
+            view_size: None,
+            backend,
+            incoming: Inbox::default(),
+            pending_shot: None,
+            button_rects: Vec::new(),
         }
+    }
+
+    /// What the backend line of the panel says: the API and the clipping in use.
+    pub fn backend_line(&self) -> String {
+        let api = match self.backend {
+            Some(wgpu::Backend::BrowserWebGpu) => "WebGPU (browser)",
+            Some(wgpu::Backend::Gl) if cfg!(target_arch = "wasm32") => "WebGL2",
+            Some(wgpu::Backend::Gl) => "OpenGL",
+            Some(wgpu::Backend::Vulkan) => "Vulkan",
+            Some(wgpu::Backend::Metal) => "Metal",
+            Some(wgpu::Backend::Dx12) => "DirectX 12",
+            Some(wgpu::Backend::Noop) => "no-op",
+            None => "no device",
+        };
+        let clip = self.status().active_clip.map(|c| c.name()).unwrap_or("-");
+        format!("backend: {api}, clipping: {clip}")
     }
 
     /// Where the ray through a point of the 3D view meets the water plane,
@@ -196,19 +241,34 @@ impl WaterApp {
 
     /// Loads a scene file (OBJ, glTF or GLB); on failure the current scene stays and the error is shown.
     pub fn load_scene(&mut self, path: &Path, frame: &eframe::Frame) {
-        let loaded = water_core::load_scene(path)
-            .map_err(|e| e.to_string())
-            .and_then(|scene| match frame.wgpu_render_state() {
-                Some(rs) => water_core::mesh_scene::check_scene(&rs.device, &scene)
-                    .map(|_| scene)
-                    .map_err(|e| format!("{}: {e}", path.display())),
-                None => Ok(scene),
-            });
+        let loaded = water_core::load_scene(path).map_err(|e| e.to_string());
+        self.use_scene(&path.display().to_string(), loaded, frame);
+    }
+
+    /// Loads a scene from files given as bytes (dropped on the web page
+    /// together: the scene and the files it refers to).
+    pub fn load_scene_files(&mut self, files: &[(String, Vec<u8>)], frame: &eframe::Frame) {
+        match files::scene_from_files(files) {
+            Ok((name, scene)) => {
+                self.scene_path = name.clone();
+                self.use_scene(&name, Ok(scene), frame);
+            }
+            Err(e) => self.scene_error = Some(e),
+        }
+    }
+
+    fn use_scene(&mut self, shown: &str, loaded: Result<Scene, String>, frame: &eframe::Frame) {
+        let loaded = loaded.and_then(|scene| match frame.wgpu_render_state() {
+            Some(rs) => water_core::mesh_scene::check_scene(&rs.device, &scene)
+                .map(|_| scene)
+                .map_err(|e| format!("{shown}: {e}")),
+            None => Ok(scene),
+        });
         match loaded {
             Ok(scene) => {
                 self.scene_error = None;
                 self.scene_warnings = scene.warnings.clone();
-                self.scene_label = path.display().to_string();
+                self.scene_label = shown.to_string();
                 self.bounds = scene.bounds;
                 self.defaults.water_height = scene.default_water_height();
                 self.params.water_height = self.defaults.water_height;
@@ -226,7 +286,100 @@ impl WaterApp {
         }
     }
 
-    /// Reads the 3D view back (its pixel size) and writes a PNG.
+    /// Why the 3D view could not be set up, if it could not.
+    pub fn setup_error(&self) -> Option<&str> {
+        self.setup_error.as_deref()
+    }
+
+    /// The scene the 3D view shows, as the panel names it.
+    pub fn scene_label(&self) -> &str {
+        &self.scene_label
+    }
+
+    /// Uses a preset's parameters (a file's bytes); says what happened in the panel.
+    pub fn load_preset_bytes(&mut self, name: &str, bytes: &[u8]) {
+        self.message = Some(match files::preset_from_bytes(name, bytes) {
+            Ok(p) => {
+                self.params = p;
+                format!("loaded {name}")
+            }
+            Err(e) => format!("error: {e}"),
+        });
+    }
+
+    /// Loads what arrived as bytes since the last frame: presets (`.json`),
+    /// else a scene with the files it refers to.
+    fn take_incoming(&mut self, frame: &eframe::Frame) {
+        let batches = match self.incoming.lock() {
+            Ok(mut inbox) => std::mem::take(&mut *inbox),
+            Err(_) => Vec::new(),
+        };
+        for batch in batches {
+            let mut scene_files = Vec::new();
+            for (name, bytes) in batch.files {
+                match bytes {
+                    Err(e) => self.message = Some(format!("error: {name}: {e}")),
+                    Ok(bytes) if files::is_preset(&name) => self.load_preset_bytes(&name, &bytes),
+                    Ok(bytes) => scene_files.push((name, bytes)),
+                }
+            }
+            if !scene_files.is_empty() {
+                self.load_scene_files(&scene_files, frame);
+            }
+        }
+    }
+
+    /// Starts a screenshot of the 3D view (its pixel size) without waiting
+    /// for the GPU; it is written (native) or downloaded (web) once back.
+    pub fn start_screenshot(
+        &mut self,
+        path: PathBuf,
+        ctx: &egui::Context,
+        frame: &eframe::Frame,
+    ) -> Result<(), String> {
+        let rs = frame.wgpu_render_state().ok_or("no wgpu device")?;
+        let renderer = rs.renderer.read();
+        let res = renderer
+            .callback_resources
+            .get::<ViewResources>()
+            .ok_or("the 3D view is not set up")?;
+        let shot = PendingShot::start(&rs.device, &rs.queue, res.target(), ctx.clone());
+        self.pending_shot = Some((shot, path));
+        Ok(())
+    }
+
+    /// Writes (or downloads) the screenshot once its pixels are back.
+    fn finish_screenshot(&mut self, ctx: &egui::Context, frame: &eframe::Frame) {
+        let (Some((shot, path)), Some(rs)) = (&self.pending_shot, frame.wgpu_render_state()) else {
+            return;
+        };
+        let Some(image) = shot.take(&rs.device) else {
+            ctx.request_repaint();
+            return;
+        };
+        let path = path.clone();
+        self.pending_shot = None;
+        self.message = Some(match image.and_then(|img| Self::write_png(&img, &path)) {
+            Ok(()) => format!("saved {}", path.display()),
+            Err(e) => format!("error: screenshot: {e}"),
+        });
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    fn write_png(image: &image::RgbaImage, path: &Path) -> Result<(), String> {
+        image.save(path).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn write_png(image: &image::RgbaImage, path: &Path) -> Result<(), String> {
+        let mut png = std::io::Cursor::new(Vec::new());
+        image
+            .write_to(&mut png, image::ImageFormat::Png)
+            .map_err(|e| e.to_string())?;
+        crate::web::download(&path.display().to_string(), "image/png", png.get_ref())
+    }
+
+    /// Reads the 3D view back (its pixel size), waiting for the GPU, and writes a PNG (native only).
     pub fn save_screenshot(&self, path: &Path, frame: &eframe::Frame) -> Result<(), String> {
         let rs = frame.wgpu_render_state().ok_or("no wgpu device")?;
         let renderer = rs.renderer.read();
@@ -236,6 +389,57 @@ impl WaterApp {
             .ok_or("the 3D view is not set up")?;
         let image = water_core::read_texture(&rs.device, &rs.queue, res.target()).map_err(|e| e.to_string())?;
         image.save(path).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    fn note_button(&mut self, label: &'static str, ui: &egui::Ui, response: &egui::Response) {
+        if ui.is_rect_visible(response.rect) && ui.clip_rect().contains_rect(response.rect) {
+            self.button_rects.push((label, response.rect));
+        }
+    }
+
+    /// Save preset: the file at the preset path (native), or a download of that name (web).
+    fn save_preset(&mut self) {
+        let path = PathBuf::from(self.preset_path.trim());
+        #[cfg(not(target_arch = "wasm32"))]
+        let saved = presets::save(&path, &self.params);
+        #[cfg(target_arch = "wasm32")]
+        let saved = presets::to_text(&self.params).and_then(|text| {
+            let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+            crate::web::download(
+                name.as_deref().unwrap_or("water-preset.json"),
+                "application/json",
+                text.as_bytes(),
+            )
+        });
+        self.message = Some(match saved {
+            Ok(()) => format!("saved {}", path.display()),
+            Err(e) => format!("error: {e}"),
+        });
+    }
+
+    /// Load preset: the file at the preset path (native), or one picked in the browser's file dialog (web).
+    fn load_preset(&mut self, ctx: &egui::Context) {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let _ = ctx;
+            let path = PathBuf::from(self.preset_path.trim());
+            self.message = Some(match presets::load(&path) {
+                Ok(p) => {
+                    self.params = p;
+                    format!("loaded {}", path.display())
+                }
+                Err(e) => format!("error: {e}"),
+            });
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            self.message = Some(
+                match crate::web::pick_files(".json,application/json", self.incoming.clone(), ctx.clone()) {
+                    Ok(()) => "choose a preset file (.json)".into(),
+                    Err(e) => format!("error: {e}"),
+                },
+            );
+        }
     }
 
     fn slider(ui: &mut egui::Ui, value: &mut f32, field: &str, label: &str, unit: &str) {
@@ -270,6 +474,7 @@ impl WaterApp {
     fn panel(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) {
         let status = self.status();
         ui.heading("Water");
+        ui.label(self.backend_line());
         if let Some(e) = &self.setup_error {
             ui.colored_label(Color32::RED, e);
         }
@@ -308,6 +513,13 @@ impl WaterApp {
                     )
                     .wrap_mode(egui::TextWrapMode::Wrap),
                 );
+                if !status.simulation_available {
+                    Self::note(
+                        ui,
+                        Color32::YELLOW,
+                        "The wave simulation needs compute shaders, which this device lacks (WebGL2): the water does not move when pushed.".into(),
+                    );
+                }
                 let p = &mut self.params;
                 Self::slider(ui, &mut p.sim_wave_speed, "sim_wave_speed", "Simulated wave speed", " m/s");
                 Self::slider(ui, &mut p.sim_damping, "sim_damping", "Simulation damping", " /s");
@@ -520,32 +732,27 @@ impl WaterApp {
             let label = ui.label("Preset");
             ui.add(egui::TextEdit::singleline(&mut self.preset_path).desired_width(150.0))
                 .labelled_by(label.id);
-            if ui.button("Save preset").clicked() {
-                let path = PathBuf::from(self.preset_path.trim());
-                self.message = Some(match presets::save(&path, &self.params) {
-                    Ok(()) => format!("saved {}", path.display()),
-                    Err(e) => format!("error: {e}"),
-                });
+            let save = ui.button("Save preset");
+            self.note_button("Save preset", ui, &save);
+            if save.clicked() {
+                self.save_preset();
             }
-            if ui.button("Load preset").clicked() {
-                let path = PathBuf::from(self.preset_path.trim());
-                self.message = Some(match presets::load(&path) {
-                    Ok(p) => {
-                        self.params = p;
-                        format!("loaded {}", path.display())
-                    }
-                    Err(e) => format!("error: {e}"),
-                });
+            let load = ui.button("Load preset");
+            self.note_button("Load preset", ui, &load);
+            if load.clicked() {
+                self.load_preset(ui.ctx());
             }
         });
-        if ui.button("Screenshot").clicked() {
-            let secs = std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
+        let shot = ui.button("Screenshot");
+        self.note_button("Screenshot", ui, &shot);
+        if shot.clicked() {
+            let secs = web_time::SystemTime::now()
+                .duration_since(web_time::UNIX_EPOCH)
                 .map(|d| d.as_secs())
                 .unwrap_or(0);
             let path = PathBuf::from(format!("water-{secs}-t{:.2}.png", self.time));
-            self.message = Some(match self.save_screenshot(&path, frame) {
-                Ok(()) => format!("saved {}", path.display()),
+            self.message = Some(match self.start_screenshot(path, ui.ctx(), frame) {
+                Ok(()) => "taking a screenshot...".into(),
                 Err(e) => format!("error: {e}"),
             });
         }
@@ -605,17 +812,17 @@ impl WaterApp {
                 triangles(st.scene),
             ));
         }
-        ui.label(format!(
-            "clipping: {}",
-            status.active_clip.map(|c| c.name()).unwrap_or("-")
-        ));
         if let Some(e) = &status.error {
             Self::note(ui, Color32::from_rgb(255, 110, 110), format!("render error: {e}"));
         }
     }
 
     fn view_3d(&mut self, ui: &mut egui::Ui) {
-        let rect = ui.available_rect_before_wrap();
+        let mut rect = ui.available_rect_before_wrap();
+        if let Some((w, h)) = self.view_size {
+            let ppp = ui.ctx().pixels_per_point();
+            rect = egui::Rect::from_min_size(rect.min, egui::vec2(w as f32 / ppp, h as f32 / ppp)).intersect(rect);
+        }
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let shift = ui.input(|i| i.modifiers.shift);
         let delta = response.drag_delta();
@@ -687,17 +894,38 @@ impl eframe::App for WaterApp {
             self.time += (dt.min(0.25) * self.speed) as f64;
             ui.ctx().request_repaint();
         }
-        let dropped: Vec<PathBuf> = ui.input(|i| {
-            i.raw
-                .dropped_files
-                .iter()
-                .map(|f| f.path().to_path_buf())
-                .filter(|p| !p.as_os_str().is_empty())
-                .collect()
-        });
-        if let Some(path) = dropped.first() {
-            self.scene_path = path.display().to_string();
-            self.load_scene(path, frame);
+        self.button_rects.clear();
+        self.take_incoming(frame);
+        self.finish_screenshot(ui.ctx(), frame);
+        // Files dropped on the window: paths natively (a scene with the files
+        // beside it, or a `.json` preset); on the web only names and bytes,
+        // read asynchronously and loaded at a later frame.
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let dropped: Vec<PathBuf> = ui.input(|i| {
+                i.raw
+                    .dropped_files
+                    .iter()
+                    .map(|f| f.path().to_path_buf())
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .collect()
+            });
+            if let Some(path) = dropped.first() {
+                if files::is_preset(&path.display().to_string()) {
+                    self.preset_path = path.display().to_string();
+                    self.load_preset(ui.ctx());
+                } else {
+                    self.scene_path = path.display().to_string();
+                    self.load_scene(path, frame);
+                }
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let dropped = ui.input(|i| i.raw.dropped_files.clone());
+            if !dropped.is_empty() {
+                crate::web::read_dropped(dropped, self.incoming.clone(), ui.ctx().clone());
+            }
         }
         if let Some((path, after)) = self.screenshot.clone() {
             let frames = self.status().frames;
@@ -714,13 +942,15 @@ impl eframe::App for WaterApp {
             }
             ui.ctx().request_repaint();
         }
-        egui::Panel::left("controls")
-            .resizable(true)
-            .default_size(320.0)
-            .max_size(480.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.panel(ui, frame));
-            });
+        if self.show_panel {
+            egui::Panel::left("controls")
+                .resizable(true)
+                .default_size(320.0)
+                .max_size(480.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| self.panel(ui, frame));
+                });
+        }
         egui::CentralPanel::no_frame().show(ui, |ui| self.view_3d(ui));
     }
 }

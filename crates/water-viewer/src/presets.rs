@@ -5,12 +5,18 @@
 use std::path::Path;
 use water_core::WaterParams;
 
-pub fn save(path: &Path, params: &WaterParams) -> Result<(), String> {
+/// The preset file's text (what `save` writes and a web page downloads), if the parameters are valid.
+pub fn to_text(params: &WaterParams) -> Result<String, String> {
     params.validate().map_err(|e| format!("not saved: {e}"))?;
+    Ok(params.to_json() + "\n")
+}
+
+pub fn save(path: &Path, params: &WaterParams) -> Result<(), String> {
+    let text = to_text(params)?;
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = std::path::PathBuf::from(tmp);
-    std::fs::write(&tmp, params.to_json() + "\n").map_err(|e| format!("{}: {e}", tmp.display()))?;
+    std::fs::write(&tmp, text).map_err(|e| format!("{}: {e}", tmp.display()))?;
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         format!("{}: {e}", path.display())

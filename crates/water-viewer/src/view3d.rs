@@ -4,9 +4,11 @@
 
 use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
+// std::time::Instant panics on wasm32-unknown-unknown; web_time's is std's
+// on native and performance.now() in a browser.
 use water_core::blit::Blitter;
 use water_core::{ClipMode, Frame, MeshScene, Scene, WaterRenderer, WaterRendererDescriptor};
+use web_time::Instant;
 
 /// Format of the 3D view's own target (what screenshots read back).
 pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -15,6 +17,8 @@ pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb
 #[derive(Clone, Debug, Default)]
 pub struct ViewStatus {
     pub hardware_clip_available: bool,
+    /// Whether the device runs the wave simulation (compute shaders: not WebGL2).
+    pub simulation_available: bool,
     pub active_clip: Option<ClipMode>,
     pub error: Option<String>,
     /// Frames rendered into the view target so far.
@@ -97,6 +101,7 @@ impl ViewResources {
         let blit_bind_group = blitter.bind_group(device, "water-viewer::view blit", &target_view);
         if let Ok(mut s) = status.lock() {
             s.hardware_clip_available = renderer.hardware_clip_available();
+            s.simulation_available = renderer.simulation().available();
         }
         Ok(Self {
             renderer,
@@ -203,5 +208,77 @@ impl CallbackTrait for WaterCallback {
         if let Some(res) = resources.get::<ViewResources>() {
             res.blitter.draw(render_pass, &res.blit_bind_group);
         }
+    }
+}
+
+/// A copy of the 3D view on its way to the CPU without waiting for the GPU:
+/// the map completes in the background (on the web a blocking wait would
+/// hang the page), and [`PendingShot::take`] returns the image once it has.
+pub struct PendingShot {
+    buffer: wgpu::Buffer,
+    size: (u32, u32),
+    padded_row: u32,
+    mapped: Arc<Mutex<Option<Result<(), String>>>>,
+}
+
+impl PendingShot {
+    /// Copies `texture` (RGBA8, `COPY_SRC`) into a buffer and starts mapping
+    /// it; `ctx` is asked to repaint when the map is done.
+    pub fn start(device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, ctx: egui::Context) -> Self {
+        let size = (texture.width(), texture.height());
+        let padded_row = (size.0 * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("water-viewer::screenshot"),
+            size: u64::from(padded_row) * u64::from(size.1),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = device.create_command_encoder(&Default::default());
+        encoder.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded_row),
+                    rows_per_image: Some(size.1),
+                },
+            },
+            texture.size(),
+        );
+        queue.submit([encoder.finish()]);
+        let mapped = Arc::new(Mutex::new(None));
+        let slot = mapped.clone();
+        buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            if let Ok(mut s) = slot.lock() {
+                *s = Some(r.map_err(|e| e.to_string()));
+            }
+            ctx.request_repaint();
+        });
+        Self {
+            buffer,
+            size,
+            padded_row,
+            mapped,
+        }
+    }
+
+    /// The image, once the map has completed (`None` until then). Never waits.
+    pub fn take(&self, device: &wgpu::Device) -> Option<Result<image::RgbaImage, String>> {
+        // Native: lets wgpu run the callback of a finished map (no-op on the web).
+        let _ = device.poll(wgpu::PollType::Poll);
+        let result = self.mapped.lock().ok()?.take()?;
+        Some(result.and_then(|()| {
+            let row = self.size.0 as usize * 4;
+            let mut pixels = Vec::with_capacity(row * self.size.1 as usize);
+            {
+                let data = self.buffer.slice(..).get_mapped_range().map_err(|e| e.to_string())?;
+                for padded in data.chunks_exact(self.padded_row as usize) {
+                    pixels.extend_from_slice(&padded[..row]);
+                }
+            }
+            self.buffer.unmap();
+            image::RgbaImage::from_raw(self.size.0, self.size.1, pixels).ok_or_else(|| "short buffer".to_string())
+        }))
     }
 }

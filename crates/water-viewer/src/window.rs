@@ -1,6 +1,8 @@
 //! Starting the window: options, the wgpu device eframe creates, the run.
 
-use crate::app::{ViewerOptions, WaterApp};
+use crate::app::ViewerOptions;
+#[cfg(not(target_arch = "wasm32"))]
+use crate::app::WaterApp;
 use crate::cli::{CliError, SceneArgs, parse_scene_flag, parse_size};
 use crate::setup;
 use std::path::PathBuf;
@@ -118,6 +120,8 @@ pub fn viewer_options(args: &WindowArgs) -> Result<ViewerOptions, CliError> {
     })
 }
 
+/// Opens the window (native only: in a browser `crates/water-web` starts the app).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run(args: &WindowArgs) -> Result<(), CliError> {
     let options = viewer_options(args)?;
     let native = eframe::NativeOptions {
