@@ -151,7 +151,7 @@ fn vs_water(@builtin(vertex_index) vertex_index: u32) -> WaterOut {
     let xz = vec2<f32>(grid_axis(c.x, e.x, e.z, eye.x, d0), grid_axis(c.y, e.y, e.w, eye.z, d0));
     var d = gerstner(xz, water_view.eye_time.w);
     if (SIMULATION) {
-        d.position.y += water_sim_sample(d.position.xz).x;
+        d.position.y += water_sim_height(d.position.xz);
     }
     let clip = water_view.clip_from_world * vec4<f32>(d.position, 1.0);
     return WaterOut(clip, d.position, clip, d.normal);

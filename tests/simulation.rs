@@ -632,6 +632,65 @@ fn the_simulated_slope_tilts_the_normal() {
     assert!(far.abs() < 2.0, "calm far away: {far}");
 }
 
+/// The simulated slope is continuous across cells: on coarse cells (64 on
+/// a 24 m pool, 0.375 m, about 9 pixels each here), the normals view across
+/// a push's crater changes smoothly from pixel to pixel. With the slope of
+/// the bilinear height (constant along x within a cell, a jump at each
+/// border) the same row is a staircase: flat for a cell, then a jump, which
+/// showed as bands one cell wide on near water. No step between
+/// neighbouring pixels may exceed a tenth of the whole swing across the row.
+#[test]
+fn the_simulated_slope_is_smooth_across_cells() {
+    let Some(ctx) = gpu() else { return };
+    let scene = pool(24.0, 3.0, &[]);
+    let camera = looking_down(6.0);
+    let p = WaterParams {
+        normal_map_strength: 0.0,
+        sim_resolution: 64,
+        ..params(4.0, 0.0)
+    };
+    let (w, h) = (256u32, 192u32);
+    let mut r = HeadlessRenderer::new(&ctx, &scene, w, h).unwrap();
+    r.renderer
+        .push_disturbance(Disturbance {
+            radius: 3.0,
+            strength: 0.5,
+            ..Disturbance::at(0.0, 0.0, 0.0)
+        })
+        .unwrap();
+    let mut f = frame(camera, p, DebugView::Normals);
+    f.time_seconds = 0.05;
+    r.render(&ctx, &f).unwrap();
+    let img = r.read_image(&ctx).unwrap();
+    img.save(out_dir().join("sim-normals-coarse.png")).ok();
+    let px = |x: f32| {
+        let uv = water_core::mirror::projective_uv(
+            camera.clip_from_world(w as f32 / h as f32) * glam::Vec4::new(x, 0.0, 0.0, 1.0),
+        );
+        ((uv.x * w as f32) as u32, (uv.y * h as f32) as u32)
+    };
+    let ((x0, y), (x1, _)) = (px(-2.0), px(2.0));
+    // Red (the normal's x) along the row, averaged over 3 rows.
+    let red: Vec<f32> = (x0..=x1)
+        .map(|x| (y - 1..=y + 1).map(|y| f32::from(img.get_pixel(x, y)[0])).sum::<f32>() / 3.0)
+        .collect();
+    let steps: Vec<f32> = red.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
+    let mean = steps.iter().sum::<f32>() / steps.len() as f32;
+    let max = steps.iter().cloned().fold(0.0, f32::max);
+    let span = red.iter().cloned().fold(f32::MIN, f32::max) - red.iter().cloned().fold(f32::MAX, f32::min);
+    println!(
+        "{} pixels from x = -2 to 2 m: red spans {span:.1}, steps mean {mean:.2}, largest {max:.2} ({:.1}x the mean)",
+        red.len(),
+        max / mean
+    );
+    assert!(span > 40.0, "the crater tilts the normal across the row: {span}");
+    // Measured: largest step 8 of a 173 swing (a staircase: 51, 20x the mean step).
+    assert!(
+        max < span / 10.0,
+        "a jump of {max} between neighbouring pixels (mean step {mean}, swing {span})"
+    );
+}
+
 /// A pool `depth` metres deep whose floor is striped (dark strips 0.5 m wide
 /// every 1 m along x), so a shifted lookup shows.
 fn striped_pool(depth: f32) -> Scene {

@@ -68,7 +68,8 @@ pub const WATER_SAMPLED_DEPTH: &str = wgsl!(
 );
 pub const BLIT: &str = wgsl!("color.wgsl", "blit.wgsl");
 /// The wave simulation's height field for shaders that draw, bound at group 2
-/// (`water_sim_sample(xz) -> vec3(h, dh/dx, dh/dz)`, `water_sim_curvature(xz)`).
+/// (`water_sim_height(xz)`, `water_sim_sample(xz) -> vec3(h, dh/dx, dh/dz)`,
+/// `water_sim_curvature(xz)`).
 pub const WATER_SIMULATION: &str = include_str!("../shaders/sim_sample.wgsl");
 pub const SIM_STEP: &str = wgsl!("sim_common.wgsl", "sim_step.wgsl");
 pub const SIM_PUSH: &str = wgsl!("sim_common.wgsl", "sim_push.wgsl");
