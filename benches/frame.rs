@@ -8,8 +8,9 @@
 //!    prepared, encoded, submitted and waited for.
 //! 2. The CPU side of a frame: `prepare` + recording the passes + `finish`.
 //! 3. The built-in terrain at 64k, 256k, 1M and 4M triangles.
-//! 4. The wave simulation: its steps' GPU time at 256² and 512² cells, and
-//!    the frame with ripples running against the calm frame, in turns.
+//! 4. The wave simulation at 256² and 512² cells: the frame with ripples
+//!    running (a step per frame) against the calm frame, in turns, and the
+//!    wall time of a step (frames of 60 steps against frames of one).
 
 use std::time::Instant;
 use water_core::terrain::{TerrainOptions, terrain_scene};
@@ -314,8 +315,10 @@ fn simulation(ctx: &GpuContext, frames: usize) {
     let scene = builtin_scene();
     let camera = scene.default_camera(55.0);
     println!("\nWave simulation, built-in scene, 1280x720, {frames} frames each:");
-    println!("| cells | steps per frame | calm ms | simulating ms | simulating / calm | simulation GPU ms |");
-    println!("|---|---|---|---|---|---|");
+    println!(
+        "| cells | steps per frame | calm ms | simulating ms | simulating / calm | one step, wall ms | simulation GPU ms (timestamps) |"
+    );
+    println!("|---|---|---|---|---|---|---|");
     for cells in [256u32, 512] {
         let params = WaterParams {
             sim_resolution: cells,
@@ -327,12 +330,17 @@ fn simulation(ctx: &GpuContext, frames: usize) {
             gpu_timestamps: true,
             ..RenderTuning::default()
         });
-        moving
-            .renderer
-            .push_disturbance(Disturbance::at(0.0, -12.0, 0.0))
-            .expect("push");
-        let (mut t_calm, mut t_moving, mut gpu) = (Vec::new(), Vec::new(), Vec::new());
-        let mut steps = 0;
+        // `burst` takes a second of simulated time per frame (60 steps at
+        // the default rate): against `moving` (one step per frame) it gives
+        // the wall time of a step, which lavapipe's compute timestamps do not.
+        let mut burst = HeadlessRenderer::new(ctx, &scene, 1280, 720).expect("renderer");
+        for r in [&mut moving, &mut burst] {
+            r.renderer
+                .push_disturbance(Disturbance::at(0.0, -12.0, 0.0))
+                .expect("push");
+        }
+        let (mut t_calm, mut t_moving, mut t_burst, mut gpu) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut steps, mut burst_steps) = (0, 0);
         for i in 0..frames + 3 {
             let frame = Frame {
                 camera,
@@ -340,14 +348,23 @@ fn simulation(ctx: &GpuContext, frames: usize) {
                 time_seconds: 1.0 + i as f32 / 60.0,
                 view: DebugView::Final,
             };
-            for (r, times) in [(&mut calm, &mut t_calm), (&mut moving, &mut t_moving)] {
+            let burst_frame = Frame {
+                time_seconds: 1.0 + i as f32,
+                ..frame
+            };
+            for (r, f, times) in [
+                (&mut calm, &frame, &mut t_calm),
+                (&mut moving, &frame, &mut t_moving),
+                (&mut burst, &burst_frame, &mut t_burst),
+            ] {
                 let start = Instant::now();
-                r.render(ctx, &frame).expect("frame");
+                r.render(ctx, f).expect("frame");
                 if i >= 3 {
                     times.push(start.elapsed().as_secs_f64() * 1e3);
                 }
             }
             steps = moving.renderer.simulation_steps_last_frame();
+            burst_steps = burst.renderer.simulation_steps_last_frame();
             if i >= 3
                 && let Some(ms) = moving.renderer.pass_timings().and_then(|t| t.simulation_ms)
             {
@@ -360,7 +377,12 @@ fn simulation(ctx: &GpuContext, frames: usize) {
         } else {
             format!("{:.2}", percentile(&mut gpu, 0.5))
         };
-        println!("| {cells}² | {steps} | {c:.2} | {m:.2} | {:.2}x | {g} |", m / c);
+        let b = percentile(&mut t_burst, 0.5);
+        let per_step = (b - m) / burst_steps.saturating_sub(steps).max(1) as f64;
+        println!(
+            "| {cells}² | {steps} | {c:.2} | {m:.2} | {:.2}x | {per_step:.2} ({burst_steps} steps in {b:.1} ms) | {g} |",
+            m / c
+        );
     }
 }
 
