@@ -317,9 +317,15 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
             } else {
                 terrain_color((p.y - water) * height_scale, n.y.abs(), 0.0)
             };
-            let uv = if has_uv {
-                // OBJ v runs up; textures run down.
-                [mesh.texcoords[2 * i], 1.0 - mesh.texcoords[2 * i + 1]]
+            let (u, v) = if has_uv {
+                (mesh.texcoords[2 * i], mesh.texcoords[2 * i + 1])
+            } else {
+                (0.0, 1.0)
+            };
+            // OBJ v runs up; textures run down. A coordinate that does not
+            // fit an f32 (`vt 0 1e39`) or is NaN reads as (0, 0), as in glTF.
+            let uv = if u.is_finite() && v.is_finite() {
+                [u, 1.0 - v]
             } else {
                 [0.0, 0.0]
             };
@@ -374,6 +380,18 @@ mod tests {
         assert_eq!(s.triangle_count(), 2);
         assert_eq!(s.vertices[0].normal, [0, 0, 127, 0]);
         assert_eq!(s.bounds.max, Vec3::new(1.0, 1.0, 0.0));
+    }
+
+    /// Found by the `obj_bytes` fuzz target: a texture coordinate too large
+    /// for an f32 read as infinity and reached the GPU.
+    #[test]
+    fn texture_coordinates_past_f32_read_as_zero() {
+        let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0.25 0.5\nvt 0 1e39\nvt nan 0\nf 1/1 2/2 3/3\n";
+        let s = load_obj_bytes(obj.as_bytes(), "uv.obj", Path::new(".")).unwrap();
+        let uvs: Vec<[f32; 2]> = s.vertices.iter().map(|v| v.uv).collect();
+        assert!(uvs.contains(&[0.25, 0.5]), "{uvs:?}");
+        assert!(uvs.iter().all(|uv| uv.iter().all(|c| c.is_finite())), "{uvs:?}");
+        assert_eq!(uvs.iter().filter(|uv| **uv == [0.0, 0.0]).count(), 2, "{uvs:?}");
     }
 
     #[test]
