@@ -8,7 +8,9 @@
 #   cargo: wasm-bindgen-cli at the wasm-bindgen version of Cargo.lock
 #          (from crates.io source, with rustup's cargo, into ~/.cargo/bin)
 # Env: PROFILE=web|release|dev (default web: see [profile.web] in Cargo.toml),
-#      WEB_TARGET_DIR (default web/target), JOBS (cargo -j), NO_INSTALL=1.
+#      WEB_TARGET_DIR (default web/target), JOBS (cargo -j), NO_INSTALL=1,
+#      WEB_KEEP_NAMES=1 (keep the wasm's name section: function names in
+#      browser stack traces, 2.3 MB more; panic messages are there either way).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -65,7 +67,9 @@ t2=$(date +%s)
 # --- The page.
 wasm="$CARGO_TARGET_DIR/$TARGET/$out/water_web.wasm"
 rm -rf web/dist && mkdir -p web/dist
-wasm-bindgen --target web --no-typescript --out-dir web/dist "$wasm"
+strip=(--remove-name-section --remove-producers-section)
+[ -n "${WEB_KEEP_NAMES:-}" ] && strip=()
+wasm-bindgen --target web --no-typescript "${strip[@]}" --out-dir web/dist "$wasm"
 cp web/index.html web/dist/
 t3=$(date +%s)
 size() { stat -c %s "$1"; }
