@@ -319,6 +319,7 @@ fn simulation(ctx: &GpuContext, frames: usize) {
         "| cells | steps per frame | calm ms | simulating ms | simulating / calm | one step, wall ms | simulation GPU ms (timestamps) |"
     );
     println!("|---|---|---|---|---|---|---|");
+    let mut pass_lines = Vec::new();
     for cells in [256u32, 512] {
         let params = WaterParams {
             sim_resolution: cells,
@@ -326,10 +327,12 @@ fn simulation(ctx: &GpuContext, frames: usize) {
         };
         let mut calm = HeadlessRenderer::new(ctx, &scene, 1280, 720).expect("renderer");
         let mut moving = HeadlessRenderer::new(ctx, &scene, 1280, 720).expect("renderer");
-        moving.renderer.set_tuning(RenderTuning {
-            gpu_timestamps: true,
-            ..RenderTuning::default()
-        });
+        for r in [&mut calm, &mut moving] {
+            r.renderer.set_tuning(RenderTuning {
+                gpu_timestamps: true,
+                ..RenderTuning::default()
+            });
+        }
         // `burst` takes a second of simulated time per frame (60 steps at
         // the default rate): against `moving` (one step per frame) it gives
         // the wall time of a step, which lavapipe's compute timestamps do not.
@@ -341,6 +344,7 @@ fn simulation(ctx: &GpuContext, frames: usize) {
         }
         let (mut t_calm, mut t_moving, mut t_burst, mut gpu) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let (mut steps, mut burst_steps) = (0, 0);
+        let (mut calm_passes, mut moving_passes): ([Vec<f64>; 4], [Vec<f64>; 4]) = Default::default();
         for i in 0..frames + 3 {
             let frame = Frame {
                 camera,
@@ -370,6 +374,20 @@ fn simulation(ctx: &GpuContext, frames: usize) {
             {
                 gpu.push(f64::from(ms));
             }
+            if i >= 3 {
+                for (r, passes) in [(&calm, &mut calm_passes), (&moving, &mut moving_passes)] {
+                    if let Some(t) = r.renderer.pass_timings() {
+                        for (k, v) in [t.reflection_ms, t.refraction_ms, t.water_ms, t.scene_ms]
+                            .into_iter()
+                            .enumerate()
+                        {
+                            if let Some(v) = v {
+                                passes[k].push(f64::from(v));
+                            }
+                        }
+                    }
+                }
+            }
         }
         let (c, m) = (percentile(&mut t_calm, 0.5), percentile(&mut t_moving, 0.5));
         let g = if gpu.is_empty() {
@@ -383,6 +401,22 @@ fn simulation(ctx: &GpuContext, frames: usize) {
             "| {cells}² | {steps} | {c:.2} | {m:.2} | {:.2}x | {per_step:.2} ({burst_steps} steps in {b:.1} ms) | {g} |",
             m / c
         );
+        let pass = |v: &mut Vec<f64>| if v.is_empty() { f64::NAN } else { percentile(v, 0.5) };
+        pass_lines.push(format!(
+            "{cells}²: GPU ms per pass, calm / simulating: {}",
+            ["reflection", "refraction", "water", "scene"]
+                .iter()
+                .enumerate()
+                .map(|(k, name)| {
+                    let (a, b) = (pass(&mut calm_passes[k]), pass(&mut moving_passes[k]));
+                    format!("{name} {a:.2} / {b:.2} ({:.2}x)", b / a)
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    for line in pass_lines {
+        println!("{line}");
     }
 }
 
