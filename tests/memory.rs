@@ -7,7 +7,7 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use water_core::{Camera, DebugView, Frame, GpuContext, HeadlessRenderer, WaterParams, builtin_scene};
+use water_core::{Camera, DebugView, Disturbance, Frame, GpuContext, HeadlessRenderer, WaterParams, builtin_scene};
 
 /// Resident memory in bytes, from /proc.
 fn rss_bytes() -> Option<u64> {
@@ -17,7 +17,8 @@ fn rss_bytes() -> Option<u64> {
 }
 
 /// Frame `i` of a run: time advancing, parameters and the eye changing every
-/// frame, waves switched on and off, the final and the Fresnel view in turns.
+/// frame, waves switched on and off, rain on the simulated water, the final
+/// and the Fresnel view in turns.
 fn frame_at(i: u32, base: Camera, view_period: u32) -> Frame {
     let t = i as f32 / 60.0;
     let params = WaterParams {
@@ -25,6 +26,7 @@ fn frame_at(i: u32, base: Camera, view_period: u32) -> Frame {
         distortion_strength: 0.01 + 0.02 * (t * 1.3).cos().abs(),
         wave_amplitude: if i % 500 < 250 { 0.0 } else { 0.3 },
         sun_direction: [(t * 0.1).cos(), 0.3, (t * 0.1).sin()],
+        rain_rate: 0.02,
         ..WaterParams::default()
     };
     let camera = Camera {
@@ -45,7 +47,16 @@ fn run(ctx: &GpuContext, frames: u32, warmup: u32, view_period: u32) -> (u64, u6
     let mut r = HeadlessRenderer::new(ctx, &scene, 64, 64).unwrap();
     let mut after_warmup = 0;
     for i in 0..frames {
-        r.render(ctx, &frame_at(i, base, view_period)).unwrap();
+        let frame = frame_at(i, base, view_period);
+        // A push every 100 frames, where the frame is: the simulation's
+        // inputs grow by one each time (a few bytes), its GPU state not at all.
+        if i % 100 == 0 {
+            let at = (i / 100) as f32;
+            r.renderer
+                .push_disturbance(Disturbance::at(at.sin() * 20.0, at.cos() * 20.0, frame.time_seconds))
+                .unwrap();
+        }
+        r.render(ctx, &frame).unwrap();
         if i + 1 == warmup {
             after_warmup = rss_bytes().expect("/proc/self/statm");
         }
