@@ -61,6 +61,8 @@ fn run(ctx: &GpuContext, frames: u32, warmup: u32, view_period: u32) -> (u64, u6
             after_warmup = rss_bytes().expect("/proc/self/statm");
         }
     }
+    // The simulation ran: one step a frame at 60 steps a second.
+    assert!(r.renderer.simulation_steps_last_frame() >= 1, "the simulation did not step");
     (after_warmup, rss_bytes().expect("/proc/self/statm"))
 }
 
