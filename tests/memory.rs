@@ -45,7 +45,7 @@ fn run(ctx: &GpuContext, frames: u32, warmup: u32, view_period: u32) -> (u64, u6
     let scene = builtin_scene();
     let base = scene.default_camera(55.0);
     let mut r = HeadlessRenderer::new(ctx, &scene, 64, 64).unwrap();
-    let mut after_warmup = 0;
+    let (mut after_warmup, mut steps) = (0, 0);
     for i in 0..frames {
         let frame = frame_at(i, base, view_period);
         // A push every 100 frames, where the frame is: the simulation's
@@ -57,12 +57,17 @@ fn run(ctx: &GpuContext, frames: u32, warmup: u32, view_period: u32) -> (u64, u6
                 .unwrap();
         }
         r.render(ctx, &frame).unwrap();
+        steps += r.renderer.simulation_steps_last_frame();
         if i + 1 == warmup {
             after_warmup = rss_bytes().expect("/proc/self/statm");
         }
     }
-    // The simulation ran: one step a frame at 60 steps a second.
-    assert!(r.renderer.simulation_steps_last_frame() >= 1, "the simulation did not step");
+    // The simulation ran: a step a frame at 60 steps a second (where a
+    // frame's time rounds down to the step before, the next takes two).
+    assert!(
+        steps + 2 >= u64::from(frames),
+        "the simulation took {steps} steps in {frames} frames"
+    );
     (after_warmup, rss_bytes().expect("/proc/self/statm"))
 }
 
