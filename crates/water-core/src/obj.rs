@@ -162,10 +162,16 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
         ignore_lines: true,
     };
     let mtl_files: std::cell::RefCell<Vec<String>> = Default::default();
+    // Why a material library could not be read, naming it (tobj only says
+    // "open file failed").
+    let mtl_error: std::cell::RefCell<Option<String>> = Default::default();
     let mut reader = std::io::BufReader::new(text.as_bytes());
     let (models, materials) = tobj::load_obj_buf(&mut reader, &options, |mtl_path| {
         let relative = mtl_path.to_string_lossy().into_owned();
-        let bytes = resources.read(&relative).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+        let bytes = resources.read(&relative).map_err(|e| {
+            mtl_error.replace(Some(format!("`{}`: {e}", resources.shown(&relative))));
+            tobj::LoadError::OpenFileFailed
+        })?;
         mtl_files.borrow_mut().push(relative);
         tobj::load_mtl_buf(&mut std::io::BufReader::new(bytes.as_slice()))
     })
@@ -177,7 +183,8 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
         Ok(m) => m,
         Err(e) => {
             if text.lines().any(|l| l.trim_start().starts_with("mtllib")) {
-                warnings.push(format!("{shown_path}: material library not loaded: {e}"));
+                let why = mtl_error.borrow_mut().take().unwrap_or_else(|| e.to_string());
+                warnings.push(format!("{shown_path}: material library not loaded: {why}"));
             }
             Vec::new()
         }
