@@ -427,29 +427,7 @@ mod tests {
         .map(vertex)
         .to_vec();
         let mut idx = vec![0, 2, 1, 0, 3, 2];
-        let b = verts.len() as u32;
-        for p in [
-            [0.0, 1.0, 0.0],
-            [2.0, 1.0, 0.0],
-            [2.0, 3.0, 0.0],
-            [0.0, 3.0, 0.0],
-            [0.0, 1.0, 2.0],
-            [2.0, 1.0, 2.0],
-            [2.0, 3.0, 2.0],
-            [0.0, 3.0, 2.0],
-        ] {
-            verts.push(vertex(p));
-        }
-        for f in [
-            [0, 1, 2, 0, 2, 3],
-            [5, 4, 7, 5, 7, 6],
-            [4, 0, 3, 4, 3, 7],
-            [1, 5, 6, 1, 6, 2],
-            [3, 2, 6, 3, 6, 7],
-            [4, 5, 1, 4, 1, 0],
-        ] {
-            idx.extend(f.iter().map(|&i| b + i));
-        }
+        let b = push_box(&mut verts, &mut idx, Vec3::new(0.0, 1.0, 0.0), Vec3::new(2.0, 3.0, 2.0)).start;
         let lods = build_levels(&verts, &idx, &[(0, idx.len() as u32)]);
         let c = &lods.chunks[0];
         let every = concatenated(&idx, &lods);
