@@ -23,7 +23,10 @@ VENV=${WEB_VENV:-web/.venv}
 # Playwright's Python package; its bundled driver drives /usr/bin/chromium
 # (no `playwright install`: no browser is downloaded).
 "$VENV/bin/python" -c 'import playwright' 2>/dev/null || "$VENV/bin/pip" install -q 'playwright==1.65.*'
-cargo build -q -p water-viewer --bin water-viewer -p water-web --bin image-compare
+# Built as `cargo test --workspace` builds them (the whole workspace with its
+# examples, so the same features): after the tests nothing is rebuilt, and CI
+# keeps one copy of wgpu and egui on disk instead of two.
+cargo build -q --workspace --bins --examples
 target=${CARGO_TARGET_DIR:-target}
 if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
   export XDG_RUNTIME_DIR="/tmp/xdg-runtime-$(id -u)"
