@@ -74,6 +74,7 @@ pub const WATER_SIMULATION: &str = include_str!("../shaders/sim_sample.wgsl");
 pub const SIM_STEP: &str = wgsl!("sim_common.wgsl", "sim_step.wgsl");
 pub const SIM_PUSH: &str = wgsl!("sim_common.wgsl", "sim_push.wgsl");
 pub const SIM_GROUND: &str = wgsl!("sim_common.wgsl", "sim_ground.wgsl");
+pub const SIM_SURFACE: &str = wgsl!("sim_common.wgsl", "sim_surface.wgsl");
 
 /// Every composed shader with its name.
 pub const ALL: &[(&str, &str)] = &[
@@ -87,6 +88,7 @@ pub const ALL: &[(&str, &str)] = &[
     ("sim_step", SIM_STEP),
     ("sim_push", SIM_PUSH),
     ("sim_ground", SIM_GROUND),
+    ("sim_surface", SIM_SURFACE),
 ];
 
 #[cfg(test)]

@@ -1,10 +1,14 @@
 //! Water that moves: a height-field wave simulation on the GPU (compute
-//! shaders `sim_step.wgsl`, `sim_push.wgsl`, `sim_ground.wgsl`), over a
-//! rectangle of the water, with the shore as walls.
+//! shaders `sim_step.wgsl`, `sim_push.wgsl`, `sim_ground.wgsl`,
+//! `sim_surface.wgsl`), over a rectangle of the water, with the shore as
+//! walls.
 //!
 //! - **Grid**: `sim_resolution` x `sim_resolution` cells of height and
 //!   vertical velocity over the rectangle (`sim_area`: by default the
 //!   scene's bounds), ping-ponged between two `Rgba32Float` textures.
+//!   After a frame's last step one more pass writes the surface that the
+//!   drawing shaders read: height, slope and curvature per cell, so a pixel
+//!   blends four texels instead of computing the slope from sixteen.
 //! - **Walls**: a top-down orthographic depth pass of the scene gives the
 //!   ground under each cell; where it rises above the water the cell is a
 //!   wall that waves reflect from; with `sim_shallow_water` waves run at
@@ -257,6 +261,9 @@ struct Grid {
     /// Height and velocity, ping-ponged: `state[current]` holds the latest.
     state: [wgpu::Texture; 2],
     state_views: [wgpu::TextureView; 2],
+    /// What the drawing shaders read (`sim_surface.wgsl`): height, slope
+    /// and curvature per cell, made from `state[current]` after the steps.
+    surface_view: wgpu::TextureView,
     speed: wgpu::Texture,
     speed_view: wgpu::TextureView,
     pushed: wgpu::Buffer,
@@ -289,12 +296,14 @@ impl Grid {
             texture("water::sim state b", wgpu::TextureFormat::Rgba32Float, state_usage),
         ];
         let speed = texture("water::sim speed", wgpu::TextureFormat::Rgba32Float, state_usage);
+        let surface = texture("water::sim surface", wgpu::TextureFormat::Rgba32Float, state_usage);
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         Self {
             resolution,
             state_views: [view(&state[0]), view(&state[1])],
             state,
+            surface_view: view(&surface),
             speed_view: view(&speed),
             speed,
             pushed: device.create_buffer(&wgpu::BufferDescriptor {
@@ -315,7 +324,9 @@ struct Kernels {
     clear: wgpu::ComputePipeline,
     push: wgpu::ComputePipeline,
     ground: wgpu::ComputePipeline,
+    surface: wgpu::ComputePipeline,
     step_layout: wgpu::BindGroupLayout,
+    surface_layout: wgpu::BindGroupLayout,
     push_layout: wgpu::BindGroupLayout,
     ground_layout: wgpu::BindGroupLayout,
     range_layout: wgpu::BindGroupLayout,
@@ -394,6 +405,14 @@ impl Kernels {
             ],
         );
         let range_layout = layout("water::sim step range layout", &[storage_entry(0, true, true)]);
+        let surface_layout = layout(
+            "water::sim surface layout",
+            &[
+                compute_uniform_entry(),
+                float_texture_entry(1, wgpu::ShaderStages::COMPUTE),
+                storage_texture_entry(2),
+            ],
+        );
         let ground_layout = layout(
             "water::sim ground layout",
             &[
@@ -433,7 +452,14 @@ impl Kernels {
                 &[&push_layout, &range_layout],
             ),
             ground: pipeline("water::sim ground", shaders::SIM_GROUND, "ground", &[&ground_layout]),
+            surface: pipeline(
+                "water::sim surface",
+                shaders::SIM_SURFACE,
+                "surface",
+                &[&surface_layout],
+            ),
             step_layout,
+            surface_layout,
             push_layout,
             ground_layout,
             range_layout,
@@ -453,10 +479,12 @@ pub struct WaterSimulation {
     drops: wgpu::Buffer,
     drops_capacity: u64,
     ranges: wgpu::Buffer,
-    /// Render bind groups: `[current]` reads `state[current]`.
+    /// The render bind group: the surface (or a 1x1 zero before the grid).
     render_layout: wgpu::BindGroupLayout,
-    render_groups: [wgpu::BindGroup; 2],
+    render_group: wgpu::BindGroup,
     step_groups: Option<[wgpu::BindGroup; 2]>,
+    /// `[i]` makes the surface from `state[i]`.
+    surface_groups: Option<[wgpu::BindGroup; 2]>,
     push_group: Option<wgpu::BindGroup>,
     range_group: Option<wgpu::BindGroup>,
     ground_group: Option<wgpu::BindGroup>,
@@ -520,8 +548,7 @@ impl WaterSimulation {
             mapped_at_creation: false,
         });
         let dummy = dummy_state(device);
-        let group = |view: &wgpu::TextureView| render_group(device, &render_layout, view, &uniform);
-        let render_groups = [group(&dummy), group(&dummy)];
+        let render_group = render_group(device, &render_layout, &dummy, &uniform);
         let buffer = |label, size, usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -541,8 +568,9 @@ impl WaterSimulation {
             drops_capacity: 64,
             ranges: buffer("water::sim step ranges", STEP_SLOT * CHUNK as u64, storage),
             render_layout,
-            render_groups,
+            render_group,
             step_groups: None,
+            surface_groups: None,
             push_group: None,
             range_group: None,
             ground_group: None,
@@ -582,9 +610,9 @@ impl WaterSimulation {
         &self.render_layout
     }
 
-    /// Group 2: the latest height field and its grid.
+    /// Group 2: the latest surface (height, slope, curvature) and its grid.
     pub fn bind_group(&self) -> &wgpu::BindGroup {
-        &self.render_groups[self.current]
+        &self.render_group
     }
 
     /// Whether the water has moved since the last reset (pushes or rain
@@ -746,6 +774,13 @@ impl WaterSimulation {
             })
         };
         self.step_groups = Some([step(0), step(1)]);
+        self.surface_groups = Some([0, 1].map(|from| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("water::sim surface"),
+                layout: &k.surface_layout,
+                entries: &entries(vec![uniform(), tex(&g.state_views[from]), tex(&g.surface_view)]),
+            })
+        }));
         self.push_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("water::sim push"),
             layout: &k.push_layout,
@@ -772,8 +807,7 @@ impl WaterSimulation {
             layout: &k.ground_layout,
             entries: &entries(vec![uniform(), tex(&g.ground_depth), tex(&g.speed_view)]),
         }));
-        self.render_groups =
-            [0, 1].map(|i| render_group(device, &self.render_layout, &g.state_views[i], &self.uniform));
+        self.render_group = render_group(device, &self.render_layout, &g.surface_view, &self.uniform);
     }
 
     /// The top-down orthographic view the ground is read with (no clipping,
@@ -920,12 +954,13 @@ impl WaterSimulation {
                 label: Some("water::sim steps"),
             });
             {
-                let (Some(k), Some(g), Some(steps), Some(push), Some(range)) = (
+                let (Some(k), Some(g), Some(steps), Some(push), Some(range), Some(surface)) = (
                     &self.kernels,
                     &self.grid,
                     &self.step_groups,
                     &self.push_group,
                     &self.range_group,
+                    &self.surface_groups,
                 ) else {
                     return ran;
                 };
@@ -951,6 +986,12 @@ impl WaterSimulation {
                     pass.set_bind_group(0, &steps[self.current], &[]);
                     pass.dispatch_workgroups(groups, groups, 1);
                     self.current = 1 - self.current;
+                }
+                if last {
+                    // What the water and the scene draw with: once a frame.
+                    pass.set_pipeline(&k.surface);
+                    pass.set_bind_group(0, &surface[self.current], &[]);
+                    pass.dispatch_workgroups(groups, groups, 1);
                 }
             }
             queue.submit([encoder.finish()]);
@@ -987,11 +1028,13 @@ impl WaterSimulation {
         self.rebuild_groups(device);
     }
 
-    /// Zeroes both states and the push sums.
+    /// Zeroes both states, the surface and the push sums.
     fn clear_state(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) {
         let gpu = self.gpu;
         self.write_uniform(queue, gpu);
-        let (Some(k), Some(g), Some(steps)) = (&self.kernels, &self.grid, &self.step_groups) else {
+        let (Some(k), Some(g), Some(steps), Some(surface)) =
+            (&self.kernels, &self.grid, &self.step_groups, &self.surface_groups)
+        else {
             return;
         };
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -1006,6 +1049,10 @@ impl WaterSimulation {
                 pass.set_bind_group(0, group, &[]);
                 pass.dispatch_workgroups(groups, groups, 1);
             }
+            // The surface of the zeroed state.
+            pass.set_pipeline(&k.surface);
+            pass.set_bind_group(0, &surface[0], &[]);
+            pass.dispatch_workgroups(groups, groups, 1);
         }
         queue.submit([encoder.finish()]);
         self.steps_done = 0;
