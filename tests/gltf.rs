@@ -587,6 +587,79 @@ fn base_colour_textures_keep_their_sampler_wrap_modes() {
 }
 
 #[test]
+fn khr_texture_transform_moves_the_base_colour_uvs() {
+    let d = dir("texture_transform");
+    let mut doc = triangle_doc();
+    let image_view = doc.view(&png(2, 2, [200, 100, 50, 255]), None);
+    let image = doc.push("images", json!({"bufferView": image_view, "mimeType": "image/png"}));
+    let texture = doc.push("textures", json!({"source": image}));
+    let uv0 = [0.0f32, 0.0, 1.0, 0.0, 0.0, 1.0];
+    let uv1 = [0.5f32, 0.5, 0.5, 0.5, 0.5, 0.5];
+    let transforms = [
+        // Offset, a quarter turn and a scale, as in the extension's example.
+        json!({"offset": [0.5, 0.25], "rotation": std::f32::consts::FRAC_PI_2, "scale": [2.0, 3.0]}),
+        // Only a texCoord override: TEXCOORD_1, untransformed.
+        json!({"texCoord": 1}),
+        // A value that is not finite (1e39 is beyond f32): a warning, no transform.
+        json!({"scale": [1e39, 1.0]}),
+    ];
+    let mut prims = Vec::new();
+    for (k, t) in transforms.iter().enumerate() {
+        let m = doc.push(
+            "materials",
+            json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": texture, "extensions": {"KHR_texture_transform": t}}}}),
+        );
+        let x = 10.0 + 2.0 * k as f32;
+        let pos = doc.positions(&[
+            Vec3::new(x, 0.0, 0.0),
+            Vec3::new(x, 0.0, 1.0),
+            Vec3::new(x + 1.0, 0.0, 0.0),
+        ]);
+        let t0 = doc.floats(&uv0, "VEC2");
+        let t1 = doc.floats(&uv1, "VEC2");
+        prims.push(json!({"attributes": {"POSITION": pos, "TEXCOORD_0": t0, "TEXCOORD_1": t1}, "material": m}));
+    }
+    let mesh = doc.mesh("Transformed", prims);
+    let node = doc.node(json!({"mesh": mesh}));
+    doc.json["scenes"][0]["nodes"].as_array_mut().unwrap().push(node.into());
+    doc.json["extensionsUsed"] = json!(["KHR_texture_transform"]);
+    doc.json["extensionsRequired"] = json!(["KHR_texture_transform"]);
+    let s = load_scene(&doc.write_external(&d, "transformed")).unwrap_or_else(|e| panic!("{e}"));
+    // The vertices of the triangle at x, in the order written.
+    let uvs = |x: f32| {
+        let first = s.vertices.iter().position(|v| v.position == [x, 0.0, 0.0]).unwrap();
+        [0, 1, 2].map(|k| s.vertices[first + k].uv)
+    };
+    let near = |a: [f32; 2], b: [f32; 2], what: &str| {
+        assert!(
+            (a[0] - b[0]).abs() < 1e-5 && (a[1] - b[1]).abs() < 1e-5,
+            "{what}: {a:?} vs {b:?}"
+        )
+    };
+    // u' = cos r sx u + sin r sy v + ox, v' = -sin r sx u + cos r sy v + oy.
+    let [a, b, c] = uvs(10.0);
+    near(a, [0.5, 0.25], "origin goes to the offset");
+    near(b, [0.5, -1.75], "u = 1 turns to -v, scaled by 2");
+    near(c, [3.5, 0.25], "v = 1 turns to +u, scaled by 3");
+    for (k, uv) in uvs(12.0).into_iter().enumerate() {
+        near(uv, [0.5, 0.5], &format!("texCoord override, vertex {k}"));
+    }
+    let untransformed = uvs(14.0);
+    for (k, uv) in untransformed.into_iter().enumerate() {
+        near(uv, [uv0[2 * k], uv0[2 * k + 1]], &format!("not finite, vertex {k}"));
+    }
+    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+    let w = &s.warnings[0];
+    assert!(
+        w.contains("transformed.gltf")
+            && w.contains("material 2")
+            && w.contains("KHR_texture_transform")
+            && w.contains("not finite"),
+        "{w}"
+    );
+}
+
+#[test]
 fn points_and_lines_are_skipped_with_a_warning_naming_the_file_and_mesh() {
     let mut d = triangle_doc();
     let pos = d.positions(&[Vec3::ZERO, Vec3::X, Vec3::Y]);

@@ -43,7 +43,7 @@ pub const MAX_IMPLICIT_ELEMENTS: usize = 1 << 20;
 /// Extensions this loader reads, which a file may therefore require.
 /// (`KHR_mesh_quantization` only widens the accessor types allowed, and
 /// every accessor is read through the same converter.)
-pub const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &["KHR_mesh_quantization"];
+pub const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &["KHR_mesh_quantization", "KHR_texture_transform"];
 
 const GLB_JSON: u32 = 0x4E4F_534A;
 const GLB_BIN: u32 = 0x004E_4942;
@@ -188,6 +188,22 @@ struct MaterialInputs {
     factor: Vec3,
     /// Which `TEXCOORD_n` the base colour texture reads.
     tex_coord: u32,
+    /// The base colour texture's `KHR_texture_transform` as a 2x3 matrix,
+    /// rows `[a, b, c]` with `u' = a u + b v + c` (offset, rotation, scale).
+    uv_transform: Option<[[f32; 3]; 2]>,
+}
+
+/// `KHR_texture_transform`'s `T * R * S` on UV coordinates as a 2x3 matrix;
+/// `None` where a value is not finite.
+fn uv_transform(offset: [f32; 2], rotation: f32, scale: [f32; 2]) -> Option<[[f32; 3]; 2]> {
+    if !(offset.iter().chain(&scale).all(|v| v.is_finite()) && rotation.is_finite()) {
+        return None;
+    }
+    let (sin, cos) = rotation.sin_cos();
+    Some([
+        [cos * scale[0], sin * scale[1], offset[0]],
+        [-sin * scale[0], cos * scale[1], offset[1]],
+    ])
 }
 
 /// One primitive read in its mesh's own space, before any node places it.
@@ -738,6 +754,7 @@ impl<'a> Loader<'a> {
         let white = MaterialInputs {
             factor: Vec3::ONE,
             tex_coord: 0,
+            uv_transform: None,
         };
         let mut materials = vec![Material::default()];
         let mut inputs = vec![white];
@@ -759,12 +776,22 @@ impl<'a> Loader<'a> {
                 ..Material::default()
             };
             let mut tex_coord = 0;
+            let mut transform = None;
             if let Some(info) = &pbr.base_color_texture {
                 match self.texture(info.index.value()) {
                     Ok((img, wrap)) => {
                         material.texture = Some(img);
                         material.wrap = wrap;
                         tex_coord = info.tex_coord;
+                        if let Some(t) = info.extensions.as_ref().and_then(|e| e.texture_transform.as_ref()) {
+                            transform = uv_transform(t.offset.0, t.rotation.0, t.scale.0);
+                            if transform.is_none() {
+                                self.warn(format!(
+                                    "{label}: KHR_texture_transform has a value that is not finite; the texture is not transformed"
+                                ));
+                            }
+                            tex_coord = t.tex_coord.unwrap_or(tex_coord);
+                        }
                     }
                     Err(e) => self.warn(format!(
                         "{label}: base colour texture skipped, its factor alone is used: {e}"
@@ -772,7 +799,11 @@ impl<'a> Loader<'a> {
                 }
             }
             materials.push(material);
-            inputs.push(MaterialInputs { factor, tex_coord });
+            inputs.push(MaterialInputs {
+                factor,
+                tex_coord,
+                uv_transform: transform,
+            });
         }
         (materials, inputs)
     }
@@ -964,7 +995,11 @@ impl<'a> Loader<'a> {
             }
             None => 0,
         };
-        let tex_coord = inputs[material as usize].tex_coord;
+        let MaterialInputs {
+            tex_coord,
+            uv_transform,
+            ..
+        } = inputs[material as usize];
 
         // An optional attribute whose count differs from POSITION's is left out.
         let attribute = |this: &mut Self, semantic: Semantic, name: String| -> Option<usize> {
@@ -994,10 +1029,17 @@ impl<'a> Loader<'a> {
                 Some(
                     v.chunks_exact(2)
                         .map(|c| {
-                            if c[0].is_finite() && c[1].is_finite() {
+                            let uv = if c[0].is_finite() && c[1].is_finite() {
                                 [c[0], c[1]]
                             } else {
                                 [0.0, 0.0]
+                            };
+                            match uv_transform {
+                                Some([a, b]) => {
+                                    [a[0] * uv[0] + a[1] * uv[1] + a[2], b[0] * uv[0] + b[1] * uv[1] + b[2]]
+                                        .map(|v| if v.is_finite() { v } else { 0.0 })
+                                }
+                                None => uv,
                             }
                         })
                         .collect(),
