@@ -337,15 +337,25 @@ impl WaterApp {
         ctx: &egui::Context,
         frame: &eframe::Frame,
     ) -> Result<(), String> {
+        let shot = Self::with_view_target(frame, |rs, target| {
+            Ok(PendingShot::start(&rs.device, &rs.queue, target, ctx.clone()))
+        })?;
+        self.pending_shot = Some((shot, path));
+        Ok(())
+    }
+
+    /// Calls `f` with the render state and the 3D view's texture.
+    fn with_view_target<R>(
+        frame: &eframe::Frame,
+        f: impl FnOnce(&egui_wgpu::RenderState, &wgpu::Texture) -> Result<R, String>,
+    ) -> Result<R, String> {
         let rs = frame.wgpu_render_state().ok_or("no wgpu device")?;
         let renderer = rs.renderer.read();
         let res = renderer
             .callback_resources
             .get::<ViewResources>()
             .ok_or("the 3D view is not set up")?;
-        let shot = PendingShot::start(&rs.device, &rs.queue, res.target(), ctx.clone());
-        self.pending_shot = Some((shot, path));
-        Ok(())
+        f(rs, res.target())
     }
 
     /// Writes (or downloads) the screenshot once its pixels are back.
@@ -381,13 +391,9 @@ impl WaterApp {
 
     /// Reads the 3D view back (its pixel size), waiting for the GPU, and writes a PNG (native only).
     pub fn save_screenshot(&self, path: &Path, frame: &eframe::Frame) -> Result<(), String> {
-        let rs = frame.wgpu_render_state().ok_or("no wgpu device")?;
-        let renderer = rs.renderer.read();
-        let res = renderer
-            .callback_resources
-            .get::<ViewResources>()
-            .ok_or("the 3D view is not set up")?;
-        let image = water_core::read_texture(&rs.device, &rs.queue, res.target()).map_err(|e| e.to_string())?;
+        let image = Self::with_view_target(frame, |rs, target| {
+            water_core::read_texture(&rs.device, &rs.queue, target).map_err(|e| e.to_string())
+        })?;
         image.save(path).map_err(|e| format!("{}: {e}", path.display()))
     }
 
