@@ -664,6 +664,18 @@ impl WaterSimulation {
         self.rect
     }
 
+    /// Whether a push can move any water: its disc meets the simulated
+    /// rectangle (after the first frame has set the rectangle up). Outside
+    /// it the surface is the unsimulated one and a push does nothing.
+    pub fn reaches(&self, push: &Disturbance) -> bool {
+        let [x0, z0, x1, z1] = self.rect;
+        self.grid.is_some()
+            && push.x + push.radius >= x0
+            && push.x - push.radius <= x1
+            && push.z + push.radius >= z0
+            && push.z - push.radius <= z1
+    }
+
     /// Cells per side.
     pub fn resolution(&self) -> u32 {
         self.grid.as_ref().map_or(0, |g| g.resolution)

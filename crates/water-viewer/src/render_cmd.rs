@@ -38,6 +38,17 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         r.render(&ctx, &frame)?;
         times_ms.push(start.elapsed().as_secs_f64() * 1000.0);
     }
+    let sim = r.renderer.simulation();
+    if sim.available() {
+        let [x0, z0, x1, z1] = sim.rect();
+        for d in args.drops.iter().filter(|d| !sim.reaches(d)) {
+            eprintln!(
+                "warning: --drop {},{} (radius {}) lies outside the simulated rectangle x {x0:.2}..{x1:.2}, z {z0:.2}..{z1:.2} \
+                 (`sim_area` in --params sets it); it moves nothing",
+                d.x, d.z, d.radius
+            );
+        }
+    }
     let image = r.read_image(&ctx)?;
     image
         .save_with_format(&args.out, image::ImageFormat::Png)

@@ -161,6 +161,36 @@ fn bad_input_exits_2_with_one_error_line() {
 }
 
 #[test]
+fn a_drop_outside_the_simulated_rectangle_is_a_warning() {
+    let path = tmp("drops.png");
+    let out = run(&[
+        "render",
+        "--out",
+        path.to_str().unwrap(),
+        "--size",
+        "32x18",
+        "--time",
+        "0.5",
+        "--drop",
+        "0,0",
+        "--drop",
+        "500,0,2,0.5,0",
+    ]);
+    if no_gpu(&out) {
+        return;
+    }
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning: --drop")).collect();
+    // The built-in lake's rectangle is its bounds: (0, 0) is in it, x = 500 m is not.
+    assert_eq!(warnings.len(), 1, "{err}");
+    assert!(
+        warnings[0].contains("--drop 500,0") && warnings[0].contains("outside the simulated rectangle"),
+        "{err}"
+    );
+}
+
+#[test]
 fn help_documents_every_flag() {
     let out = run(&["render", "--help"]);
     assert!(out.status.success());
