@@ -253,7 +253,7 @@ fn cpu_side(ctx: &GpuContext, frames: usize) {
             .expect("prepare");
         let t1 = Instant::now();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        r.renderer.render(&mut encoder, &r.scene, r.target_view());
+        r.renderer.render(&mut encoder, &r.scene, r.target_view()).expect("render");
         let t2 = Instant::now();
         let commands = encoder.finish();
         let t3 = Instant::now();

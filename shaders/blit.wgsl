@@ -14,7 +14,8 @@ struct BlitOut {
 fn vs_blit(@builtin(vertex_index) vertex_index: u32) -> BlitOut {
     let x = f32((vertex_index << 1u) & 2u);
     let y = f32(vertex_index & 2u);
-    let p = vec4<f32>(x * 2.0 - 1.0, y * 2.0 - 1.0, 0.0, 1.0);
+    // At the near plane: inside a main pass, nothing drawn after it shows over it.
+    let p = vec4<f32>(x * 2.0 - 1.0, y * 2.0 - 1.0, 1.0 - far_depth(), 1.0);
     return BlitOut(p, vec2<f32>(x, 1.0 - y));
 }
 

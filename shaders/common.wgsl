@@ -1,5 +1,6 @@
 // Shared by every water-core shader that draws a pass: the sky and the
-// small helpers whose CPU twins are tested. Needs water_view.wgsl before it.
+// small helpers whose CPU twins are tested. Needs color.wgsl and
+// water_view.wgsl before it.
 
 // Projective texture coordinate of a clip-space position:
 // ndc.xy * (0.5, -0.5) + 0.5.
@@ -20,7 +21,7 @@ fn view_depth_from(row: vec4<f32>, ndc: vec2<f32>, d: f32) -> f32 {
 // projective world_from_clip (also bent ones, whose far plane may lie
 // behind the eye for some rays): the homogeneous point's w carries the sign.
 fn view_ray(world_from_clip: mat4x4<f32>, ndc: vec2<f32>, eye: vec3<f32>) -> vec3<f32> {
-    let h = world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    let h = world_from_clip * vec4<f32>(ndc, far_depth(), 1.0);
     return normalize(h.xyz - eye * h.w);
 }
 
@@ -65,7 +66,7 @@ const SUN_DISC_COS: f32 = 0.99978;
 // horizon, open water far away, which at such grazing angles mirrors the sky.
 fn sky_color(dir: vec3<f32>) -> vec3<f32> {
     let up = clamp(dir.y, -1.0, 1.0);
-    let open_water = (water_view.sky.x > 0.5) & (up < 0.0);
+    let open_water = (water_view.flags.x > 0.5) & (up < 0.0);
     // Open water shows the sky mirrored, a little darker.
     let d = select(dir, vec3<f32>(dir.x, -dir.y, dir.z), open_water);
     let u = select(up, -up, open_water);
@@ -90,5 +91,5 @@ fn apply_haze(color: vec3<f32>, distance: f32) -> vec3<f32> {
 fn fullscreen_position(vertex_index: u32) -> vec4<f32> {
     let x = f32((vertex_index << 1u) & 2u) * 2.0 - 1.0;
     let y = f32(vertex_index & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 1.0, 1.0);
+    return vec4<f32>(x, y, far_depth(), 1.0);
 }

@@ -9,6 +9,8 @@
 @group(0) @binding(2) var speed_out: texture_storage_2d<rgba32float, write>;
 
 const GRAVITY: f32 = 9.81;
+// The scene's pipelines write reversed depth (1 at the top, 0 at the bottom).
+override REVERSED_DEPTH: bool = false;
 
 @compute @workgroup_size(8, 8)
 fn ground(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -18,7 +20,9 @@ fn ground(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     // The ground pass looks down with +z of the texture along +z of the world.
-    let d = textureLoad(ground_depth, p, 0);
+    let raw = textureLoad(ground_depth, p, 0);
+    // 0 at the top of the scene, 1 at its bottom (the far plane).
+    let d = select(raw, 1.0 - raw, REVERSED_DEPTH);
     let top = sim.ground.x;
     let bottom = sim.ground.y;
     let ground_height = mix(top, bottom, d);

@@ -194,7 +194,7 @@ fn ripples(world: vec3<f32>, wave_normal: vec3<f32>) -> Ripples {
 
 // The view-space distances of the 2x2 texels a bilinear lookup at `uv`
 // reads, and the weights within them. Texels nothing was drawn into
-// (cleared to 1) count as `empty`.
+// (still at the far plane) count as `empty`.
 struct DepthQuad {
     z: vec4<f32>,
     f: vec2<f32>,
@@ -217,7 +217,7 @@ fn depth_quad(tex: WaterDepthTexture, row: vec4<f32>, uv: vec2<f32>, empty: f32)
         view_depth_from(row, vec2<f32>(x.x, y.y), raw.z),
         view_depth_from(row, vec2<f32>(x.y, y.y), raw.w),
     );
-    let z = select(linear, vec4<f32>(empty), raw >= vec4<f32>(1.0));
+    let z = select(linear, vec4<f32>(empty), depth_is_far(raw));
     return DepthQuad(z, f);
 }
 

@@ -23,8 +23,11 @@ struct WaterView {
     // scale in pixels (L metres at D metres cover L * w / D pixels).
     pass_info: vec4<f32>,
     // x: 1 when the water reaches the horizon (the sky below the horizon is
-    // open water); yzw: unused.
-    sky: vec4<f32>,
+    // open water); y: 1 when depth is reversed (cleared to 0, nearer is
+    // greater); z: 1 when this pass's colour target needs the shader to
+    // encode sRGB (a plain Unorm target: use `water_encode_color`); w: the
+    // pass's sample count.
+    flags: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> water_view: WaterView;
@@ -35,4 +38,16 @@ struct WaterView {
 // builtin in the fragment stage), or discard where it is negative.
 fn water_clip_distance(world_position: vec3<f32>) -> f32 {
     return dot(water_view.clip_plane, vec4<f32>(world_position, 1.0));
+}
+
+// Linear colour as this pass's colour target wants it written: encoded
+// with the sRGB curve where the target is a plain Unorm format (an app's
+// `Bgra8Unorm` swapchain), unchanged where the hardware encodes (`*Srgb`)
+// or the target holds linear floats (HDR). Return
+// `vec4(water_encode_color(linear), a)` from a fragment shader and the
+// same linear colour looks the same in every pass of the frame.
+fn water_encode_color(linear: vec3<f32>) -> vec3<f32> {
+    let c = clamp(linear, vec3<f32>(0.0), vec3<f32>(1.0));
+    let encoded = select(1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055, c * 12.92, c <= vec3<f32>(0.0031308));
+    return select(linear, encoded, water_view.flags.z > 0.5);
 }

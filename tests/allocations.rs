@@ -119,7 +119,7 @@ impl Floor {
             label: None,
             source: wgpu::ShaderSource::Wgsl(water_core::shaders::SKY.into()),
         });
-        let constants = water_core::gpu_util::output_constants(HEADLESS_FORMAT);
+        let constants = water_core::formats::pipeline_constants(HEADLESS_FORMAT, water_core::DepthConvention::Forward);
         let vertex_buffers = [Some(GpuVertex::layout())];
         let pipeline_for = |module: &wgpu::ShaderModule, vs: &str, fs: &str, buffers| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -400,7 +400,7 @@ fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
             prepared.unwrap();
             let (commands, e) = count(|| {
                 let mut encoder = ctx.device.create_command_encoder(&Default::default());
-                r.renderer.render(&mut encoder, &r.scene, r.target_view());
+                r.renderer.render(&mut encoder, &r.scene, r.target_view()).unwrap();
                 encoder.finish()
             });
             ctx.queue.submit([commands]);

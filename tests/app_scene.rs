@@ -12,7 +12,7 @@ use water_core::gpu_util::{pipeline_layout, shader_module};
 use water_core::headless::{create_target, read_texture};
 use water_core::{
     Camera, ClipMethod, ClipMode, ClipSupport, DebugView, Frame, FrameViews, GpuContext, PassView, RenderError,
-    SceneDrawer, ScenePass, WaterParams, WaterRenderer, WaterRendererDescriptor,
+    SceneDrawer, ScenePass, TargetKey, WaterParams, WaterRenderer, WaterRendererDescriptor,
 };
 
 const W: u32 = 256;
@@ -76,8 +76,9 @@ enum Kind {
     Hardware,
 }
 
-/// The test app's scene and its pipelines, built once from the renderer's
-/// view layout and formats before the first frame.
+/// The test app's scene and its pipelines, made in `prepare` for each
+/// pass's target (formats, depth test, sample count) and front face, the
+/// first time a frame needs them, as the README tells an app to.
 struct TestScene {
     vertices: wgpu::Buffer,
     objects: Vec<Object>,
@@ -86,9 +87,14 @@ struct TestScene {
     ignore_mirror: bool,
     /// Leave the objects drawn after the water out of the main pass.
     skip_after_water: bool,
-    /// (colour format, front face, culled, kind) -> pipeline.
-    pipelines: Vec<((wgpu::TextureFormat, wgpu::FrontFace, bool, Kind), wgpu::RenderPipeline)>,
+    layout: wgpu::PipelineLayout,
+    plain: wgpu::ShaderModule,
+    hardware: Option<wgpu::ShaderModule>,
+    pipelines: Vec<(PipelineKey, wgpu::RenderPipeline)>,
 }
+
+/// (target, front face, culled, clip kind)
+type PipelineKey = (TargetKey, wgpu::FrontFace, bool, Kind);
 
 /// Above the water a one-sided box (yellow top, cyan bottom, green sides);
 /// below it a red box; a magenta pillar through the waterline in front of
@@ -171,28 +177,41 @@ fn test_scene(ctx: &GpuContext, renderer: &WaterRenderer, support: ClipSupport) 
             ),
         )
     });
-    let layout = pipeline_layout(device, "test app layout", &[renderer.view_layout()]);
-    let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-    let mut pipelines = Vec::new();
-    let (offscreen, offscreen_depth) = renderer.offscreen_formats();
-    for (format, depth) in [
-        (offscreen, offscreen_depth),
-        (renderer.output_format(), renderer.depth_format()),
-    ] {
+    TestScene {
+        vertices,
+        objects,
+        support,
+        ignore_mirror: false,
+        skip_after_water: false,
+        layout: pipeline_layout(device, "test app layout", &[renderer.view_layout()]),
+        plain,
+        hardware,
+        pipelines: Vec::new(),
+    }
+}
+
+impl TestScene {
+    /// The pipelines a pass's view needs: both front faces, culled or not, every clip kind.
+    fn ensure_pipelines(&mut self, device: &wgpu::Device, view: &PassView<'_>) {
+        let target = view.target_key();
+        if self.pipelines.iter().any(|((t, ..), _)| *t == target) {
+            return;
+        }
+        let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         for front in [wgpu::FrontFace::Ccw, wgpu::FrontFace::Cw] {
             for culled in [false, true] {
                 for kind in [Kind::Plain, Kind::Discard, Kind::Hardware] {
                     let (module, vs, fs) = match kind {
-                        Kind::Plain => (&plain, "vs", "fs"),
-                        Kind::Discard => (&plain, "vs", "fs_discard"),
-                        Kind::Hardware => match &hardware {
+                        Kind::Plain => (&self.plain, "vs", "fs"),
+                        Kind::Discard => (&self.plain, "vs", "fs_discard"),
+                        Kind::Hardware => match &self.hardware {
                             Some(m) => (m, "vs_clipped", "fs"),
                             None => continue,
                         },
                     };
                     let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                         label: Some("test app pipeline"),
-                        layout: Some(&layout),
+                        layout: Some(&self.layout),
                         vertex: wgpu::VertexState {
                             module,
                             entry_point: Some(vs),
@@ -209,38 +228,31 @@ fn test_scene(ctx: &GpuContext, renderer: &WaterRenderer, support: ClipSupport) 
                             ..Default::default()
                         },
                         depth_stencil: Some(wgpu::DepthStencilState {
-                            format: depth,
+                            format: target.depth_format,
                             depth_write_enabled: Some(true),
-                            depth_compare: Some(wgpu::CompareFunction::Less),
+                            depth_compare: Some(target.depth_compare),
                             stencil: Default::default(),
                             bias: Default::default(),
                         }),
-                        multisample: Default::default(),
+                        multisample: wgpu::MultisampleState {
+                            count: target.sample_count,
+                            ..Default::default()
+                        },
                         fragment: Some(wgpu::FragmentState {
                             module,
                             entry_point: Some(fs),
                             compilation_options: Default::default(),
-                            targets: &[Some(format.into())],
+                            targets: &[Some(target.color_format.into())],
                         }),
                         multiview_mask: None,
                         cache: None,
                     });
-                    pipelines.push(((format, front, culled, kind), pipeline));
+                    self.pipelines.push(((target, front, culled, kind), pipeline));
                 }
             }
         }
     }
-    TestScene {
-        vertices,
-        objects,
-        support,
-        ignore_mirror: false,
-        skip_after_water: false,
-        pipelines,
-    }
-}
 
-impl TestScene {
     fn record(&self, pass: &mut wgpu::RenderPass<'_>, view: &PassView<'_>, after_water: bool) {
         let kind = match view.clip {
             ClipMethod::Hardware => Kind::Hardware,
@@ -259,9 +271,9 @@ impl TestScene {
             if main && (o.after_water != after_water || (o.after_water && self.skip_after_water)) {
                 continue;
             }
-            let key = (view.color_format, front, o.culled, kind);
+            let key = (view.target_key(), front, o.culled, kind);
             let Some((_, p)) = self.pipelines.iter().find(|(k, _)| *k == key) else {
-                panic!("no pipeline for {:?} {:?} {:?}", view.color_format, front, view.clip);
+                panic!("no pipeline for {:?} {:?} {:?}", view.target_key(), front, view.clip);
             };
             pass.set_pipeline(p);
             pass.draw(o.range.clone(), 0..1);
@@ -281,12 +293,14 @@ impl SceneDrawer for TestScene {
         self.support
     }
 
-    fn prepare(&mut self, _: &wgpu::Device, _: &wgpu::Queue, frame: &FrameViews<'_>) {
+    fn prepare(&mut self, device: &wgpu::Device, _: &wgpu::Queue, frame: &FrameViews<'_>) {
         // What the crate hands over for each pass.
         for v in frame.passes() {
             assert!(v.bind_group.is_none(), "prepare gets views without bind groups");
             assert_eq!(v.mirrored, v.pass == ScenePass::Reflection);
             assert!(v.clip_from_world.is_finite() && v.projection_scale_px > 0.0);
+            assert!(v.clip_from_world.abs_diff_eq(v.clip_from_view * v.view_from_world, 1e-3));
+            self.ensure_pipelines(device, v);
         }
     }
 }
@@ -309,48 +323,65 @@ fn params(mode: ClipMode) -> WaterParams {
     }
 }
 
-/// The app's frame: its own target and depth buffer; the crate's offscreen
-/// passes; then the app's main pass: its opaque objects, the water, the
-/// objects drawn after the water, the sky.
+/// The app's frame: its own target and depth buffer (multisampled, with a
+/// single-sample texture it resolves into, when the descriptor asks for
+/// MSAA); the crate's offscreen passes; then the app's main pass: its
+/// opaque objects, the water, the objects drawn after the water, the sky.
 struct App {
     renderer: WaterRenderer,
+    /// What is read back: the resolved (or only) colour.
     target: wgpu::Texture,
     view: wgpu::TextureView,
+    /// The multisampled colour, with MSAA.
+    multisampled: Option<wgpu::TextureView>,
     depth: wgpu::TextureView,
+}
+
+fn srgb_descriptor() -> WaterRendererDescriptor {
+    WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (W, H))
 }
 
 impl App {
     fn new(ctx: &GpuContext) -> App {
-        let renderer = WaterRenderer::new(
-            &ctx.device,
-            &ctx.queue,
-            &WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (W, H)),
-        )
-        .unwrap();
-        let target = create_target(&ctx.device, wgpu::TextureFormat::Rgba8UnormSrgb, (W, H));
-        let depth = ctx
-            .device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("test app depth"),
+        App::with(ctx, &srgb_descriptor())
+    }
+
+    fn with(ctx: &GpuContext, descriptor: &WaterRendererDescriptor) -> App {
+        let renderer = WaterRenderer::new(&ctx.device, &ctx.queue, descriptor).unwrap();
+        let target = create_target(&ctx.device, descriptor.color_format, (W, H));
+        let texture = |label, format, sample_count| {
+            ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
                 size: wgpu::Extent3d {
                     width: W,
                     height: H,
                     depth_or_array_layers: 1,
                 },
                 mip_level_count: 1,
-                sample_count: 1,
+                sample_count,
                 dimension: wgpu::TextureDimension::D2,
-                format: renderer.depth_format(),
+                format,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
                 view_formats: &[],
             })
-            .create_view(&Default::default());
+        };
+        let samples = descriptor.sample_count;
+        let depth = texture("test app depth", descriptor.depth_format, samples).create_view(&Default::default());
+        let multisampled = (samples > 1).then(|| {
+            texture("test app colour (multisampled)", descriptor.color_format, samples).create_view(&Default::default())
+        });
         App {
             view: target.create_view(&Default::default()),
             renderer,
             target,
+            multisampled,
             depth,
         }
+    }
+
+    /// The frame's pixels as 8-bit sRGB RGBA, whatever the target's format.
+    fn read(&self, ctx: &GpuContext) -> RgbaImage {
+        read_srgb8(ctx, &self.target)
     }
 
     /// One frame through the split API, as an app with its own main pass records it.
@@ -359,12 +390,16 @@ impl App {
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         self.renderer.render_offscreen(&mut encoder, scene);
         {
+            let (view, resolve_target) = match &self.multisampled {
+                Some(m) => (m, Some(&self.view)),
+                None => (&self.view, None),
+            };
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("test app main pass"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.view,
+                    view,
                     depth_slice: None,
-                    resolve_target: None,
+                    resolve_target,
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
                         store: wgpu::StoreOp::Store,
@@ -373,7 +408,7 @@ impl App {
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.depth,
                     depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
+                        load: wgpu::LoadOp::Clear(self.renderer.depth_convention().far()),
                         store: wgpu::StoreOp::Store,
                     }),
                     stencil_ops: None,
@@ -390,17 +425,48 @@ impl App {
         }
         ctx.queue.submit([encoder.finish()]);
         ctx.wait().unwrap();
-        Ok(read_texture(&ctx.device, &ctx.queue, &self.target).unwrap())
+        Ok(self.read(ctx))
     }
 
     /// A debug view (reflection, refraction) through the convenience path, into the app's depth.
     fn debug(&mut self, ctx: &GpuContext, scene: &mut TestScene, f: &Frame) -> RgbaImage {
+        assert!(self.multisampled.is_none(), "render_to does not resolve");
         self.renderer.prepare(&ctx.device, &ctx.queue, f, scene).unwrap();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        self.renderer.render_to(&mut encoder, scene, &self.view, &self.depth);
+        self.renderer
+            .render_to(&mut encoder, scene, &self.view, &self.depth)
+            .expect("render_to");
         ctx.queue.submit([encoder.finish()]);
         ctx.wait().unwrap();
-        read_texture(&ctx.device, &ctx.queue, &self.target).unwrap()
+        self.read(ctx)
+    }
+}
+
+/// A target's pixels as 8-bit sRGB RGBA: BGRA swapped, float (linear HDR) encoded.
+fn read_srgb8(ctx: &GpuContext, texture: &wgpu::Texture) -> RgbaImage {
+    use wgpu::TextureFormat as F;
+    match texture.format() {
+        F::Rgba16Float | F::Rgba32Float => {
+            let px = water_core::readback::read_texture_floats(&ctx.device, &ctx.queue, texture).unwrap();
+            let encode = |c: f32| {
+                let c = c.clamp(0.0, 1.0);
+                let e = if c <= 0.0031308 { c * 12.92 } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 };
+                (e * 255.0).round() as u8
+            };
+            RgbaImage::from_fn(W, H, |x, y| {
+                let p = px[(y * W + x) as usize];
+                image::Rgba([encode(p[0]), encode(p[1]), encode(p[2]), 255])
+            })
+        }
+        format => {
+            let mut img = read_texture(&ctx.device, &ctx.queue, texture).unwrap();
+            if matches!(format, F::Bgra8Unorm | F::Bgra8UnormSrgb) {
+                for p in img.pixels_mut() {
+                    p.0.swap(0, 2);
+                }
+            }
+            img
+        }
     }
 }
 
@@ -548,4 +614,385 @@ fn the_view_uniform_is_what_the_pass_view_says() {
     assert!(r.clip_plane.dot(Vec4::new(0.0, 1.0, 0.0, 1.0)) > 0.0);
     assert!((r.eye.y + camera().eye.y).abs() < 1e-4);
     assert!(r.bind_group.is_some() && m.bind_group.is_some());
+}
+
+/// The targets real apps render to: (name, descriptor).
+fn targets() -> Vec<(&'static str, WaterRendererDescriptor)> {
+    use water_core::DepthConvention::{Forward, Reversed};
+    use wgpu::TextureFormat as F;
+    let d = srgb_descriptor();
+    vec![
+        ("Depth24Plus", d.with_depth(F::Depth24Plus, Forward)),
+        ("Depth24PlusStencil8", d.with_depth(F::Depth24PlusStencil8, Forward)),
+        ("Depth16Unorm", d.with_depth(F::Depth16Unorm, Forward)),
+        ("reversed Depth32Float", d.with_depth(F::Depth32Float, Reversed)),
+        ("Bgra8Unorm", WaterRendererDescriptor::new(F::Bgra8Unorm, (W, H))),
+        ("Rgba8Unorm", WaterRendererDescriptor::new(F::Rgba8Unorm, (W, H))),
+        ("Rgba16Float", WaterRendererDescriptor::new(F::Rgba16Float, (W, H))),
+        ("4x MSAA", d.with_sample_count(4)),
+        (
+            "HDR, 4x MSAA, reversed",
+            WaterRendererDescriptor::new(F::Rgba16Float, (W, H))
+                .with_depth(F::Depth32Float, Reversed)
+                .with_sample_count(4),
+        ),
+    ]
+}
+
+/// How two frames differ: mean absolute difference (of 255) and the share
+/// of pixels off by more than 24 in a channel.
+fn difference(a: &RgbaImage, b: &RgbaImage) -> (f64, f64) {
+    let (mut sum, mut off) = (0u64, 0usize);
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let d: Vec<u8> = (0..3).map(|i| p[i].abs_diff(q[i])).collect();
+        sum += d.iter().map(|&v| u64::from(v)).sum::<u64>();
+        off += usize::from(d.iter().any(|&v| v > 24));
+    }
+    let n = f64::from(W * H);
+    (sum as f64 / (3.0 * n), off as f64 / n)
+}
+
+/// Every target an app may render to composites the same water as the
+/// 8-bit sRGB, forward-depth, single-sample one: the same scene, the same
+/// camera, the app's shader writing the same linear colour in every pass.
+/// Bound: a mean difference of 1.5 of 255 and at most 2% of pixels off by
+/// more than 24 (MSAA moves edges by a fraction of a pixel; 16-bit depth
+/// and 8-bit storage round differently).
+#[test]
+fn every_target_composites_the_same_water() {
+    let Some(ctx) = gpu() else { return };
+    let f = frame(camera(), params(ClipMode::Auto), DebugView::Final);
+    let mut base_app = App::new(&ctx);
+    let mut scene = test_scene(&ctx, &base_app.renderer, ClipSupport::ALL);
+    let base = base_app.frame(&ctx, &mut scene, &f).unwrap();
+    let dir = out_dir().join("targets");
+    std::fs::create_dir_all(&dir).unwrap();
+    base.save(dir.join("base.png")).unwrap();
+    let pillar = |img: &RgbaImage| count(img, is(MAGENTA));
+    for (name, descriptor) in targets() {
+        let mut app = App::with(&ctx, &descriptor);
+        let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::ALL);
+        let img = app.frame(&ctx, &mut scene, &f).unwrap();
+        img.save(dir.join(format!("{}.png", name.replace(' ', "-")))).unwrap();
+        let (mean, off) = difference(&base, &img);
+        println!("{name}: mean difference {mean:.3}, {:.2}% of pixels off by > 24", off * 100.0);
+        assert!(mean < 1.5 && off < 0.02, "{name}: mean {mean}, {off} of pixels differ");
+        // The app's colour is the same in its main pass and in the mirror.
+        let (b, i) = (pillar(&base), pillar(&img));
+        assert!(i.abs_diff(b) * 10 < b, "{name}: {i} magenta pixels, {b} in the sRGB frame");
+        // The same frame through the split API and through `render_to`, debug views included.
+        if descriptor.sample_count == 1 {
+            for view in [DebugView::Final, DebugView::Reflection, DebugView::Refraction] {
+                let f = frame(camera(), params(ClipMode::Auto), view);
+                let split = app.frame(&ctx, &mut scene, &f).unwrap();
+                let whole = app.debug(&ctx, &mut scene, &f);
+                let (mean, _) = difference(&split, &whole);
+                assert!(mean < 0.5, "{name} {view:?}: split API and render_to differ by {mean}");
+                assert!(count(&split, is(GREEN)) + count(&split, is(RED)) > 50, "{name} {view:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn hdr_keeps_the_mirrored_sun_above_one() {
+    let Some(ctx) = gpu() else { return };
+    // Looking along the sun's azimuth at its reflection in calm water.
+    let sun = Vec3::new(0.0, 0.25, -1.0).normalize();
+    let camera = Camera {
+        // Beside the app's objects, so nothing stands between the water and the sun.
+        eye: Vec3::new(12.0, 2.0, 20.0),
+        target: Vec3::new(12.0, 2.0, 20.0) + Vec3::new(sun.x, -sun.y, sun.z),
+        fov_y_degrees: 40.0,
+        near: 0.1,
+        far: 500.0,
+    };
+    let p = WaterParams {
+        sun_direction: sun.to_array(),
+        ..params(ClipMode::Auto)
+    };
+    let brightest = |format| {
+        let mut app = App::with(&ctx, &WaterRendererDescriptor::new(format, (W, H)));
+        let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::ALL);
+        app.frame(&ctx, &mut scene, &frame(camera, p, DebugView::Final)).unwrap();
+        let px = water_core::readback::read_texture_floats(&ctx.device, &ctx.queue, &app.target).unwrap();
+        let water = px[(H as usize / 2 - 20) * W as usize..].iter();
+        water.map(|p| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]).fold(0.0, f32::max)
+    };
+    let hdr = brightest(wgpu::TextureFormat::Rgba16Float);
+    println!("brightest mirrored pixel: {hdr:.2}");
+    assert!(hdr > 1.5, "the sun's mirror image stays above 1 in HDR: {hdr}");
+}
+
+#[test]
+fn msaa_antialiases_the_waters_edge_against_an_apps_object() {
+    let Some(ctx) = gpu() else { return };
+    let f = frame(camera(), params(ClipMode::Auto), DebugView::Final);
+    // Along rows crossing the pillar's left edge above the water: a pixel
+    // at the edge (its neighbours far apart in colour) that is neither its
+    // left (water) neighbour's colour nor its right (pillar) neighbour's.
+    let blended = |img: &RgbaImage| {
+        let mut n = 0;
+        let (cx, top) = pixel(Vec3::new(0.0, 3.5, 3.8));
+        let (left, bottom) = pixel(Vec3::new(-1.5, 0.3, 3.8));
+        for py in top..bottom {
+            for x in left + 1..cx {
+                let (a, p, b) = (img.get_pixel(x - 1, py), img.get_pixel(x, py), img.get_pixel(x + 1, py));
+                let c = (0..3).max_by_key(|&i| a[i].abs_diff(b[i])).unwrap();
+                if a[c].abs_diff(b[c]) < 60 {
+                    continue;
+                }
+                let t = (f32::from(p[c]) - f32::from(a[c])) / (f32::from(b[c]) - f32::from(a[c]));
+                n += usize::from(t > 0.15 && t < 0.85);
+            }
+        }
+        n
+    };
+    let mut one = App::new(&ctx);
+    let mut scene = test_scene(&ctx, &one.renderer, ClipSupport::ALL);
+    let single = blended(&one.frame(&ctx, &mut scene, &f).unwrap());
+    let mut four = App::with(&ctx, &srgb_descriptor().with_sample_count(4));
+    let mut scene = test_scene(&ctx, &four.renderer, ClipSupport::ALL);
+    let img = four.frame(&ctx, &mut scene, &f).unwrap();
+    img.save(out_dir().join("msaa-edge.png")).ok();
+    let multi = blended(&img);
+    println!("edge pixels between water and pillar: {single} with one sample, {multi} with 4x MSAA");
+    assert!(multi >= 20 && single * 5 < multi, "{multi} with MSAA, {single} without");
+}
+
+#[test]
+fn targets_that_do_not_match_the_descriptor_are_refused_by_name() {
+    let Some(ctx) = gpu() else { return };
+    let mut app = App::new(&ctx);
+    let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::ALL);
+    let f = frame(camera(), params(ClipMode::Auto), DebugView::Final);
+    app.renderer.prepare(&ctx.device, &ctx.queue, &f, &mut scene).unwrap();
+    let other = App::with(&ctx, &srgb_descriptor().with_depth(wgpu::TextureFormat::Depth24Plus, Default::default()));
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let e = app
+        .renderer
+        .render_to(&mut encoder, &scene, &app.view, &other.depth)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("Depth24Plus") && e.contains("Depth32Float") && e.contains("depth"), "{e}");
+    let msaa = App::with(&ctx, &srgb_descriptor().with_sample_count(4));
+    let e = app
+        .renderer
+        .render_to(&mut encoder, &scene, msaa.multisampled.as_ref().unwrap(), &app.depth)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("4 sample") && e.contains("1 sample"), "{e}");
+    let hdr = create_target(&ctx.device, wgpu::TextureFormat::Rgba16Float, (W, H));
+    let e = app
+        .renderer
+        .render(&mut encoder, &scene, &hdr.create_view(&Default::default()))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("Rgba16Float") && e.contains("Rgba8UnormSrgb"), "{e}");
+    let e = WaterRenderer::new(&ctx.device, &ctx.queue, &srgb_descriptor().with_sample_count(3))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("sample count 3"), "{e}");
+    let e = WaterRenderer::new(
+        &ctx.device,
+        &ctx.queue,
+        &srgb_descriptor().with_depth(wgpu::TextureFormat::Rgba8Unorm, Default::default()),
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(e.contains("Rgba8Unorm") && e.contains("depth"), "{e}");
+    ctx.wait().unwrap();
+}
+
+/// An engine that renders the reflection and the refraction itself: its own
+/// shader and camera uniform (no `WATER_VIEW`), fed with the crate's
+/// offscreen views' matrices, its own culling, into the crate's targets.
+struct Engine {
+    pipeline_layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    /// One camera uniform and bind group per view: reflection, refraction, main.
+    cameras: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
+    pipelines: Vec<((TargetKey, wgpu::FrontFace, bool), wgpu::RenderPipeline)>,
+}
+
+impl Engine {
+    fn new(ctx: &GpuContext) -> Engine {
+        let device = &ctx.device;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("engine camera layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let cameras = (0..3)
+            .map(|_| {
+                let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("engine camera"),
+                    size: 64,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("engine camera"),
+                    layout: &layout,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: buffer.as_entire_binding(),
+                    }],
+                });
+                (buffer, group)
+            })
+            .collect();
+        Engine {
+            pipeline_layout: pipeline_layout(device, "engine layout", &[&layout]),
+            module: shader_module(device, "engine shader", include_str!("../shaders/tests/engine_views.wgsl")),
+            cameras,
+            pipelines: Vec::new(),
+        }
+    }
+
+    fn pipeline(&mut self, device: &wgpu::Device, view: &PassView<'_>, culled: bool) -> wgpu::RenderPipeline {
+        let key = (view.target_key(), view.front_face(wgpu::FrontFace::Ccw), culled);
+        if let Some((_, p)) = self.pipelines.iter().find(|(k, _)| *k == key) {
+            return p.clone();
+        }
+        let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+        let p = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("engine pipeline"),
+            layout: Some(&self.pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &self.module,
+                entry_point: Some("vs"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<TestVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &attributes,
+                })],
+            },
+            primitive: wgpu::PrimitiveState {
+                front_face: key.1,
+                cull_mode: culled.then_some(wgpu::Face::Back),
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: key.0.depth_format,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(key.0.depth_compare),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState {
+                count: key.0.sample_count,
+                ..Default::default()
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &self.module,
+                entry_point: Some("fs"),
+                compilation_options: Default::default(),
+                targets: &[Some(key.0.color_format.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        self.pipelines.push((key, p.clone()));
+        p
+    }
+
+    /// Draws the scene's objects seen from `view` with camera slot `slot`,
+    /// culling those wholly on the side of the water the pass does not keep.
+    fn draw(
+        &mut self,
+        ctx: &GpuContext,
+        pass: &mut wgpu::RenderPass<'_>,
+        scene: &TestScene,
+        bounds: &[(f32, f32)],
+        view: &PassView<'_>,
+        slot: usize,
+        after_water: Option<bool>,
+    ) {
+        let (buffer, group) = &self.cameras[slot];
+        let m = view.clip_from_view * view.view_from_world;
+        ctx.queue.write_buffer(buffer, 0, bytemuck::cast_slice(&m.to_cols_array()));
+        pass.set_bind_group(0, group, &[]);
+        pass.set_vertex_buffer(0, scene.vertices.slice(..));
+        for (o, &(lo, hi)) in scene.objects.iter().zip(bounds) {
+            let kept = |y: f32| view.clip_plane.dot(Vec4::new(0.0, y, 0.0, 1.0)) >= 0.0;
+            if !kept(lo) && !kept(hi) || after_water.is_some_and(|a| a != o.after_water) {
+                continue;
+            }
+            let pipeline = self.pipeline(&ctx.device, view, o.culled);
+            pass.set_pipeline(&pipeline);
+            pass.draw(o.range.clone(), 0..1);
+        }
+    }
+}
+
+#[test]
+fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
+    let Some(ctx) = gpu() else { return };
+    let f = frame(camera(), params(ClipMode::Oblique), DebugView::Final);
+    let mut app = App::new(&ctx);
+    let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::OBLIQUE_ONLY);
+    let drawer = app.frame(&ctx, &mut scene, &f).unwrap();
+    // The heights each object spans: the engine's own culling per pass.
+    let bounds = [(-5.0, -4.0), (1.0, 3.0), (-3.0, -1.0), (-4.0, 4.0)];
+    let mut engine = Engine::new(&ctx);
+    let mut info = water_core::SceneInfo::default();
+    app.renderer.prepare(&ctx.device, &ctx.queue, &f, &mut info).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let passes: Vec<ScenePass> = app.renderer.offscreen_passes().collect();
+    assert_eq!(passes, [ScenePass::Reflection, ScenePass::Refraction]);
+    for (slot, pass) in passes.into_iter().enumerate() {
+        let view = app.renderer.pass_view(pass);
+        let mut rpass = app.renderer.begin_offscreen_pass(&mut encoder, pass).unwrap();
+        engine.draw(&ctx, &mut rpass, &scene, &bounds, &view, slot, None);
+        app.renderer.draw_offscreen_sky(&mut rpass, pass);
+    }
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("engine main pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &app.view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &app.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        let main = app.renderer.main_view();
+        engine.draw(&ctx, &mut pass, &scene, &bounds, &main, 2, Some(false));
+        app.renderer.draw_water(&mut pass);
+        app.renderer.draw_sky(&mut pass);
+    }
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().unwrap();
+    let own = app.read(&ctx);
+    own.save(out_dir().join("engine-views.png")).ok();
+    let (mean, off) = difference(&drawer, &own);
+    println!("engine views against the SceneDrawer path: mean {mean:.4}, {:.3}% off by > 24", off * 100.0);
+    assert!(mean < 0.05 && off < 0.001, "mean {mean}, {off}");
+    assert!(count(&own, is(GREEN)) > 100, "the engine's box is in the frame and the mirror");
 }

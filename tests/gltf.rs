@@ -926,6 +926,11 @@ fn bad_gltf_files_fail_or_warn_naming_the_file() {
             Fails("invalid base64 character"),
         ),
         (
+            "bad-escape.gltf",
+            serde_json::to_vec(&good.json_with(Some("parts/a%FF.bin".into()))).unwrap(),
+            Fails("cannot read buffer 0 `parts/a%FF.bin`: its %-escapes do not decode to UTF-8 text"),
+        ),
+        (
             "no-uri.gltf",
             serde_json::to_vec(&good.json_with(None)).unwrap(),
             Fails("buffer 0 has no uri"),

@@ -23,9 +23,10 @@ fn vs(v: TestVertex) -> TestVaryings {
     return transform(v);
 }
 
+// Linear colour, encoded as each pass's target wants it.
 @fragment
 fn fs(in: TestVaryings) -> @location(0) vec4<f32> {
-    return vec4<f32>(in.color, 1.0);
+    return vec4<f32>(water_encode_color(in.color), 1.0);
 }
 
 @fragment
@@ -33,5 +34,5 @@ fn fs_discard(in: TestVaryings) -> @location(0) vec4<f32> {
     if (in.keep < 0.0) {
         discard;
     }
-    return vec4<f32>(in.color, 1.0);
+    return vec4<f32>(water_encode_color(in.color), 1.0);
 }

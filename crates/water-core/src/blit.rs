@@ -1,7 +1,8 @@
 //! Draws a texture over the whole viewport of a render pass: the renderer's
 //! reflection/refraction debug views, and a window showing a rendered frame.
 
-use crate::gpu_util::{output_constants, sampler_entry, texture_entry};
+use crate::formats::DepthConvention;
+use crate::gpu_util::{PipelineSpec, create_pipeline, pipeline_layout, sampler_entry, shader_module, texture_entry};
 use crate::shaders;
 
 /// A fullscreen-triangle pipeline for one target format.
@@ -13,46 +14,45 @@ pub struct Blitter {
 
 impl Blitter {
     /// A blitter drawing into targets of `format` (sRGB encoded in the
-    /// shader when `format` is not an sRGB format).
+    /// shader when `format` is not an sRGB format), in a pass without depth.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        Self::for_target(device, format, None, DepthConvention::Forward, 1)
+    }
+
+    /// A blitter for a pass with a depth attachment of `depth` format and
+    /// `sample_count` samples: a debug view drawn inside an app's main pass.
+    /// It writes the near plane's depth (in `convention`) everywhere, so
+    /// nothing the app draws after it shows over it.
+    pub fn for_target(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        depth: Option<wgpu::TextureFormat>,
+        convention: DepthConvention,
+        sample_count: u32,
+    ) -> Self {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("water::blit layout"),
             entries: &[texture_entry(0), sampler_entry(1, true)],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("water::blit pipeline layout"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("water::blit shader"),
-            source: wgpu::ShaderSource::Wgsl(shaders::BLIT.into()),
-        });
-        let constants = output_constants(format);
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("water::blit"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
+        let pipeline_layout = pipeline_layout(device, "water::blit pipeline layout", &[&layout]);
+        let module = shader_module(device, "water::blit shader", shaders::BLIT);
+        let pipeline = create_pipeline(
+            device,
+            PipelineSpec {
+                label: "water::blit",
+                layout: &pipeline_layout,
                 module: &module,
-                entry_point: Some("vs_blit"),
-                compilation_options: Default::default(),
-                buffers: &[],
+                vs: "vs_blit",
+                fs: "fs_blit",
+                format,
+                vertex_buffers: &[],
+                cull_mode: None,
+                depth: depth.map(|d| (d, wgpu::CompareFunction::Always, true)),
+                convention,
+                sample_count,
+                constants: &[],
             },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_blit"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    ..Default::default()
-                },
-                targets: &[Some(format.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("water::blit sampler"),
             address_mode_u: wgpu::AddressMode::ClampToEdge,

@@ -100,6 +100,22 @@ pub enum RenderError {
     EmptyScene,
     #[error("the depth format {0:?} has no depth aspect")]
     NotADepthFormat(wgpu::TextureFormat),
+    #[error("the format {format:?} needs device features {features:?}, which this device was not created with")]
+    FormatNeedsFeatures {
+        format: wgpu::TextureFormat,
+        features: wgpu::Features,
+    },
+    #[error(
+        "sample count {count} is not supported for {format:?} on this device (1 always is; 4 for most render formats)"
+    )]
+    UnsupportedSampleCount { count: u32, format: wgpu::TextureFormat },
+    #[error("the {what} handed to {call} is {got}, but the renderer was made for {expected}")]
+    TargetMismatch {
+        call: &'static str,
+        what: &'static str,
+        expected: String,
+        got: String,
+    },
     #[error("invalid disturbance: {0}")]
     Disturbance(String),
 }

@@ -20,10 +20,12 @@
 //! read.
 
 use crate::gpu_types::GpuVertex;
-use crate::loader::{ResourceReader, SceneError};
 use crate::maps::decode_image;
 use crate::obj::MAX_VERTICES;
+use crate::resources::{ResourceReader, SceneError};
 use crate::scene::{Aabb, Chunk, Material, Scene, TRIANGLES_PER_CHUNK, WrapMode, split_spatially};
+use base64::DecodeError;
+use base64::engine::{DecodePaddingMode, Engine as _, GeneralPurpose, GeneralPurposeConfig};
 use glam::{Mat3, Mat4, Quat, Vec3};
 use gltf::json;
 use json::accessor::{ComponentType, Type};
@@ -351,64 +353,56 @@ fn mode_name(mode: Mode) -> &'static str {
     }
 }
 
-/// `base64` (standard or URL-safe alphabet, padding optional, ASCII
-/// whitespace ignored) to bytes.
+/// How the base64 of data URIs is decoded: the standard alphabet (RFC 4648
+/// §4, which RFC 2397 data URIs and the glTF specification use), padding
+/// optional (none, short or full; `=` only at the end, at most two),
+/// non-zero bits after the last byte ignored.
+const BASE64: GeneralPurpose = GeneralPurpose::new(
+    &base64::alphabet::STANDARD,
+    GeneralPurposeConfig::new()
+        .with_decode_padding_mode(DecodePaddingMode::Indifferent)
+        .with_decode_allow_trailing_bits(true),
+);
+
+/// `base64` (standard alphabet, padding optional, ASCII whitespace such as
+/// line breaks ignored) to bytes; an error is one line with the offset in
+/// `text`.
 fn decode_base64(text: &str) -> Result<Vec<u8>, String> {
-    let mut out = Vec::with_capacity(text.len() / 4 * 3 + 3);
-    let (mut acc, mut bits) = (0u32, 0u32);
-    let mut padding = false;
-    for (i, c) in text.bytes().enumerate() {
-        let v = match c {
-            b'A'..=b'Z' => c - b'A',
-            b'a'..=b'z' => c - b'a' + 26,
-            b'0'..=b'9' => c - b'0' + 52,
-            b'+' | b'-' => 62,
-            b'/' | b'_' => 63,
-            b'=' => {
-                padding = true;
-                continue;
-            }
-            c if c.is_ascii_whitespace() => continue,
-            _ => return Err(format!("invalid base64 character at {i}")),
-        };
-        if padding {
-            return Err(format!("base64 data after padding at {i}"));
+    let symbols: Cow<'_, [u8]> = if text.bytes().any(|b| b.is_ascii_whitespace()) {
+        Cow::Owned(text.bytes().filter(|b| !b.is_ascii_whitespace()).collect())
+    } else {
+        Cow::Borrowed(text.as_bytes())
+    };
+    // Where the `n`th symbol (whitespace left out) is in `text`.
+    let at = |n: usize| {
+        text.bytes()
+            .enumerate()
+            .filter(|(_, b)| !b.is_ascii_whitespace())
+            .nth(n)
+            .map_or(text.len(), |(i, _)| i)
+    };
+    // The character (not just the byte) at a symbol's offset, and the offset.
+    let shown = |n: usize| {
+        let mut i = at(n);
+        while !text.is_char_boundary(i) {
+            i -= 1;
         }
-        acc = (acc << 6) | v as u32;
-        bits += 6;
-        if bits >= 8 {
-            bits -= 8;
-            out.push((acc >> bits) as u8);
-            acc &= (1 << bits) - 1;
-        }
-    }
-    if bits >= 6 {
-        return Err("base64 data ends mid-byte".into());
-    }
-    Ok(out)
+        let c = text[i..].chars().next().unwrap_or('?');
+        format!("{c:?} at {i}")
+    };
+    BASE64.decode(&symbols).map_err(|e| match e {
+        DecodeError::InvalidByte(n, b'=') => format!("misplaced base64 padding at {}", at(n)),
+        DecodeError::InvalidByte(n, _) => format!("invalid base64 character {}", shown(n)),
+        DecodeError::InvalidLength(_) => "base64 data ends mid-byte".into(),
+        DecodeError::InvalidLastSymbol(n, _) => format!("invalid last base64 character {}", shown(n)),
+        DecodeError::InvalidPadding => "invalid base64 padding".into(),
+    })
 }
 
-/// `%XX` escapes decoded (left as they are where malformed).
-fn percent_decode(uri: &str) -> String {
-    let bytes = uri.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        let hex = |b: u8| (b as char).to_digit(16);
-        if bytes[i] == b'%'
-            && let (Some(h), Some(l)) = (
-                bytes.get(i + 1).and_then(|&b| hex(b)),
-                bytes.get(i + 2).and_then(|&b| hex(b)),
-            )
-        {
-            out.push((h * 16 + l) as u8);
-            i += 3;
-            continue;
-        }
-        out.push(bytes[i]);
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
+/// `%XX` escapes decoded (a `%` without two hex digits after it stays as it
+/// is); what they decode to must be UTF-8.
+fn percent_decode(uri: &str) -> Result<Cow<'_, str>, std::str::Utf8Error> {
+    percent_encoding::percent_decode_str(uri).decode_utf8()
 }
 
 /// Whether a URI has a scheme (`http:`, `file:`), not counting a Windows
@@ -469,14 +463,19 @@ impl<'a> Loader<'a> {
             let bytes = decode_base64(payload).map_err(|e| resource_err(format!("{what} (data URI)"), e))?;
             return Ok((bytes, format!("{} {what} (data URI)", self.shown)));
         }
+        let shown_uri = || uri.chars().take(60).collect::<String>();
         if has_scheme(uri) {
-            let shown_uri: String = uri.chars().take(60).collect();
             return Err(resource_err(
-                format!("{what} `{shown_uri}`"),
+                format!("{what} `{}`", shown_uri()),
                 "only relative paths and data: URIs are read".into(),
             ));
         }
-        let relative = percent_decode(uri);
+        let relative = percent_decode(uri).map_err(|_| {
+            resource_err(
+                format!("{what} `{}`", shown_uri()),
+                "its %-escapes do not decode to UTF-8 text".into(),
+            )
+        })?;
         let shown_file = self.resources.shown(&relative);
         let bytes = self
             .resources
@@ -1272,12 +1271,33 @@ mod tests {
         assert!(decode_base64("aGVsbG8*").is_err());
         assert!(decode_base64("a").is_err());
         assert!(decode_base64("aGk=aGk=").is_err());
+        // Bits after the last byte are ignored, so is short padding; more
+        // than two `=` are not base64.
+        assert_eq!(decode_base64("aGVsbG9").unwrap(), b"hello");
+        assert_eq!(decode_base64("aGVsbA=").unwrap(), b"hell");
+        assert!(decode_base64("aGk===").is_err());
+        assert!(decode_base64("aGk=\n=").is_err());
+        // The standard alphabet only (the URL-safe one is not what data URIs use).
+        assert!(decode_base64("aGk-").is_err());
+        // Offsets are into the text as given, whitespace included.
+        assert_eq!(
+            decode_base64("aG\r\nVs*").unwrap_err(),
+            "invalid base64 character '*' at 6"
+        );
+        assert_eq!(
+            decode_base64("aGVsbG8\u{e9}").unwrap_err(),
+            "invalid base64 character '\u{e9}' at 7"
+        );
+        assert_eq!(decode_base64("aGk=aGk=").unwrap_err(), "misplaced base64 padding at 3");
+        assert_eq!(decode_base64("a").unwrap_err(), "base64 data ends mid-byte");
     }
 
     #[test]
     fn uris_are_percent_decoded_and_schemes_refused() {
-        assert_eq!(percent_decode("my%20model.bin"), "my model.bin");
-        assert_eq!(percent_decode("100%.bin"), "100%.bin");
+        assert_eq!(percent_decode("my%20model.bin").unwrap(), "my model.bin");
+        assert_eq!(percent_decode("100%.bin").unwrap(), "100%.bin");
+        assert_eq!(percent_decode("%C3%A9t%c3%a9.bin").unwrap(), "\u{e9}t\u{e9}.bin");
+        assert!(percent_decode("a%FF.bin").is_err());
         assert!(has_scheme("http://example.com/a.bin"));
         assert!(has_scheme("file:///a.bin"));
         assert!(!has_scheme("C:/models/a.bin"));

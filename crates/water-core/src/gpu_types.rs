@@ -63,8 +63,9 @@ pub struct GpuWaterView {
     /// scale in pixels.
     pub pass_info: [f32; 4],
     /// x: 1 when the water reaches the horizon (the sky below the horizon is
-    /// open water); yzw: unused.
-    pub sky: [f32; 4],
+    /// open water); y: 1 when depth is reversed; z: 1 when the pass's colour
+    /// target needs the shader to encode sRGB; w: the pass's sample count.
+    pub flags: [f32; 4],
 }
 
 /// Twin of `Water` in `water.wgsl`: the water pass's parameters.

@@ -1,6 +1,7 @@
 //! Small wgpu helpers shared by the passes: bind group layout entries,
 //! textures from images, and render pipelines from a short description.
 
+use crate::formats::{DepthConvention, pipeline_constants};
 use crate::maps;
 use wgpu::util::DeviceExt;
 
@@ -108,23 +109,8 @@ pub fn texture_from_image(
     )
 }
 
-/// `color.wgsl`'s overrides for a target format: sRGB formats are encoded
-/// by the hardware, other 8-bit formats in the shader, float formats get
-/// unclamped linear colour.
-pub fn output_constants(format: wgpu::TextureFormat) -> [(&'static str, f64); 2] {
-    let float = matches!(
-        format,
-        wgpu::TextureFormat::Rgba16Float | wgpu::TextureFormat::Rgba32Float | wgpu::TextureFormat::Rg11b10Ufloat
-    );
-    let encode = !format.is_srgb() && !float;
-    [
-        ("ENCODE_SRGB", f64::from(u8::from(encode))),
-        ("LINEAR_FLOAT", f64::from(u8::from(float))),
-    ]
-}
-
 /// A render pipeline in a few fields; the rest is what every pipeline
-/// of the crate shares (one sample, no blending, triangle lists).
+/// of the crate shares (no blending, triangle lists).
 pub struct PipelineSpec<'a> {
     pub label: &'a str,
     pub layout: &'a wgpu::PipelineLayout,
@@ -136,12 +122,15 @@ pub struct PipelineSpec<'a> {
     pub cull_mode: Option<wgpu::Face>,
     /// Depth format, compare function and whether depth is written.
     pub depth: Option<(wgpu::TextureFormat, wgpu::CompareFunction, bool)>,
+    /// The depth convention the shaders read depth in (`REVERSED_DEPTH`).
+    pub convention: DepthConvention,
+    pub sample_count: u32,
     /// Overrides of the fragment stage, besides the output encoding.
     pub constants: &'a [(&'a str, f64)],
 }
 
 pub fn create_pipeline(device: &wgpu::Device, spec: PipelineSpec<'_>) -> wgpu::RenderPipeline {
-    let mut constants = output_constants(spec.format).to_vec();
+    let mut constants = pipeline_constants(spec.format, spec.convention).to_vec();
     constants.extend_from_slice(spec.constants);
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(spec.label),
@@ -168,7 +157,10 @@ pub fn create_pipeline(device: &wgpu::Device, spec: PipelineSpec<'_>) -> wgpu::R
             stencil: Default::default(),
             bias: Default::default(),
         }),
-        multisample: Default::default(),
+        multisample: wgpu::MultisampleState {
+            count: spec.sample_count,
+            ..Default::default()
+        },
         fragment: Some(wgpu::FragmentState {
             module: spec.module,
             entry_point: Some(spec.fs),

@@ -248,7 +248,7 @@ pub fn render_scene(
         let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("water::headless frame"),
         });
-        renderer.render(&mut encoder, scene, target);
+        renderer.render(&mut encoder, scene, target)?;
         ctx.queue.submit([encoder.finish()]);
         ctx.wait()
     })

@@ -41,7 +41,7 @@
 //! };
 //! renderer.prepare(device, queue, &frame, &mut mesh)?;
 //! let mut encoder = device.create_command_encoder(&Default::default());
-//! renderer.render(&mut encoder, &mesh, target);
+//! renderer.render(&mut encoder, &mesh, target)?;
 //! queue.submit([encoder.finish()]);
 //! # Ok(()) }
 //! ```
@@ -57,6 +57,7 @@ pub mod blit;
 pub mod bounds;
 pub mod camera;
 pub mod culling;
+pub mod formats;
 #[cfg(target_arch = "wasm32")]
 mod cxx_shim;
 pub mod frame;
@@ -78,6 +79,7 @@ pub mod params;
 pub mod pass_views;
 pub mod readback;
 pub mod renderer;
+mod resources;
 pub mod scene;
 pub mod shaders;
 pub mod simulation;
@@ -90,6 +92,7 @@ mod water_pass;
 
 pub use bounds::Aabb;
 pub use camera::{Camera, CameraError};
+pub use formats::DepthConvention;
 pub use frame::{DebugView, Frame, RenderError};
 pub use gpu_timer::PassTimings;
 pub use gpu_types::GpuWaterView;
@@ -104,12 +107,12 @@ pub use obj::load_obj;
 pub use params::{
     ClipMode, FresnelModel, OffscreenDetail, ParamsError, SimArea, SpecularModel, WaterExtent, WaterParams,
 };
-pub use renderer::{RenderTuning, WaterRenderer, WaterRendererDescriptor};
+pub use renderer::{OffscreenTarget, RenderTuning, WaterRenderer, WaterRendererDescriptor};
 pub use scene::{Scene, WrapMode};
 pub use simulation::{Disturbance, WaterSimulation};
 pub use stats::{FrameStats, PassStats};
 pub use terrain::builtin_scene;
-pub use view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, ScenePass};
+pub use view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, SceneInfo, ScenePass, TargetKey};
 
 /// The README's Rust examples, compiled as doc tests so they keep building.
 #[cfg(doctest)]

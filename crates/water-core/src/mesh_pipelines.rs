@@ -5,10 +5,11 @@
 //! than run and discarded: a CPU rasterizer runs both sides of every
 //! branch, and lavapipe must not branch on uniforms at all.
 
+use crate::formats::DepthConvention;
 use crate::gpu_types::GpuVertex;
 use crate::gpu_util::{PipelineSpec, create_pipeline, pipeline_layout, shader_module};
 use crate::shaders;
-use crate::view::ClipMethod;
+use crate::view::{ClipMethod, TargetKey};
 
 /// Compile-time switches of the scene's fragment shader.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -35,8 +36,8 @@ impl SceneVariant {
 /// What a pipeline is made for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(crate) struct PipelineKey {
-    pub color_format: wgpu::TextureFormat,
-    pub depth_format: wgpu::TextureFormat,
+    pub target: TargetKey,
+    pub convention: DepthConvention,
     pub clip: ClipMethod,
     pub variant: SceneVariant,
 }
@@ -105,11 +106,13 @@ impl MeshPipelines {
                 module,
                 vs,
                 fs,
-                format: key.color_format,
+                format: key.target.color_format,
                 vertex_buffers: &buffers,
                 // Double-sided: OBJ winding is unreliable, and the mirror flips it.
                 cull_mode: None,
-                depth: Some((key.depth_format, wgpu::CompareFunction::Less, true)),
+                depth: Some((key.target.depth_format, key.target.depth_compare, true)),
+                convention: key.convention,
+                sample_count: key.target.sample_count,
                 constants: &key.variant.constants(),
             },
         );

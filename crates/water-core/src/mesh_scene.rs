@@ -412,8 +412,8 @@ impl SceneDrawer for MeshScene {
             self.pipelines.ensure(
                 device,
                 PipelineKey {
-                    color_format: view.color_format,
-                    depth_format: view.depth_format,
+                    target: view.target_key(),
+                    convention: view.depth,
                     clip: view.clip,
                     variant,
                 },
@@ -435,8 +435,8 @@ impl SceneDrawer for MeshScene {
             return;
         };
         let key = PipelineKey {
-            color_format: view.color_format,
-            depth_format: view.depth_format,
+            target: view.target_key(),
+            convention: view.depth,
             clip: if view.pass.is_clipped() {
                 view.clip
             } else {

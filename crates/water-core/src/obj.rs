@@ -2,14 +2,14 @@
 //! colour from MTL `Kd`, `map_Kd`, vertex colours, else by height.
 
 use crate::gpu_types::GpuVertex;
-use crate::loader::{FsResources, ResourceReader, sibling};
 use crate::maps::{TextureError, decode_image};
+use crate::resources::{FsResources, ResourceReader, sibling};
 use crate::scene::{Aabb, Chunk, Material, Scene, TRIANGLES_PER_CHUNK, split_spatially};
 use crate::terrain::terrain_color;
 use glam::Vec3;
 use std::path::Path;
 
-pub use crate::loader::SceneError;
+pub use crate::resources::SceneError;
 
 /// Most vertices accepted from one file (keeps memory bounded).
 pub const MAX_VERTICES: usize = 1 << 25;

@@ -47,17 +47,23 @@ pub const EYE_CLEARANCE: f32 = 1e-3;
 /// plane), the plane is moved back to pass just behind the eye, so it still
 /// clips everything the pass must not show beyond that band.
 pub fn oblique_clip_from_world(clip_from_view: &Mat4, view_from_world: &Mat4, plane_world: Vec4) -> Mat4 {
+    oblique_projection(clip_from_view, view_from_world, plane_world) * *view_from_world
+}
+
+/// The bent projection of [`oblique_clip_from_world`] alone (what an engine
+/// puts in its camera beside `view_from_world`).
+pub fn oblique_projection(clip_from_view: &Mat4, view_from_world: &Mat4, plane_world: Vec4) -> Mat4 {
     let mut plane = plane_in_view(view_from_world, plane_world);
     let normal_length = plane.truncate().length();
     if !plane.is_finite() || normal_length <= 0.0 {
-        return *clip_from_view * *view_from_world;
+        return *clip_from_view;
     }
     plane /= normal_length;
     // The eye is the view-space origin: its signed distance is plane.w.
     if plane.w > -EYE_CLEARANCE {
         plane.w = -EYE_CLEARANCE;
     }
-    oblique_clip_from_view(clip_from_view, plane) * *view_from_world
+    oblique_clip_from_view(clip_from_view, plane)
 }
 
 /// The fourth row of `world_from_clip` of a pass: for a texel of that pass's

@@ -6,9 +6,9 @@ use crate::bounds::Aabb;
 use crate::camera::Camera;
 use crate::gpu_types::GpuWaterView;
 use crate::mirror::{NO_CLIP_PLANE, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
-use crate::oblique::oblique_clip_from_world;
+use crate::formats::DepthConvention;
+use crate::oblique::oblique_projection;
 use crate::params::{WaterExtent, WaterParams};
-use crate::targets::{DEPTH_FORMAT, OFFSCREEN_FORMAT};
 use crate::view::{ClipMethod, PassView, ScenePass};
 use glam::{Mat4, Vec3, Vec4};
 
@@ -22,7 +22,13 @@ pub struct ViewSetup<'a> {
     pub reflection_size: (u32, u32),
     pub refraction_size: (u32, u32),
     pub output_format: wgpu::TextureFormat,
+    /// The colour format of the reflection and refraction targets.
+    pub offscreen_format: wgpu::TextureFormat,
+    /// The depth format of every pass.
     pub depth_format: wgpu::TextureFormat,
+    pub depth: DepthConvention,
+    /// Samples per pixel of the main pass (the offscreen passes have one).
+    pub sample_count: u32,
     /// How the two offscreen passes are clipped.
     pub clip: ClipMethod,
     /// The water reaches the horizon: the sky below it is open water.
@@ -53,9 +59,12 @@ pub fn compute_views(s: &ViewSetup<'_>) -> FrameViewData {
     let p = s.params;
     let water = p.water_height;
     let aspect = s.output_size.0 as f32 / s.output_size.1 as f32;
-    let clip_from_view = camera.clip_from_view(aspect);
+    // The camera's projection in the frame's depth convention (oblique
+    // bending works on the forward one, reversed after).
+    let forward_projection = camera.clip_from_view(aspect);
+    let reverse = s.depth.clip_from_forward();
+    let clip_from_view = reverse * forward_projection;
     let view_from_world = camera.view_from_world();
-    let clip_from_world = clip_from_view * view_from_world;
     let mirror = world_from_mirror(water);
     // Exactly at the surface counts as below: the half under water is fogged.
     let eye_below = camera.eye.y <= water;
@@ -68,52 +77,54 @@ pub fn compute_views(s: &ViewSetup<'_>) -> FrameViewData {
         refraction_clip_plane(water, clip_offset),
     );
     let (reflect_plane, refract_plane) = if eye_below { (below, above) } else { (above, below) };
-    let offscreen = |plane: Vec4, view: Mat4| match s.clip {
-        ClipMethod::Oblique => oblique_clip_from_world(&clip_from_view, &view, plane),
-        _ => clip_from_view * view,
+    let offscreen_projection = |plane: Vec4, view: Mat4| match s.clip {
+        ClipMethod::Oblique => reverse * oblique_projection(&forward_projection, &view, plane),
+        _ => clip_from_view,
     };
-    let reflection_matrix = offscreen(reflect_plane, view_from_world * mirror);
-    let refraction_matrix = offscreen(refract_plane, view_from_world);
-    let view = |pass: ScenePass, m: Mat4, eye: Vec3, plane: Vec4, size: (u32, u32), main: bool| PassView {
-        pass,
-        clip_from_world: m,
-        world_from_clip: m.inverse(),
-        eye,
-        clip_plane: plane,
-        clip: if main { ClipMethod::None } else { s.clip },
-        mirrored: pass == ScenePass::Reflection,
-        color_format: if main { s.output_format } else { OFFSCREEN_FORMAT },
-        depth_format: if main { s.depth_format } else { DEPTH_FORMAT },
-        size,
-        projection_scale_px: projection_scale_px(&clip_from_view, size.1),
-        bind_group: None,
-        simulation: None,
+    let view = |pass: ScenePass, view_from_world: Mat4, eye: Vec3, plane: Vec4, size: (u32, u32)| {
+        let main = pass == ScenePass::Main;
+        let projection = if main {
+            clip_from_view
+        } else {
+            offscreen_projection(plane, view_from_world)
+        };
+        let m = projection * view_from_world;
+        PassView {
+            pass,
+            clip_from_world: m,
+            world_from_clip: m.inverse(),
+            view_from_world,
+            clip_from_view: projection,
+            eye,
+            clip_plane: plane,
+            clip: if main { ClipMethod::None } else { s.clip },
+            mirrored: pass == ScenePass::Reflection,
+            color_format: if main { s.output_format } else { s.offscreen_format },
+            depth_format: s.depth_format,
+            depth: s.depth,
+            sample_count: if main { s.sample_count } else { 1 },
+            size,
+            projection_scale_px: projection_scale_px(&forward_projection, size.1),
+            bind_group: None,
+            simulation: None,
+        }
     };
     let views = [
         view(
             ScenePass::Reflection,
-            reflection_matrix,
+            view_from_world * mirror,
             mirror.transform_point3(camera.eye),
             reflect_plane,
             s.reflection_size,
-            false,
         ),
         view(
             ScenePass::Refraction,
-            refraction_matrix,
+            view_from_world,
             camera.eye,
             refract_plane,
             s.refraction_size,
-            false,
         ),
-        view(
-            ScenePass::Main,
-            clip_from_world,
-            camera.eye,
-            NO_CLIP_PLANE,
-            s.output_size,
-            true,
-        ),
+        view(ScenePass::Main, view_from_world, camera.eye, NO_CLIP_PLANE, s.output_size),
     ];
     let sun = p.sun_unit();
     let gpu = views.map(|v| GpuWaterView {
@@ -129,13 +140,25 @@ pub fn compute_views(s: &ViewSetup<'_>) -> FrameViewData {
             f32::from(u8::from(eye_below)),
             v.projection_scale_px,
         ],
-        sky: [f32::from(u8::from(s.open_water)), 0.0, 0.0, 0.0],
+        flags: view_flags(&v, s.open_water),
     });
     FrameViewData {
         views,
         gpu,
         eye_below_water: eye_below,
     }
+}
+
+/// `WaterView.flags` of a pass: open water, reversed depth, sRGB encoding in
+/// the shader, sample count.
+fn view_flags(v: &PassView<'_>, open_water: bool) -> [f32; 4] {
+    let f = |on: bool| f32::from(u8::from(on));
+    [
+        f(open_water),
+        f(v.depth.is_reversed()),
+        f(v.shader_encodes_srgb()),
+        v.sample_count as f32,
+    ]
 }
 
 /// The uniform of another pass's view (the ground's), with the frame's sun,
@@ -152,6 +175,7 @@ pub fn gpu_view(v: &PassView<'_>, like: &GpuWaterView) -> GpuWaterView {
             like.pass_info[2],
             v.projection_scale_px,
         ],
+        flags: view_flags(v, like.flags[0] > 0.5),
         ..*like
     }
 }
@@ -217,7 +241,10 @@ mod tests {
             reflection_size: (160, 90),
             refraction_size: (160, 90),
             output_format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            depth_format: DEPTH_FORMAT,
+            offscreen_format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            depth_format: wgpu::TextureFormat::Depth32Float,
+            depth: DepthConvention::Forward,
+            sample_count: 1,
             clip,
             open_water: false,
             crest: 0.0,
@@ -244,7 +271,7 @@ mod tests {
         assert!((r.eye.y + 6.0).abs() < 1e-5, "the mirrored eye is at -6: {}", r.eye);
         assert!(r.clip_from_world.determinant() * m.clip_from_world.determinant() < 0.0);
         assert_eq!(m.clip, ClipMethod::None);
-        assert_eq!(r.color_format, OFFSCREEN_FORMAT);
+        assert_eq!(r.color_format, wgpu::TextureFormat::Rgba8UnormSrgb);
         // Projection scale: 90 px tall target, 50° field of view.
         let expected = 45.0 / (25.0f32.to_radians()).tan();
         assert!((r.projection_scale_px - expected).abs() < 1e-3);

@@ -36,21 +36,54 @@ pub fn read_texture(
         .ok_or_else(|| HeadlessError::Readback("short buffer".into()))
 }
 
-/// Copies an `Rgba32Float` texture (with `COPY_SRC` usage) back to the CPU,
-/// waiting for the GPU.
+/// Copies an `Rgba32Float` or `Rgba16Float` texture (with `COPY_SRC` usage)
+/// back to the CPU as `f32`s, waiting for the GPU.
 pub fn read_texture_floats(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
 ) -> Result<Vec<[f32; 4]>, HeadlessError> {
-    if texture.format() != wgpu::TextureFormat::Rgba32Float {
-        return Err(HeadlessError::Readback(format!(
-            "{:?} is not Rgba32Float",
-            texture.format()
-        )));
+    match texture.format() {
+        wgpu::TextureFormat::Rgba32Float => {
+            let bytes = read_texture_bytes(device, queue, texture, 16)?;
+            Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes))
+        }
+        wgpu::TextureFormat::Rgba16Float => {
+            let bytes = read_texture_bytes(device, queue, texture, 8)?;
+            let halves = bytemuck::pod_collect_to_vec::<u8, [u16; 4]>(&bytes);
+            Ok(halves.into_iter().map(|h| h.map(f16_to_f32)).collect())
+        }
+        other => Err(HeadlessError::Readback(format!(
+            "{other:?} is not Rgba32Float or Rgba16Float"
+        ))),
     }
-    let bytes = read_texture_bytes(device, queue, texture, 16)?;
-    Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes))
+}
+
+/// An IEEE 754 half-precision float's value.
+fn f16_to_f32(h: u16) -> f32 {
+    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exponent = i32::from((h >> 10) & 0x1f);
+    let mantissa = f32::from(h & 0x3ff);
+    sign * match exponent {
+        0 => mantissa * 2f32.powi(-24),
+        31 if mantissa == 0.0 => f32::INFINITY,
+        31 => f32::NAN,
+        e => (1.0 + mantissa / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn half_floats_decode() {
+        use super::f16_to_f32;
+        assert_eq!(f16_to_f32(0x3c00), 1.0);
+        assert_eq!(f16_to_f32(0xc000), -2.0);
+        assert_eq!(f16_to_f32(0x4400), 4.0);
+        assert_eq!(f16_to_f32(0x3555), 0.33325195);
+        assert_eq!(f16_to_f32(0x0001), 2f32.powi(-24));
+        assert!(f16_to_f32(0x7c00).is_infinite() && f16_to_f32(0x7e00).is_nan());
+    }
 }
 
 /// The rows of a texture of `bytes_per_pixel`, without row padding.

@@ -15,6 +15,7 @@
 use crate::blit::Blitter;
 use crate::bounds::Aabb;
 use crate::culling::Frustum;
+use crate::formats::{DepthConvention, offscreen_color_format};
 use crate::frame::{DebugView, Frame, RenderError, check_size};
 use crate::gpu_timer::{GpuTimer, Pass, PassTimings};
 use crate::gpu_types::{GpuWater, UNIFORM_ALIGN};
@@ -23,30 +24,129 @@ use crate::pass_views::{FrameViewData, ViewSetup, WaterArea, compute_views, wate
 use crate::simulation::{Disturbance, RAIN_STRENGTH, WaterSimulation};
 use crate::sky::Sky;
 use crate::stats::{FrameStats, PassStats};
-use crate::targets::{DEPTH_FORMAT, Targets};
+use crate::targets::{DEPTH_FORMAT, MainFormats, OffscreenFormats, Targets};
 use crate::view::{ClipMethod, FrameViews, PassView, SceneDrawer, ScenePass, ViewUniforms};
 use crate::water_pass::{WaterPass, WaterVariant};
 use glam::{Vec3, Vec4};
 
-/// What a renderer draws into: the format and size of the caller's colour
-/// target, and the format of the depth buffer the water is tested against.
+/// What a renderer draws into: the app's main pass (colour format, depth
+/// format and convention, sample count) and its size. The offscreen passes
+/// follow it: HDR colour for a float output, the same depth format and
+/// convention, one sample ([`WaterRenderer::offscreen_formats`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WaterRendererDescriptor {
+    /// Format of the app's colour target: any renderable format, sRGB or
+    /// not (`Bgra8Unorm` swapchains), or float (`Rgba16Float` HDR).
     pub color_format: wgpu::TextureFormat,
-    /// `Depth32Float` by default; any depth format the app's main pass uses.
+    /// `Depth32Float` by default; any depth format the app's main pass uses
+    /// (`Depth16Unorm`, `Depth24Plus`, `Depth24PlusStencil8`, `Depth32Float`,
+    /// `Depth32FloatStencil8` where the device has it).
     pub depth_format: wgpu::TextureFormat,
+    /// Forward (cleared to 1, `Less`; the default) or reversed depth
+    /// (cleared to 0, `Greater`).
+    pub depth: DepthConvention,
+    /// Samples per pixel of the app's main pass (1, or 2, 4, 8 where the
+    /// formats allow): the water is drawn into its multisampled targets.
+    pub sample_count: u32,
+    /// Size of the app's target in pixels.
     pub size: (u32, u32),
 }
 
 impl WaterRendererDescriptor {
-    /// A target of `color_format` and `size`, with a `Depth32Float` depth buffer.
+    /// A target of `color_format` and `size`, with a forward `Depth32Float`
+    /// depth buffer and one sample.
     pub fn new(color_format: wgpu::TextureFormat, size: (u32, u32)) -> Self {
         Self {
             color_format,
             depth_format: DEPTH_FORMAT,
+            depth: DepthConvention::Forward,
+            sample_count: 1,
             size,
         }
     }
+
+    /// The same with the app's depth format and convention.
+    pub fn with_depth(self, depth_format: wgpu::TextureFormat, depth: DepthConvention) -> Self {
+        Self {
+            depth_format,
+            depth,
+            ..self
+        }
+    }
+
+    /// The same with `sample_count` samples per pixel in the main pass.
+    pub fn with_sample_count(self, sample_count: u32) -> Self {
+        Self { sample_count, ..self }
+    }
+
+    /// The offscreen passes' formats for this output.
+    fn offscreen(&self) -> OffscreenFormats {
+        OffscreenFormats {
+            color: offscreen_color_format(self.color_format),
+            depth: self.depth_format,
+        }
+    }
+
+    fn main(&self) -> MainFormats {
+        MainFormats {
+            color: self.color_format,
+            depth: self.depth_format,
+            sample_count: self.sample_count,
+        }
+    }
+
+    /// Checks the formats and sample count against the device.
+    fn validate(&self, device: &wgpu::Device) -> Result<(), RenderError> {
+        check_size(device, self.size.0, self.size.1)?;
+        if !self.depth_format.has_depth_aspect() {
+            return Err(RenderError::NotADepthFormat(self.depth_format));
+        }
+        let features = device.features();
+        for format in [self.color_format, self.depth_format, self.offscreen().color] {
+            let needed = format.required_features();
+            if !features.contains(needed) {
+                return Err(RenderError::FormatNeedsFeatures {
+                    format,
+                    features: needed - features,
+                });
+            }
+        }
+        // Where the app enabled adapter-specific format features, trust its
+        // choice (wgpu validates it); else what every adapter guarantees.
+        let adapter_specific = features.contains(wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES);
+        for format in [self.color_format, self.depth_format] {
+            let ok = self.sample_count == 1
+                || (adapter_specific && matches!(self.sample_count, 2 | 4 | 8 | 16))
+                || format
+                    .guaranteed_format_features(features)
+                    .flags
+                    .sample_count_supported(self.sample_count);
+            if !ok {
+                return Err(RenderError::UnsupportedSampleCount {
+                    count: self.sample_count,
+                    format,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One of the renderer's offscreen targets, for an engine that renders the
+/// reflection or the refraction itself ([`WaterRenderer::offscreen_target`]):
+/// render the pass's view ([`WaterRenderer::pass_view`]) into these,
+/// clearing them as given, then let the water read them.
+#[derive(Clone, Copy, Debug)]
+pub struct OffscreenTarget<'a> {
+    /// The colour attachment (format [`PassView::color_format`], one sample).
+    pub color: &'a wgpu::TextureView,
+    /// The depth attachment (format [`PassView::depth_format`]).
+    pub depth: &'a wgpu::TextureView,
+    /// What the colour is cleared to (the sky's colour at the horizon, or
+    /// the deep water's), before the scene and the sky.
+    pub clear_color: wgpu::Color,
+    /// What the depth is cleared to (the far plane: 1, or 0 when reversed).
+    pub clear_depth: f32,
 }
 
 /// Switches for the renderer's optimisations and its GPU timer, so
@@ -101,12 +201,15 @@ struct Passes {
     offscreen: bool,
     main: bool,
     water: bool,
+    /// A debug view of an offscreen target, drawn where the water would be.
+    blit: Option<ScenePass>,
 }
 
 /// The planar water renderer. See the module docs for the frame it draws.
 pub struct WaterRenderer {
-    color_format: wgpu::TextureFormat,
-    depth_format: wgpu::TextureFormat,
+    main_formats: MainFormats,
+    offscreen_formats: OffscreenFormats,
+    convention: DepthConvention,
     hardware_clip_available: bool,
     views: ViewUniforms,
     view_data: FrameViewData,
@@ -143,10 +246,8 @@ impl WaterRenderer {
         descriptor: &WaterRendererDescriptor,
     ) -> Result<Self, RenderError> {
         let size = descriptor.size;
-        check_size(device, size.0, size.1)?;
-        if !descriptor.depth_format.has_depth_aspect() {
-            return Err(RenderError::NotADepthFormat(descriptor.depth_format));
-        }
+        descriptor.validate(device)?;
+        let (main, offscreen, convention) = (descriptor.main(), descriptor.offscreen(), descriptor.depth);
         let defaults = WaterParams::default();
         let views = ViewUniforms::new(device);
         let targets = Targets::new(
@@ -154,21 +255,23 @@ impl WaterRenderer {
             size,
             defaults.reflection_scale,
             defaults.refraction_scale,
-            descriptor.depth_format,
+            offscreen,
+            main,
         );
-        let sim = WaterSimulation::new(device);
+        let sim = WaterSimulation::new(device, offscreen, convention);
         let water = WaterPass::new(
             device,
             queue,
             &views.layout,
             sim.layout(),
-            descriptor.color_format,
-            descriptor.depth_format,
+            main,
+            convention,
             &targets,
             WAVE_GRID_CELLS,
         );
-        let sky = Sky::new(device, &views.layout, descriptor.color_format, descriptor.depth_format);
-        let blitter = Blitter::new(device, descriptor.color_format);
+        let sky = Sky::new(device, &views.layout, main, offscreen, convention);
+        // Debug views of the offscreen targets, drawn inside the main pass.
+        let blitter = Blitter::for_target(device, main.color, Some(main.depth), convention, main.sample_count);
         let (blit_reflection, blit_refraction) = Self::blit_bind_groups(device, &blitter, &targets);
         let camera = crate::camera::Camera::framing(&Aabb::new(Vec3::splat(-1.0), Vec3::ONE), 55.0);
         let view_data = compute_views(&ViewSetup {
@@ -178,15 +281,19 @@ impl WaterRenderer {
             output_size: size,
             reflection_size: size,
             refraction_size: size,
-            output_format: descriptor.color_format,
-            depth_format: descriptor.depth_format,
+            output_format: main.color,
+            offscreen_format: offscreen.color,
+            depth_format: main.depth,
+            depth: convention,
+            sample_count: main.sample_count,
             clip: ClipMethod::Oblique,
             open_water: false,
             crest: 0.0,
         });
         Ok(Self {
-            color_format: descriptor.color_format,
-            depth_format: descriptor.depth_format,
+            main_formats: main,
+            offscreen_formats: offscreen,
+            convention,
             hardware_clip_available: device.features().contains(wgpu::Features::CLIP_DISTANCES),
             views,
             view_data,
@@ -234,7 +341,14 @@ impl WaterRenderer {
         reflection_scale: f32,
         refraction_scale: f32,
     ) {
-        self.targets = Targets::new(device, size, reflection_scale, refraction_scale, self.depth_format);
+        self.targets = Targets::new(
+            device,
+            size,
+            reflection_scale,
+            refraction_scale,
+            self.offscreen_formats,
+            self.main_formats,
+        );
         self.water.rebuild_bind_group(device, &self.targets);
         (self.blit_reflection, self.blit_refraction) = Self::blit_bind_groups(device, &self.blitter, &self.targets);
     }
@@ -249,17 +363,29 @@ impl WaterRenderer {
 
     /// Format of the caller's colour target (the main pass).
     pub fn output_format(&self) -> wgpu::TextureFormat {
-        self.color_format
+        self.main_formats.color
     }
 
-    /// Format of the depth buffer of the main pass.
+    /// Format of the depth buffer of the main pass, and of the offscreen passes.
     pub fn depth_format(&self) -> wgpu::TextureFormat {
-        self.depth_format
+        self.main_formats.depth
+    }
+
+    /// Forward or reversed depth, in every pass.
+    pub fn depth_convention(&self) -> DepthConvention {
+        self.convention
+    }
+
+    /// Samples per pixel of the main pass (the offscreen passes have one).
+    pub fn sample_count(&self) -> u32 {
+        self.main_formats.sample_count
     }
 
     /// Formats of the reflection and refraction targets: (colour, depth).
+    /// The colour is `Rgba16Float` for a float (HDR) output and
+    /// `Rgba8UnormSrgb` otherwise; the depth is the main pass's.
     pub fn offscreen_formats(&self) -> (wgpu::TextureFormat, wgpu::TextureFormat) {
-        (crate::targets::OFFSCREEN_FORMAT, DEPTH_FORMAT)
+        (self.offscreen_formats.color, self.offscreen_formats.depth)
     }
 
     /// Output size in pixels.
@@ -457,8 +583,11 @@ impl WaterRenderer {
             output_size: self.targets.output_size,
             reflection_size,
             refraction_size,
-            output_format: self.color_format,
-            depth_format: self.depth_format,
+            output_format: self.main_formats.color,
+            offscreen_format: self.offscreen_formats.color,
+            depth_format: self.main_formats.depth,
+            depth: self.convention,
+            sample_count: self.main_formats.sample_count,
             clip: self.clip,
             open_water: self.area.open_water,
             crest,
@@ -469,8 +598,13 @@ impl WaterRenderer {
         self.passes = self.passes_to_run(frame.view, self.water_in_view(p, crest));
         if let Some(timer) = &mut self.timer {
             if self.tuning.gpu_timestamps {
-                let Passes { offscreen, main, water } = self.passes;
-                timer.begin_frame(device, [offscreen, offscreen, main, water, true]);
+                let Passes {
+                    offscreen,
+                    main,
+                    water,
+                    blit,
+                } = self.passes;
+                timer.begin_frame(device, [offscreen, offscreen, main, water || blit.is_some(), true]);
             } else {
                 timer.pause();
             }
@@ -544,7 +678,7 @@ impl WaterRenderer {
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: depth,
                     depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
+                        load: wgpu::LoadOp::Clear(self.convention.far()),
                         store: wgpu::StoreOp::Store,
                     }),
                     stencil_ops: None,
@@ -579,17 +713,24 @@ impl WaterRenderer {
                 offscreen: true,
                 main: false,
                 water: false,
+                blit: Some(if view == DebugView::Reflection {
+                    ScenePass::Reflection
+                } else {
+                    ScenePass::Refraction
+                }),
             },
             DebugView::Scene => Passes {
                 offscreen: false,
                 main: true,
                 water: false,
+                blit: None,
             },
             DebugView::Final | DebugView::Fresnel | DebugView::Depth | DebugView::Normals | DebugView::Height => {
                 Passes {
                     offscreen: water,
                     main: true,
                     water,
+                    blit: None,
                 }
             }
         }
@@ -709,7 +850,9 @@ impl WaterRenderer {
             }
             s
         };
-        let Passes { offscreen, main, water } = self.passes;
+        let Passes {
+            offscreen, main, water, ..
+        } = self.passes;
         let cells = u64::from(self.water_grid_cells);
         FrameStats {
             reflection: with_sky(ScenePass::Reflection, true, offscreen),
@@ -733,30 +876,67 @@ impl WaterRenderer {
 
     // ---- The passes.
 
-    fn offscreen_pass(&self, encoder: &mut wgpu::CommandEncoder, scene: &dyn SceneDrawer, pass: ScenePass) {
-        let (target, clear, timed) = match pass {
-            ScenePass::Reflection => (&self.targets.reflection, REFLECTION_CLEAR, Pass::Reflection),
-            _ => (&self.targets.refraction, REFRACTION_CLEAR, Pass::Refraction),
+    /// The target an offscreen pass renders into, for an engine that renders
+    /// the reflection and refraction with its own cameras from
+    /// [`WaterRenderer::pass_view`] (`None` for the main and ground passes).
+    /// [`WaterRenderer::render_offscreen`] does the same with a
+    /// [`SceneDrawer`]; the water pass then reads these targets either way.
+    pub fn offscreen_target(&self, pass: ScenePass) -> Option<OffscreenTarget<'_>> {
+        let (target, clear_color) = match pass {
+            ScenePass::Reflection => (&self.targets.reflection, REFLECTION_CLEAR),
+            ScenePass::Refraction => (&self.targets.refraction, REFRACTION_CLEAR),
+            ScenePass::Main | ScenePass::Ground => return None,
         };
-        let mut rpass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        Some(OffscreenTarget {
+            color: &target.color_view,
+            depth: &target.depth_view,
+            clear_color,
+            clear_depth: self.convention.far(),
+        })
+    }
+
+    /// The offscreen passes this frame needs (none when the water is out of
+    /// view): what an engine rendering its own views renders.
+    pub fn offscreen_passes(&self) -> impl Iterator<Item = ScenePass> + use<> {
+        let run = self.passes.offscreen;
+        [ScenePass::Reflection, ScenePass::Refraction]
+            .into_iter()
+            .filter(move |_| run)
+    }
+
+    /// Begins a render pass on an offscreen target, cleared, timed with the
+    /// frame's timestamps: the pass [`WaterRenderer::render_offscreen`]
+    /// records into, for an engine that records its own draws.
+    pub fn begin_offscreen_pass<'e>(
+        &self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        pass: ScenePass,
+    ) -> Option<wgpu::RenderPass<'e>> {
+        let target = self.offscreen_target(pass)?;
+        let timed = if pass == ScenePass::Reflection {
+            Pass::Reflection
+        } else {
+            Pass::Refraction
+        };
+        Some(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(if pass == ScenePass::Reflection {
                 "water::reflection pass"
             } else {
                 "water::refraction pass"
             }),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &target.color_view,
+                view: target.color,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
+                    load: wgpu::LoadOp::Clear(target.clear_color),
                     store: wgpu::StoreOp::Store,
                 },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &target.depth_view,
+                view: target.depth,
                 depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
+                    load: wgpu::LoadOp::Clear(target.clear_depth),
                     store: wgpu::StoreOp::Store,
                 }),
                 stencil_ops: None,
@@ -764,13 +944,15 @@ impl WaterRenderer {
             timestamp_writes: self.timer.as_ref().and_then(|t| t.pass_writes(timed)),
             occlusion_query_set: None,
             multiview_mask: None,
-        });
-        let view = self.pass_view(pass);
-        scene.draw(&mut rpass, &view);
-        // The sky fills what the scene left: always in the mirror, and in the
-        // refraction only when the eye is under water (it then looks up).
-        if pass == ScenePass::Reflection || self.view_data.eye_below_water {
-            self.sky.draw(&mut rpass, self.views.bind_group(pass), true);
+        }))
+    }
+
+    /// Records the sky into an offscreen pass after the scene (it fills only
+    /// what is still at the far plane). In the reflection always; in the
+    /// refraction only when the eye is under water (it then looks up).
+    pub fn draw_offscreen_sky(&self, rpass: &mut wgpu::RenderPass<'_>, pass: ScenePass) {
+        if pass == ScenePass::Reflection || (pass == ScenePass::Refraction && self.view_data.eye_below_water) {
+            self.sky.draw(rpass, self.views.bind_group(pass), true);
         }
     }
 
@@ -778,31 +960,39 @@ impl WaterRenderer {
     /// into the offscreen targets), if the frame needs them. With the split
     /// API, call this, then [`WaterRenderer::draw_water`] in your main pass.
     pub fn render_offscreen(&self, encoder: &mut wgpu::CommandEncoder, scene: &dyn SceneDrawer) {
-        if self.passes.offscreen {
-            self.offscreen_pass(encoder, scene, ScenePass::Reflection);
-            self.offscreen_pass(encoder, scene, ScenePass::Refraction);
+        for pass in self.offscreen_passes() {
+            if let Some(mut rpass) = self.begin_offscreen_pass(encoder, pass) {
+                scene.draw(&mut rpass, &self.pass_view(pass));
+                self.draw_offscreen_sky(&mut rpass, pass);
+            }
         }
     }
 
     /// Records the water surface into the app's own main pass (colour of
     /// [`WaterRenderer::output_format`], depth of [`WaterRenderer::depth_format`],
-    /// one sample). It is depth-tested against what the pass holds and
-    /// writes depth, so what the app draws after it is hidden under the
-    /// surface. Nothing when the water is not drawn this frame.
+    /// [`WaterRenderer::sample_count`] samples). It is depth-tested against
+    /// what the pass holds and writes depth, so what the app draws after it
+    /// is hidden under the surface. In the reflection and refraction debug
+    /// views it draws that texture over the whole pass instead. Nothing when
+    /// the water is not drawn this frame.
     pub fn draw_water(&self, pass: &mut wgpu::RenderPass<'_>) {
-        if self.passes.water {
-            self.water.draw(
+        match self.passes.blit {
+            Some(ScenePass::Reflection) => self.blitter.draw(pass, &self.blit_reflection),
+            Some(_) => self.blitter.draw(pass, &self.blit_refraction),
+            None if self.passes.water => self.water.draw(
                 pass,
                 self.views.bind_group(ScenePass::Main),
                 self.sim.bind_group(),
                 self.water_variant,
                 self.water_grid_cells,
-            );
+            ),
+            None => {}
         }
     }
 
     /// Records the sky into the app's main pass, after its scene: it fills
-    /// only what is still at the far plane (depth test `LessEqual`).
+    /// only what is still at the far plane (depth test `LessEqual`, or
+    /// `GreaterEqual` under reversed depth).
     pub fn draw_sky(&self, pass: &mut wgpu::RenderPass<'_>) {
         self.sky.draw(pass, self.views.bind_group(ScenePass::Main), false);
     }
@@ -815,11 +1005,54 @@ impl WaterRenderer {
         }
     }
 
+    /// Checks a main-pass target against the descriptor.
+    fn check_target(
+        &self,
+        call: &'static str,
+        what: &'static str,
+        view: &wgpu::TextureView,
+        format: wgpu::TextureFormat,
+        sample_count: u32,
+    ) -> Result<(), RenderError> {
+        let texture = view.texture();
+        // A view may reinterpret a texture as its sRGB twin (`view_formats`),
+        // which a texture does not say: formats equal but for sRGB pass.
+        let got = texture.format();
+        if got.remove_srgb_suffix() != format.remove_srgb_suffix() {
+            return Err(RenderError::TargetMismatch {
+                call,
+                what,
+                expected: format!("{format:?}"),
+                got: format!("{got:?}"),
+            });
+        }
+        if texture.sample_count() != sample_count {
+            return Err(RenderError::TargetMismatch {
+                call,
+                what,
+                expected: format!("{sample_count} sample(s) per pixel"),
+                got: format!("{} sample(s) per pixel", texture.sample_count()),
+            });
+        }
+        let size = (texture.width(), texture.height());
+        if size != self.targets.output_size {
+            return Err(RenderError::TargetMismatch {
+                call,
+                what,
+                expected: format!("{}x{}", self.targets.output_size.0, self.targets.output_size.1),
+                got: format!("{}x{}", size.0, size.1),
+            });
+        }
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_arguments)]
     fn main_pass<'e>(
         &self,
         encoder: &'e mut wgpu::CommandEncoder,
         label: &str,
         color: &wgpu::TextureView,
+        resolve: Option<&wgpu::TextureView>,
         depth: &wgpu::TextureView,
         load: bool,
         timed: Pass,
@@ -829,7 +1062,7 @@ impl WaterRenderer {
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
                 view: color,
                 depth_slice: None,
-                resolve_target: None,
+                resolve_target: resolve,
                 ops: wgpu::Operations {
                     load: if load {
                         wgpu::LoadOp::Load
@@ -845,7 +1078,7 @@ impl WaterRenderer {
                     load: if load {
                         wgpu::LoadOp::Load
                     } else {
-                        wgpu::LoadOp::Clear(1.0)
+                        wgpu::LoadOp::Clear(self.convention.far())
                     },
                     store: wgpu::StoreOp::Store,
                 }),
@@ -857,69 +1090,84 @@ impl WaterRenderer {
         })
     }
 
-    fn blit_pass(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView, source: &wgpu::BindGroup) {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("water::blit pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        self.blitter.draw(&mut pass, source);
-    }
-
     /// Records the whole frame into `target` (the renderer's format and
-    /// size) with the renderer's own depth buffer. Never submits.
-    pub fn render(&self, encoder: &mut wgpu::CommandEncoder, scene: &dyn SceneDrawer, target: &wgpu::TextureView) {
-        self.render_to(encoder, scene, target, &self.targets.main_depth_view);
+    /// size, one sample) with the renderer's own depth buffer; with MSAA
+    /// into the renderer's own multisampled colour, resolved into `target`.
+    /// Never submits.
+    pub fn render(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &dyn SceneDrawer,
+        target: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        self.check_target("render", "colour target", target, self.main_formats.color, 1)?;
+        let depth = &self.targets.main_depth_view;
+        match &self.targets.main_color_view {
+            Some(multisampled) => self.record(encoder, scene, multisampled, Some(target), depth),
+            None => self.record(encoder, scene, target, None, depth),
+        }
+        Ok(())
     }
 
     /// Records the whole frame into the app's colour target and depth
-    /// buffer (cleared here): the offscreen passes, then the water, then the
+    /// buffer (cleared here; multisampled when the renderer is, then the
+    /// app resolves): the offscreen passes, then the water, then the
     /// scene's main pass and the sky, depth-tested against the water (the
-    /// water first, so what lies under the surface is never shaded).
+    /// water first, so what lies under the surface is never shaded). A
+    /// target of another format, sample count or size than the descriptor's
+    /// is refused by name.
     pub fn render_to(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         scene: &dyn SceneDrawer,
         color: &wgpu::TextureView,
         depth: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        let MainFormats {
+            color: color_format,
+            depth: depth_format,
+            sample_count,
+        } = self.main_formats;
+        self.check_target("render_to", "colour target", color, color_format, sample_count)?;
+        self.check_target("render_to", "depth target", depth, depth_format, sample_count)?;
+        self.record(encoder, scene, color, None, depth);
+        Ok(())
+    }
+
+    fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &dyn SceneDrawer,
+        color: &wgpu::TextureView,
+        resolve: Option<&wgpu::TextureView>,
+        depth: &wgpu::TextureView,
     ) {
         self.render_offscreen(encoder, scene);
-        match self.debug_view {
-            DebugView::Reflection => self.blit_pass(encoder, color, &self.blit_reflection),
-            DebugView::Refraction => self.blit_pass(encoder, color, &self.blit_refraction),
-            _ => {}
-        }
-        let Passes { main, water, .. } = self.passes;
+        let Passes { main, water, blit, .. } = self.passes;
+        let surface = water || blit.is_some();
         let water_first = self.tuning.water_first;
-        if water && water_first {
-            let mut pass = self.main_pass(encoder, "water::water pass", color, depth, false, Pass::Water);
+        // The last pass resolves the multisampled colour.
+        let resolve_water = if main && water_first { None } else { resolve };
+        if surface && water_first {
+            let mut pass = self.main_pass(encoder, "water::water pass", color, resolve_water, depth, false, Pass::Water);
             self.draw_water(&mut pass);
         }
         if main {
+            let resolve_main = if surface && !water_first { None } else { resolve };
             let mut pass = self.main_pass(
                 encoder,
                 "water::main pass",
                 color,
+                resolve_main,
                 depth,
-                water && water_first,
+                surface && water_first,
                 Pass::Scene,
             );
             scene.draw(&mut pass, &self.main_view());
             self.draw_sky(&mut pass);
         }
-        if water && !water_first {
-            let mut pass = self.main_pass(encoder, "water::water pass", color, depth, main, Pass::Water);
+        if surface && !water_first {
+            let mut pass = self.main_pass(encoder, "water::water pass", color, resolve, depth, main, Pass::Water);
             self.draw_water(&mut pass);
         }
         self.resolve_timestamps(encoder);

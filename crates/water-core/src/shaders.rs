@@ -118,6 +118,7 @@ mod tests {
                 "tests/app_scene_clip_hw.wgsl"
             ),
         ),
+        ("engine views test", wgsl!("tests/engine_views.wgsl")),
     ];
 
     fn every_shader() -> impl Iterator<Item = &'static (&'static str, &'static str)> {

@@ -38,7 +38,8 @@ use crate::gpu_types::GpuSim;
 use crate::gpu_util::{buffer_binding, uniform_entry};
 use crate::params::{SimArea, WaterParams};
 use crate::shaders;
-use crate::targets::{DEPTH_FORMAT, OFFSCREEN_FORMAT};
+use crate::formats::{DepthConvention, depth_only_view};
+use crate::targets::OffscreenFormats;
 use crate::view::{ClipMethod, PassView, ScenePass};
 use glam::{Mat4, Vec3};
 
@@ -269,10 +270,12 @@ struct Grid {
     pushed: wgpu::Buffer,
     ground_color: wgpu::TextureView,
     ground_depth: wgpu::TextureView,
+    /// The ground's depth aspect, read by `sim_ground.wgsl`.
+    ground_depth_sample: wgpu::TextureView,
 }
 
 impl Grid {
-    fn new(device: &wgpu::Device, resolution: u32) -> Self {
+    fn new(device: &wgpu::Device, resolution: u32, formats: OffscreenFormats) -> Self {
         let texture = |label: &str, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -299,6 +302,7 @@ impl Grid {
         let surface = texture("water::sim surface", wgpu::TextureFormat::Rgba32Float, state_usage);
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let ground_depth = texture("water::sim ground depth", formats.depth, attachment);
         Self {
             resolution,
             state_views: [view(&state[0]), view(&state[1])],
@@ -312,8 +316,9 @@ impl Grid {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             }),
-            ground_color: view(&texture("water::sim ground color", OFFSCREEN_FORMAT, attachment)),
-            ground_depth: view(&texture("water::sim ground depth", DEPTH_FORMAT, attachment)),
+            ground_color: view(&texture("water::sim ground color", formats.color, attachment)),
+            ground_depth: view(&ground_depth),
+            ground_depth_sample: depth_only_view(&ground_depth),
         }
     }
 }
@@ -379,7 +384,7 @@ fn compute_uniform_entry() -> wgpu::BindGroupLayoutEntry {
 }
 
 impl Kernels {
-    fn new(device: &wgpu::Device) -> Self {
+    fn new(device: &wgpu::Device, convention: DepthConvention) -> Self {
         let layout = |label, entries: &[wgpu::BindGroupLayoutEntry]| {
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some(label),
@@ -433,12 +438,18 @@ impl Kernels {
         let pipeline = |label: &str, source: &str, entry: &str, layouts: &[&wgpu::BindGroupLayout]| {
             let module = crate::gpu_util::shader_module(device, label, source);
             let layout = crate::gpu_util::pipeline_layout(device, label, layouts);
+            // The ground's depth runs as the scene's pipelines write it.
+            let constants = [("REVERSED_DEPTH", f64::from(u8::from(convention.is_reversed())))];
+            let uses_depth = source.contains("override REVERSED_DEPTH");
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(label),
                 layout: Some(&layout),
                 module: &module,
                 entry_point: Some(entry),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: if uses_depth { &constants } else { &[] },
+                    ..Default::default()
+                },
                 cache: None,
             })
         };
@@ -479,6 +490,9 @@ pub struct WaterSimulation {
     drops: wgpu::Buffer,
     drops_capacity: u64,
     ranges: wgpu::Buffer,
+    /// The ground pass's target formats and depth convention.
+    formats: OffscreenFormats,
+    convention: DepthConvention,
     /// The render bind group: the surface (or a 1x1 zero before the grid).
     render_layout: wgpu::BindGroupLayout,
     render_group: wgpu::BindGroup,
@@ -528,7 +542,9 @@ fn dummy_state(device: &wgpu::Device) -> wgpu::TextureView {
 }
 
 impl WaterSimulation {
-    pub(crate) fn new(device: &wgpu::Device) -> Self {
+    /// `formats` and `convention`: the ground pass's, those of the offscreen
+    /// passes (the scene draws it with the same pipelines).
+    pub(crate) fn new(device: &wgpu::Device, formats: OffscreenFormats, convention: DepthConvention) -> Self {
         // wgpu's WebGL2 backend has no compute shaders (its limits say 0).
         let limits = device.limits();
         let available = limits.max_compute_workgroups_per_dimension >= 1024
@@ -560,6 +576,8 @@ impl WaterSimulation {
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
         Self {
             available,
+            formats,
+            convention,
             kernels: None,
             grid: None,
             uniform,
@@ -722,10 +740,10 @@ impl WaterSimulation {
         self.rect = rect;
         let kernels_missing = self.kernels.is_none();
         if kernels_missing {
-            self.kernels = Some(Kernels::new(device));
+            self.kernels = Some(Kernels::new(device, self.convention));
         }
         if self.grid.as_ref().map(|g| g.resolution) != Some(resolution) {
-            self.grid = Some(Grid::new(device, resolution));
+            self.grid = Some(Grid::new(device, resolution, self.formats));
             self.step_groups = None;
         }
         let cell = [
@@ -817,7 +835,7 @@ impl WaterSimulation {
         self.ground_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("water::sim ground"),
             layout: &k.ground_layout,
-            entries: &entries(vec![uniform(), tex(&g.ground_depth), tex(&g.speed_view)]),
+            entries: &entries(vec![uniform(), tex(&g.ground_depth_sample), tex(&g.speed_view)]),
         }));
         self.render_group = render_group(device, &self.render_layout, &g.surface_view, &self.uniform);
     }
@@ -831,18 +849,23 @@ impl WaterSimulation {
         let centre = Vec3::new((r[0] + r[2]) * 0.5, top, (r[1] + r[3]) * 0.5);
         let view = glam::camera::rh::view::look_at_mat4(centre, centre - Vec3::Y, Vec3::NEG_Z);
         let (hw, hd) = ((r[2] - r[0]) * 0.5, (r[3] - r[1]) * 0.5);
-        let proj = glam::camera::rh::proj::directx::orthographic(-hw, hw, -hd, hd, 0.0, top - bottom);
+        let forward = glam::camera::rh::proj::directx::orthographic(-hw, hw, -hd, hd, 0.0, top - bottom);
+        let proj = self.convention.clip_from_forward() * forward;
         let m: Mat4 = proj * view;
         Some(PassView {
             pass: ScenePass::Ground,
             clip_from_world: m,
             world_from_clip: m.inverse(),
+            view_from_world: view,
+            clip_from_view: proj,
             eye: centre,
             clip_plane: crate::mirror::NO_CLIP_PLANE,
             clip: ClipMethod::None,
             mirrored: false,
-            color_format: OFFSCREEN_FORMAT,
-            depth_format: DEPTH_FORMAT,
+            color_format: self.formats.color,
+            depth_format: self.formats.depth,
+            depth: self.convention,
+            sample_count: 1,
             size: (g.resolution, g.resolution),
             projection_scale_px: g.resolution as f32 / (2.0 * hw).max(1e-6),
             bind_group: None,

@@ -1,10 +1,12 @@
 //! The sky behind everything: a bufferless fullscreen triangle at the far
-//! plane, drawn after a pass's scene with depth test `LessEqual` so it only
-//! fills what the scene left empty. One pipeline per target format.
+//! plane, drawn after a pass's scene with the depth test that passes at the
+//! far plane (`LessEqual`, or `GreaterEqual` under reversed depth), so it
+//! only fills what the scene left empty. One pipeline per target.
 
+use crate::formats::DepthConvention;
 use crate::gpu_util::{PipelineSpec, create_pipeline, pipeline_layout, shader_module};
 use crate::shaders;
-use crate::targets::{DEPTH_FORMAT, OFFSCREEN_FORMAT};
+use crate::targets::{MainFormats, OffscreenFormats};
 
 pub struct Sky {
     /// Into the caller's target (the main pass).
@@ -17,12 +19,13 @@ impl Sky {
     pub fn new(
         device: &wgpu::Device,
         view_layout: &wgpu::BindGroupLayout,
-        output_format: wgpu::TextureFormat,
-        output_depth: wgpu::TextureFormat,
+        main: MainFormats,
+        offscreen: OffscreenFormats,
+        convention: DepthConvention,
     ) -> Self {
         let layout = pipeline_layout(device, "water::sky pipeline layout", &[view_layout]);
         let module = shader_module(device, "water::sky shader", shaders::SKY);
-        let pipeline = |label, format, depth| {
+        let pipeline = |label, format, depth, sample_count| {
             create_pipeline(
                 device,
                 PipelineSpec {
@@ -34,14 +37,16 @@ impl Sky {
                     format,
                     vertex_buffers: &[],
                     cull_mode: None,
-                    depth: Some((depth, wgpu::CompareFunction::LessEqual, false)),
+                    depth: Some((depth, convention.compare_or_equal(), false)),
+                    convention,
+                    sample_count,
                     constants: &[],
                 },
             )
         };
         Self {
-            main: pipeline("water::sky main", output_format, output_depth),
-            offscreen: pipeline("water::sky offscreen", OFFSCREEN_FORMAT, DEPTH_FORMAT),
+            main: pipeline("water::sky main", main.color, main.depth, main.sample_count),
+            offscreen: pipeline("water::sky offscreen", offscreen.color, offscreen.depth, 1),
         }
     }
 

@@ -1,21 +1,32 @@
 //! The size-dependent textures: reflection and refraction (colour + depth)
-//! at their resolution scales, and the main pass's depth at output size.
+//! at their resolution scales, and the main pass's own depth (and, with
+//! MSAA, colour) at output size for [`crate::WaterRenderer::render`].
 
-/// Format of the reflection and refraction colour targets.
-pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-/// Format of every depth target (0..1 depth).
+use crate::formats::depth_only_view;
+
+/// The default depth format of a renderer (0..1 depth).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// The formats of the offscreen targets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OffscreenFormats {
+    pub color: wgpu::TextureFormat,
+    pub depth: wgpu::TextureFormat,
+}
 
 /// A colour texture with its own depth texture, both sampleable.
 pub struct ColorDepth {
     pub color: wgpu::Texture,
     pub color_view: wgpu::TextureView,
     pub depth: wgpu::Texture,
+    /// The depth attachment (every aspect).
     pub depth_view: wgpu::TextureView,
+    /// The depth aspect alone, for binding as a texture.
+    pub depth_sample_view: wgpu::TextureView,
 }
 
 impl ColorDepth {
-    pub fn new(device: &wgpu::Device, name: &str, width: u32, height: u32) -> Self {
+    pub fn new(device: &wgpu::Device, name: &str, width: u32, height: u32, formats: OffscreenFormats) -> Self {
         let size = wgpu::Extent3d {
             width,
             height,
@@ -27,7 +38,7 @@ impl ColorDepth {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: OFFSCREEN_FORMAT,
+            format: formats.color,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
@@ -37,13 +48,14 @@ impl ColorDepth {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
+            format: formats.depth,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
         Self {
             color_view: color.create_view(&Default::default()),
             depth_view: depth.create_view(&Default::default()),
+            depth_sample_view: depth_only_view(&depth),
             color,
             depth,
         }
@@ -64,42 +76,57 @@ pub struct Targets {
     pub reflection: ColorDepth,
     pub refraction: ColorDepth,
     pub main_depth_view: wgpu::TextureView,
+    /// With MSAA: the multisampled colour `render` draws into and resolves
+    /// into the caller's target.
+    pub main_color_view: Option<wgpu::TextureView>,
+}
+
+/// What the main pass of [`crate::WaterRenderer::render`] draws into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MainFormats {
+    pub color: wgpu::TextureFormat,
+    pub depth: wgpu::TextureFormat,
+    pub sample_count: u32,
 }
 
 impl Targets {
-    /// `main_depth_format`: the depth of the main pass when the renderer
-    /// draws it with its own depth buffer.
     pub fn new(
         device: &wgpu::Device,
         output_size: (u32, u32),
         reflection_scale: f32,
         refraction_scale: f32,
-        main_depth_format: wgpu::TextureFormat,
+        offscreen: OffscreenFormats,
+        main: MainFormats,
     ) -> Self {
         let max = device.limits().max_texture_dimension_2d;
         let (rw, rh) = scaled_size(output_size, reflection_scale, max);
         let (fw, fh) = scaled_size(output_size, refraction_scale, max);
-        let main_depth = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("water::main depth"),
-            size: wgpu::Extent3d {
-                width: output_size.0,
-                height: output_size.1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: main_depth_format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        });
+        let main_texture = |label, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: output_size.0,
+                    height: output_size.1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: main.sample_count,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            })
+        };
+        let main_depth = main_texture("water::main depth", main.depth);
+        let main_color = (main.sample_count > 1).then(|| main_texture("water::main color (multisampled)", main.color));
         Self {
             output_size,
             reflection_scale,
             refraction_scale,
-            reflection: ColorDepth::new(device, "reflection", rw, rh),
-            refraction: ColorDepth::new(device, "refraction", fw, fh),
+            reflection: ColorDepth::new(device, "reflection", rw, rh, offscreen),
+            refraction: ColorDepth::new(device, "refraction", fw, fh, offscreen),
             main_depth_view: main_depth.create_view(&Default::default()),
+            main_color_view: main_color.map(|t| t.create_view(&Default::default())),
         }
     }
 

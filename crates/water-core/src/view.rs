@@ -6,6 +6,7 @@
 //! The app implements [`SceneDrawer`]; the crate's own mesh scene
 //! ([`crate::MeshScene`]) is one implementation among the app's.
 
+use crate::formats::DepthConvention;
 use crate::gpu_types::{GpuWaterView, UNIFORM_ALIGN};
 use crate::params::WaterParams;
 use glam::{Mat4, Vec3, Vec4};
@@ -100,15 +101,28 @@ impl ClipSupport {
 }
 
 /// One pass's view, handed to [`SceneDrawer::draw`] (with its bind group)
-/// and to [`SceneDrawer::prepare`] (without).
+/// and to [`SceneDrawer::prepare`] (without); for an engine that renders the
+/// offscreen passes with its own cameras, everything such a camera needs
+/// ([`crate::WaterRenderer::pass_view`]).
 #[derive(Clone, Copy, Debug)]
 pub struct PassView<'a> {
+    /// Which pass this is.
     pub pass: ScenePass,
-    /// World to clip space of this pass: the mirror included for the
-    /// reflection, the projection bent when `clip` is `Oblique`.
+    /// World to clip space of this pass: `clip_from_view * view_from_world`,
+    /// the mirror included for the reflection, the projection bent when
+    /// `clip` is `Oblique`, in the frame's depth convention.
     pub clip_from_world: Mat4,
     /// Its inverse (for reconstructing world positions from depth).
     pub world_from_clip: Mat4,
+    /// World to view space of this pass's camera. For the reflection it
+    /// includes the mirror about the water plane (`world_from_mirror`), so
+    /// its determinant is negative: the winding flips (`mirrored`).
+    pub view_from_world: Mat4,
+    /// The projection of this pass's camera: the app camera's, in the
+    /// frame's depth convention, its near plane moved onto the water plane
+    /// when `clip` is `Oblique` (then depth is no longer near..far: read it
+    /// back through `world_from_clip`).
+    pub clip_from_view: Mat4,
     /// The eye this pass sees the world from (the mirrored eye for the
     /// reflection), for lighting and level of detail.
     pub eye: Vec3,
@@ -120,8 +134,17 @@ pub struct PassView<'a> {
     /// Whether the winding is mirrored (the reflection): a pipeline that
     /// culls back faces needs the other `front_face` here ([`PassView::front_face`]).
     pub mirrored: bool,
+    /// Format of the pass's colour target (its encoding:
+    /// [`PassView::shader_encodes_srgb`]).
     pub color_format: wgpu::TextureFormat,
+    /// Format of the pass's depth target.
     pub depth_format: wgpu::TextureFormat,
+    /// How depth runs in this pass: pipelines test with
+    /// [`PassView::depth_compare`], the target is cleared to `depth.far()`.
+    pub depth: DepthConvention,
+    /// Samples per pixel of the pass's targets (pipelines'
+    /// `MultisampleState::count`): the app's for the main pass, 1 offscreen.
+    pub sample_count: u32,
     /// Size of the pass's target in pixels.
     pub size: (u32, u32),
     /// A length of L metres at a distance of D metres, across the view,
@@ -140,6 +163,30 @@ pub struct PassView<'a> {
 }
 
 impl PassView<'_> {
+    /// The depth test of this pass's pipelines: `Less`, or `Greater` under
+    /// reversed depth.
+    pub fn depth_compare(&self) -> wgpu::CompareFunction {
+        self.depth.compare()
+    }
+
+    /// Whether a shader writing linear colour into this pass's target must
+    /// encode sRGB itself (a plain `Unorm` target; WGSL `water_encode_color`
+    /// does it from the view's uniform).
+    pub fn shader_encodes_srgb(&self) -> bool {
+        crate::formats::shader_encodes_srgb(self.color_format)
+    }
+
+    /// What a pipeline drawing into this pass must match: colour format,
+    /// depth format, depth test, sample count.
+    pub fn target_key(&self) -> TargetKey {
+        TargetKey {
+            color_format: self.color_format,
+            depth_format: self.depth_format,
+            depth_compare: self.depth_compare(),
+            sample_count: self.sample_count,
+        }
+    }
+
     /// The front face a pipeline built for `unmirrored` must use in this pass.
     pub fn front_face(&self, unmirrored: wgpu::FrontFace) -> wgpu::FrontFace {
         match (self.mirrored, unmirrored) {
@@ -148,6 +195,20 @@ impl PassView<'_> {
             (true, wgpu::FrontFace::Cw) => wgpu::FrontFace::Ccw,
         }
     }
+}
+
+/// What a render pipeline drawing into a pass must be made for: key an
+/// app's pipelines by it (with the front face, [`PassView::front_face`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TargetKey {
+    /// `ColorTargetState::format`.
+    pub color_format: wgpu::TextureFormat,
+    /// `DepthStencilState::format`.
+    pub depth_format: wgpu::TextureFormat,
+    /// `DepthStencilState::depth_compare`.
+    pub depth_compare: wgpu::CompareFunction,
+    /// `MultisampleState::count`.
+    pub sample_count: u32,
 }
 
 /// The views of a frame and what the scene may want to know about it,
@@ -202,10 +263,11 @@ impl<'a> FrameViews<'a> {
 /// }
 /// ```
 pub trait SceneDrawer {
-    /// Records this pass's draws. Pipelines must target `view.color_format`
-    /// and `view.depth_format` with one sample; group 0 is `view.bind_group`
-    /// where they read the view. The pass's colour is cleared to the sky's
-    /// horizon colour and its depth to 1 before; the sky is drawn after.
+    /// Records this pass's draws. Pipelines must match `view.target_key()`
+    /// (colour and depth formats, depth test, sample count: they differ
+    /// between passes); group 0 is `view.bind_group` where they read the
+    /// view. The pass's colour is cleared to the sky's horizon colour and its
+    /// depth to the far plane before; the sky is drawn after.
     fn draw(&self, pass: &mut wgpu::RenderPass<'_>, view: &PassView<'_>);
 
     /// Once per frame, before any draw: culling, levels of detail, uniforms.
@@ -233,6 +295,43 @@ pub trait SceneDrawer {
     /// reads the ground under the water again (and starts over).
     fn revision(&self) -> u64 {
         0
+    }
+}
+
+/// What the water needs to know of a scene that an engine renders itself
+/// with its own cameras ([`crate::WaterRenderer::offscreen_target`]): a
+/// [`SceneDrawer`] that draws nothing, for [`crate::WaterRenderer::prepare`].
+/// (With it the wave simulation sees no ground, so no shore walls: draw the
+/// ground pass through a real [`SceneDrawer`] for those.)
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SceneInfo {
+    /// The scene's bounds, if known ([`SceneDrawer::bounds`]).
+    pub bounds: Option<crate::bounds::Aabb>,
+    /// What `water_extent: "auto"` means ([`SceneDrawer::auto_water_extent`]).
+    pub auto_water_extent: crate::params::WaterExtent,
+    /// The clip methods the engine's offscreen pipelines implement.
+    pub clip_support: ClipSupport,
+    /// Changes when the scene's geometry does ([`SceneDrawer::revision`]).
+    pub revision: u64,
+}
+
+impl SceneDrawer for SceneInfo {
+    fn draw(&self, _pass: &mut wgpu::RenderPass<'_>, _view: &PassView<'_>) {}
+
+    fn clip_support(&self) -> ClipSupport {
+        self.clip_support
+    }
+
+    fn bounds(&self) -> Option<crate::bounds::Aabb> {
+        self.bounds
+    }
+
+    fn auto_water_extent(&self) -> crate::params::WaterExtent {
+        self.auto_water_extent
+    }
+
+    fn revision(&self) -> u64 {
+        self.revision
     }
 }
 

@@ -49,9 +49,10 @@ impl DepthReads {
         }
     }
 }
+use crate::formats::DepthConvention;
 use crate::maps;
 use crate::shaders;
-use crate::targets::Targets;
+use crate::targets::{MainFormats, Targets};
 
 /// Compile-time switches of the water's fragment shader.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -147,8 +148,8 @@ impl Samplers {
 }
 
 pub(crate) struct WaterPass {
-    output_format: wgpu::TextureFormat,
-    depth_format: wgpu::TextureFormat,
+    main: MainFormats,
+    convention: DepthConvention,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
@@ -185,8 +186,8 @@ impl WaterPass {
         queue: &wgpu::Queue,
         view_layout: &wgpu::BindGroupLayout,
         sim_layout: &wgpu::BindGroupLayout,
-        output_format: wgpu::TextureFormat,
-        depth_format: wgpu::TextureFormat,
+        main: MainFormats,
+        convention: DepthConvention,
         targets: &Targets,
         grid_cells: u32,
     ) -> Self {
@@ -238,8 +239,8 @@ impl WaterPass {
         Self {
             indices,
             grid_cells,
-            output_format,
-            depth_format,
+            main,
+            convention,
             module: shader_module(device, "water::water shader", depth_reads.shader()),
             pipelines: std::array::from_fn(|_| None),
             layout,
@@ -272,8 +273,8 @@ impl WaterPass {
             view(normal),
             sampler(&samplers.map),
             // The offscreen passes' own depths, never attachments of the water pass.
-            view(&targets.refraction.depth_view),
-            view(&targets.reflection.depth_view),
+            view(&targets.refraction.depth_sample_view),
+            view(&targets.reflection.depth_sample_view),
             sampler(&samplers.depth),
         ];
         let entries: Vec<wgpu::BindGroupEntry> = resources
@@ -351,10 +352,12 @@ impl WaterPass {
                 module: &self.module,
                 vs: "vs_water",
                 fs: "fs_water",
-                format: self.output_format,
+                format: self.main.color,
                 vertex_buffers: &[],
                 cull_mode: None,
-                depth: Some((self.depth_format, wgpu::CompareFunction::Less, true)),
+                depth: Some((self.main.depth, self.convention.compare(), true)),
+                convention: self.convention,
+                sample_count: self.main.sample_count,
                 constants: &v.constants(),
             },
         );

@@ -190,11 +190,10 @@ impl CallbackTrait for WaterCallback {
         // most (a quarter second at 4x speed), so playing never falls behind.
         let steps = res.renderer.simulation().steps_per_second().max(SIM_STEPS_PER_FRAME);
         res.renderer.set_simulation_step_budget(Some(steps));
-        let result = result.and_then(|_| res.renderer.prepare(device, queue, &self.frame, &mut res.scene));
+        let result = result
+            .and_then(|_| res.renderer.prepare(device, queue, &self.frame, &mut res.scene))
+            .and_then(|_| res.renderer.render(encoder, &res.scene, &res.target_view));
         let ok = result.is_ok();
-        if ok {
-            res.renderer.render(encoder, &res.scene, &res.target_view);
-        }
         if let Ok(mut s) = res.status.lock() {
             s.error = result.err().map(|e| e.to_string());
             if ok {
