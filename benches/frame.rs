@@ -13,11 +13,11 @@
 //!    wall time of a step (frames of 60 steps against frames of one).
 
 use std::time::Instant;
-use water_core::terrain::{TerrainOptions, terrain_scene};
 use water_core::{
     DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, MeshTuning, OffscreenDetail, RenderTuning, Scene,
     WaterParams, builtin_scene,
 };
+use water_core::{TerrainOptions, terrain_scene};
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -253,7 +253,9 @@ fn cpu_side(ctx: &GpuContext, frames: usize) {
             .expect("prepare");
         let t1 = Instant::now();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        r.renderer.render(&mut encoder, &r.scene, r.target_view()).expect("render");
+        r.renderer
+            .render(&mut encoder, &r.scene, r.target_view())
+            .expect("render");
         let t2 = Instant::now();
         let commands = encoder.finish();
         let t3 = Instant::now();

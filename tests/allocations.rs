@@ -11,9 +11,9 @@ mod common;
 use common::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use water_core::gpu_types::{GpuMeshShading, GpuVertex, GpuWater};
-use water_core::targets::DEPTH_FORMAT;
-use water_core::view::VIEW_BUFFER_SIZE;
+use water_core::internals::DEPTH_FORMAT;
+use water_core::internals::VIEW_BUFFER_SIZE;
+use water_core::internals::{GpuMeshShading, GpuVertex, GpuWater};
 use water_core::{
     DebugView, Frame, GpuContext, HEADLESS_FORMAT, HeadlessRenderer, PassStats, RenderTuning, WaterParams,
 };
@@ -80,13 +80,13 @@ struct Floor {
 impl Floor {
     fn new(ctx: &GpuContext) -> Self {
         let device = &ctx.device;
-        let frame_layout = water_core::view::view_layout(device);
+        let frame_layout = water_core::internals::view_layout(device);
         let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: None,
             entries: &[
-                water_core::gpu_util::uniform_entry(0, std::mem::size_of::<GpuMeshShading>()),
-                water_core::gpu_util::texture_entry(1),
-                water_core::gpu_util::sampler_entry(2, true),
+                water_core::internals::uniform_entry(0, std::mem::size_of::<GpuMeshShading>()),
+                water_core::internals::texture_entry(1),
+                water_core::internals::sampler_entry(2, true),
             ],
         });
         // Like the simulation's: a float texture and a uniform.
@@ -103,7 +103,7 @@ impl Floor {
                     },
                     count: None,
                 },
-                water_core::gpu_util::uniform_entry(1, std::mem::size_of::<water_core::gpu_types::GpuSim>()),
+                water_core::internals::uniform_entry(1, std::mem::size_of::<water_core::internals::GpuSim>()),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -119,7 +119,8 @@ impl Floor {
             label: None,
             source: wgpu::ShaderSource::Wgsl(water_core::shaders::SKY.into()),
         });
-        let constants = water_core::formats::pipeline_constants(HEADLESS_FORMAT, water_core::DepthConvention::Forward);
+        let constants =
+            water_core::internals::pipeline_constants(HEADLESS_FORMAT, water_core::DepthConvention::Forward);
         let vertex_buffers = [Some(GpuVertex::layout())];
         let pipeline_for = |module: &wgpu::ShaderModule, vs: &str, fs: &str, buffers| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -195,7 +196,7 @@ impl Floor {
             layout: &frame_layout,
             entries: &[wgpu::BindGroupEntry {
                 binding: 0,
-                resource: water_core::gpu_util::buffer_binding(
+                resource: water_core::internals::buffer_binding(
                     &uniforms,
                     0,
                     std::mem::size_of::<water_core::GpuWaterView>(),
@@ -208,7 +209,7 @@ impl Floor {
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
-                    resource: water_core::gpu_util::buffer_binding(&shading, 0, std::mem::size_of::<GpuMeshShading>()),
+                    resource: water_core::internals::buffer_binding(&shading, 0, std::mem::size_of::<GpuMeshShading>()),
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
@@ -237,7 +238,7 @@ impl Floor {
             })
             .create_view(&Default::default());
         let sim_uniform = buffer(
-            std::mem::size_of::<water_core::gpu_types::GpuSim>(),
+            std::mem::size_of::<water_core::internals::GpuSim>(),
             wgpu::BufferUsages::UNIFORM,
         );
         let sim_group = device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -8,12 +8,12 @@ mod common;
 use common::*;
 use glam::{Vec3, Vec4};
 use image::RgbaImage;
-use water_core::gpu_util::{pipeline_layout, shader_module};
-use water_core::headless::{create_target, read_texture};
+use water_core::internals::{pipeline_layout, shader_module};
 use water_core::{
     Camera, ClipMethod, ClipMode, ClipSupport, DebugView, Frame, FrameViews, GpuContext, PassView, RenderError,
     SceneDrawer, ScenePass, TargetKey, WaterParams, WaterRenderer, WaterRendererDescriptor,
 };
+use water_core::{create_target, read_texture};
 
 const W: u32 = 256;
 const H: u32 = 192;
@@ -299,7 +299,10 @@ impl SceneDrawer for TestScene {
             assert!(v.bind_group.is_none(), "prepare gets views without bind groups");
             assert_eq!(v.mirrored, v.pass == ScenePass::Reflection);
             assert!(v.clip_from_world.is_finite() && v.projection_scale_px > 0.0);
-            assert!(v.clip_from_world.abs_diff_eq(v.clip_from_view * v.view_from_world, 1e-3));
+            assert!(
+                v.clip_from_world
+                    .abs_diff_eq(v.clip_from_view * v.view_from_world, 1e-3)
+            );
             self.ensure_pipelines(device, v);
         }
     }
@@ -447,10 +450,14 @@ fn read_srgb8(ctx: &GpuContext, texture: &wgpu::Texture) -> RgbaImage {
     use wgpu::TextureFormat as F;
     match texture.format() {
         F::Rgba16Float | F::Rgba32Float => {
-            let px = water_core::readback::read_texture_floats(&ctx.device, &ctx.queue, texture).unwrap();
+            let px = water_core::read_texture_floats(&ctx.device, &ctx.queue, texture).unwrap();
             let encode = |c: f32| {
                 let c = c.clamp(0.0, 1.0);
-                let e = if c <= 0.0031308 { c * 12.92 } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 };
+                let e = if c <= 0.0031308 {
+                    c * 12.92
+                } else {
+                    1.055 * c.powf(1.0 / 2.4) - 0.055
+                };
                 (e * 255.0).round() as u8
             };
             RgbaImage::from_fn(W, H, |x, y| {
@@ -675,11 +682,17 @@ fn every_target_composites_the_same_water() {
         let img = app.frame(&ctx, &mut scene, &f).unwrap();
         img.save(dir.join(format!("{}.png", name.replace(' ', "-")))).unwrap();
         let (mean, off) = difference(&base, &img);
-        println!("{name}: mean difference {mean:.3}, {:.2}% of pixels off by > 24", off * 100.0);
+        println!(
+            "{name}: mean difference {mean:.3}, {:.2}% of pixels off by > 24",
+            off * 100.0
+        );
         assert!(mean < 1.5 && off < 0.02, "{name}: mean {mean}, {off} of pixels differ");
         // The app's colour is the same in its main pass and in the mirror.
         let (b, i) = (pillar(&base), pillar(&img));
-        assert!(i.abs_diff(b) * 10 < b, "{name}: {i} magenta pixels, {b} in the sRGB frame");
+        assert!(
+            i.abs_diff(b) * 10 < b,
+            "{name}: {i} magenta pixels, {b} in the sRGB frame"
+        );
         // The same frame through the split API and through `render_to`, debug views included.
         if descriptor.sample_count == 1 {
             for view in [DebugView::Final, DebugView::Reflection, DebugView::Refraction] {
@@ -688,7 +701,10 @@ fn every_target_composites_the_same_water() {
                 let whole = app.debug(&ctx, &mut scene, &f);
                 let (mean, _) = difference(&split, &whole);
                 assert!(mean < 0.5, "{name} {view:?}: split API and render_to differ by {mean}");
-                assert!(count(&split, is(GREEN)) + count(&split, is(RED)) > 50, "{name} {view:?}");
+                assert!(
+                    count(&split, is(GREEN)) + count(&split, is(RED)) > 50,
+                    "{name} {view:?}"
+                );
             }
         }
     }
@@ -714,10 +730,13 @@ fn hdr_keeps_the_mirrored_sun_above_one() {
     let brightest = |format| {
         let mut app = App::with(&ctx, &WaterRendererDescriptor::new(format, (W, H)));
         let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::ALL);
-        app.frame(&ctx, &mut scene, &frame(camera, p, DebugView::Final)).unwrap();
-        let px = water_core::readback::read_texture_floats(&ctx.device, &ctx.queue, &app.target).unwrap();
+        app.frame(&ctx, &mut scene, &frame(camera, p, DebugView::Final))
+            .unwrap();
+        let px = water_core::read_texture_floats(&ctx.device, &ctx.queue, &app.target).unwrap();
         let water = px[(H as usize / 2 - 20) * W as usize..].iter();
-        water.map(|p| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]).fold(0.0, f32::max)
+        water
+            .map(|p| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2])
+            .fold(0.0, f32::max)
     };
     let hdr = brightest(wgpu::TextureFormat::Rgba16Float);
     println!("brightest mirrored pixel: {hdr:.2}");
@@ -767,14 +786,20 @@ fn targets_that_do_not_match_the_descriptor_are_refused_by_name() {
     let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::ALL);
     let f = frame(camera(), params(ClipMode::Auto), DebugView::Final);
     app.renderer.prepare(&ctx.device, &ctx.queue, &f, &mut scene).unwrap();
-    let other = App::with(&ctx, &srgb_descriptor().with_depth(wgpu::TextureFormat::Depth24Plus, Default::default()));
+    let other = App::with(
+        &ctx,
+        &srgb_descriptor().with_depth(wgpu::TextureFormat::Depth24Plus, Default::default()),
+    );
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let e = app
         .renderer
         .render_to(&mut encoder, &scene, &app.view, &other.depth)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("Depth24Plus") && e.contains("Depth32Float") && e.contains("depth"), "{e}");
+    assert!(
+        e.contains("Depth24Plus") && e.contains("Depth32Float") && e.contains("depth"),
+        "{e}"
+    );
     let msaa = App::with(&ctx, &srgb_descriptor().with_sample_count(4));
     let e = app
         .renderer
@@ -815,10 +840,12 @@ struct Engine {
     /// One camera uniform and bind group per view: reflection, refraction, main.
     cameras: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
     pipelines: Vec<((TargetKey, wgpu::FrontFace, bool), wgpu::RenderPipeline)>,
+    /// The heights each object spans: what the engine culls with.
+    bounds: Vec<(f32, f32)>,
 }
 
 impl Engine {
-    fn new(ctx: &GpuContext) -> Engine {
+    fn new(ctx: &GpuContext, bounds: &[(f32, f32)]) -> Engine {
         let device = &ctx.device;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("engine camera layout"),
@@ -854,9 +881,14 @@ impl Engine {
             .collect();
         Engine {
             pipeline_layout: pipeline_layout(device, "engine layout", &[&layout]),
-            module: shader_module(device, "engine shader", include_str!("../shaders/tests/engine_views.wgsl")),
+            module: shader_module(
+                device,
+                "engine shader",
+                include_str!("../shaders/tests/engine_views.wgsl"),
+            ),
             cameras,
             pipelines: Vec::new(),
+            bounds: bounds.to_vec(),
         }
     }
 
@@ -915,17 +947,17 @@ impl Engine {
         ctx: &GpuContext,
         pass: &mut wgpu::RenderPass<'_>,
         scene: &TestScene,
-        bounds: &[(f32, f32)],
         view: &PassView<'_>,
         slot: usize,
         after_water: Option<bool>,
     ) {
         let (buffer, group) = &self.cameras[slot];
         let m = view.clip_from_view * view.view_from_world;
-        ctx.queue.write_buffer(buffer, 0, bytemuck::cast_slice(&m.to_cols_array()));
+        ctx.queue
+            .write_buffer(buffer, 0, bytemuck::cast_slice(&m.to_cols_array()));
         pass.set_bind_group(0, group, &[]);
         pass.set_vertex_buffer(0, scene.vertices.slice(..));
-        for (o, &(lo, hi)) in scene.objects.iter().zip(bounds) {
+        for (o, (lo, hi)) in scene.objects.iter().zip(self.bounds.clone()) {
             let kept = |y: f32| view.clip_plane.dot(Vec4::new(0.0, y, 0.0, 1.0)) >= 0.0;
             if !kept(lo) && !kept(hi) || after_water.is_some_and(|a| a != o.after_water) {
                 continue;
@@ -946,7 +978,7 @@ fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
     let drawer = app.frame(&ctx, &mut scene, &f).unwrap();
     // The heights each object spans: the engine's own culling per pass.
     let bounds = [(-5.0, -4.0), (1.0, 3.0), (-3.0, -1.0), (-4.0, 4.0)];
-    let mut engine = Engine::new(&ctx);
+    let mut engine = Engine::new(&ctx, &bounds);
     let mut info = water_core::SceneInfo::default();
     app.renderer.prepare(&ctx.device, &ctx.queue, &f, &mut info).unwrap();
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
@@ -955,7 +987,7 @@ fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
     for (slot, pass) in passes.into_iter().enumerate() {
         let view = app.renderer.pass_view(pass);
         let mut rpass = app.renderer.begin_offscreen_pass(&mut encoder, pass).unwrap();
-        engine.draw(&ctx, &mut rpass, &scene, &bounds, &view, slot, None);
+        engine.draw(&ctx, &mut rpass, &scene, &view, slot, None);
         app.renderer.draw_offscreen_sky(&mut rpass, pass);
     }
     {
@@ -983,7 +1015,7 @@ fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
             multiview_mask: None,
         });
         let main = app.renderer.main_view();
-        engine.draw(&ctx, &mut pass, &scene, &bounds, &main, 2, Some(false));
+        engine.draw(&ctx, &mut pass, &scene, &main, 2, Some(false));
         app.renderer.draw_water(&mut pass);
         app.renderer.draw_sky(&mut pass);
     }
@@ -992,7 +1024,13 @@ fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
     let own = app.read(&ctx);
     own.save(out_dir().join("engine-views.png")).ok();
     let (mean, off) = difference(&drawer, &own);
-    println!("engine views against the SceneDrawer path: mean {mean:.4}, {:.3}% off by > 24", off * 100.0);
+    println!(
+        "engine views against the SceneDrawer path: mean {mean:.4}, {:.3}% off by > 24",
+        off * 100.0
+    );
     assert!(mean < 0.05 && off < 0.001, "mean {mean}, {off}");
-    assert!(count(&own, is(GREEN)) > 100, "the engine's box is in the frame and the mirror");
+    assert!(
+        count(&own, is(GREEN)) > 100,
+        "the engine's box is in the frame and the mirror"
+    );
 }

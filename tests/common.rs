@@ -5,8 +5,8 @@
 use glam::Vec3;
 use image::RgbaImage;
 use std::path::PathBuf;
-use water_core::gpu_types::GpuVertex;
-use water_core::scene::{Aabb, Chunk, Material};
+use water_core::internals::GpuVertex;
+use water_core::{Aabb, Chunk, Material};
 use water_core::{Camera, DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, Scene, WaterParams};
 
 /// The test device: llvmpipe (or `WGPU_ADAPTER_NAME`), else any adapter.

@@ -13,7 +13,7 @@ use common::*;
 use glam::Vec3;
 use image::RgbaImage;
 use std::fmt::Write as _;
-use water_core::obj::load_obj_bytes;
+use water_core::load_obj_bytes;
 use water_core::{Camera, DebugView, HeadlessRenderer, OffscreenDetail, Scene, WaterParams, builtin_scene};
 
 /// The objects of the scenes, told apart by colour (linear RGB in the OBJ).

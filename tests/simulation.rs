@@ -354,7 +354,7 @@ fn shallow_water_slows_waves() {
 #[test]
 fn the_limits_are_stable() {
     let Some(ctx) = gpu() else { return };
-    let steps = water_core::simulation::MAX_STEPS_PER_SECOND as f32;
+    let steps = water_core::internals::MAX_STEPS_PER_SECOND as f32;
     for cell in [50.0 / (0.5 * steps), 0.001] {
         let size = 64.0 * cell;
         let scene = pool(size, 40.0, &[]);
@@ -426,7 +426,7 @@ fn simulating_again_is_bounded_and_a_budget_catches_up() {
     let replayed = fresh.at(&ctx, p, 20.0);
     let f = fresh.renderer().simulation().steps_per_second();
     let ran = fresh.renderer().simulation_steps_last_frame();
-    let window = (f64::from(water_core::simulation::history_seconds(1.0)) * f64::from(f)).ceil() as u64;
+    let window = (f64::from(water_core::internals::history_seconds(1.0)) * f64::from(f)).ceil() as u64;
     let mean = |f: &Field| (f.volume() / f.h.len() as f64) as f32;
     let level = mean(&stepped) - mean(&replayed);
     let diff = stepped

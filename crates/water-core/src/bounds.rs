@@ -5,11 +5,14 @@ use glam::Vec3;
 /// Axis-aligned bounding box.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
+    /// Lowest corner: the smallest x, y and z inside the box.
     pub min: Vec3,
+    /// Highest corner: the largest x, y and z inside the box.
     pub max: Vec3,
 }
 
 impl Aabb {
+    /// The box from `min` to `max` (empty where any `min` exceeds `max`).
     pub fn new(min: Vec3, max: Vec3) -> Self {
         Self { min, max }
     }
@@ -20,27 +23,35 @@ impl Aabb {
         max: Vec3::splat(f32::NEG_INFINITY),
     };
 
+    /// Grows the box to contain `p`.
     pub fn include(&mut self, p: Vec3) {
         self.min = self.min.min(p);
         self.max = self.max.max(p);
     }
 
+    /// The smallest box containing both boxes.
     pub fn union(&self, other: &Aabb) -> Aabb {
         Aabb::new(self.min.min(other.min), self.max.max(other.max))
     }
 
+    /// True when the box holds no point: `min` exceeds `max` on some axis
+    /// (or either is NaN), as for [`Aabb::EMPTY`].
     pub fn is_empty(&self) -> bool {
         !(self.min.x <= self.max.x && self.min.y <= self.max.y && self.min.z <= self.max.z)
     }
 
+    /// The middle of the box.
     pub fn center(&self) -> Vec3 {
         (self.min + self.max) * 0.5
     }
 
+    /// Extent along each axis, `max - min`.
     pub fn size(&self) -> Vec3 {
         self.max - self.min
     }
 
+    /// The eight corners; bit 0 of the index picks max x, bit 1 max y,
+    /// bit 2 max z.
     pub fn corners(&self) -> [Vec3; 8] {
         let (a, b) = (self.min, self.max);
         [

@@ -6,25 +6,38 @@ use glam::{Mat4, Vec3};
 /// A perspective camera looking from `eye` at `target`, world up +Y.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// Position of the eye in world space, metres.
     pub eye: Vec3,
+    /// The point looked at, world space; must differ from `eye`.
     pub target: Vec3,
     /// Vertical field of view in degrees.
     pub fov_y_degrees: f32,
+    /// Distance to the near clip plane in metres, `0 < near < far`.
     pub near: f32,
+    /// Distance to the far clip plane in metres, finite.
     pub far: f32,
 }
 
 /// A camera that cannot be used.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum CameraError {
+    /// `eye` or `target` (named) has a NaN or infinite coordinate.
     #[error("camera {0} must be finite")]
     NotFinite(&'static str),
+    /// `eye` and `target` are the same point, so there is no view direction.
     #[error("camera eye and target must differ")]
     EyeEqualsTarget,
+    /// `fov_y_degrees` (given) is outside 1..=170 degrees.
     #[error("field of view must be in 1..=170 degrees, got {0}")]
     FieldOfView(f32),
     #[error("camera near ({near}) and far ({far}) must satisfy 0 < near < far")]
-    DepthRange { near: f32, far: f32 },
+    /// `near` and `far` break `0 < near < far` or `far` is not finite.
+    DepthRange {
+        /// The camera's `near`.
+        near: f32,
+        /// The camera's `far`.
+        far: f32,
+    },
 }
 
 impl Camera {
@@ -59,6 +72,8 @@ impl Camera {
         self.near = self.near.min(radius * 0.1).max(self.far * 1e-6);
     }
 
+    /// Checks that the camera can make a projection: finite, distinct eye
+    /// and target, field of view 1..=170 degrees, `0 < near < far`.
     pub fn validate(&self) -> Result<(), CameraError> {
         if !self.eye.is_finite() {
             return Err(CameraError::NotFinite("eye"));
@@ -92,6 +107,8 @@ impl Camera {
         }
     }
 
+    /// World to view space: right-handed look-at from `eye` to `target`
+    /// with [`Camera::up`].
     pub fn view_from_world(&self) -> Mat4 {
         glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up())
     }
@@ -106,6 +123,8 @@ impl Camera {
         )
     }
 
+    /// World to clip space: [`Camera::clip_from_view`] after
+    /// [`Camera::view_from_world`], for a width / height `aspect`.
     pub fn clip_from_world(&self, aspect: f32) -> Mat4 {
         self.clip_from_view(aspect) * self.view_from_world()
     }

@@ -53,7 +53,12 @@ impl DepthConvention {
     pub fn clip_from_forward(self) -> Mat4 {
         match self {
             DepthConvention::Forward => Mat4::IDENTITY,
-            DepthConvention::Reversed => Mat4::from_cols(Vec4::X, Vec4::Y, Vec4::new(0.0, 0.0, -1.0, 0.0), Vec4::new(0.0, 0.0, 1.0, 1.0)),
+            DepthConvention::Reversed => Mat4::from_cols(
+                Vec4::X,
+                Vec4::Y,
+                Vec4::new(0.0, 0.0, -1.0, 0.0),
+                Vec4::new(0.0, 0.0, 1.0, 1.0),
+            ),
         }
     }
 }
@@ -124,7 +129,10 @@ mod tests {
         assert!(depth(r, 2.0) > depth(r, 3.0) && depth(p, 2.0) < depth(p, 3.0));
         assert_eq!(DepthConvention::Reversed.far(), 0.0);
         assert_eq!(DepthConvention::Reversed.compare(), wgpu::CompareFunction::Greater);
-        assert_eq!(DepthConvention::Forward.compare_or_equal(), wgpu::CompareFunction::LessEqual);
+        assert_eq!(
+            DepthConvention::Forward.compare_or_equal(),
+            wgpu::CompareFunction::LessEqual
+        );
     }
 
     #[test]

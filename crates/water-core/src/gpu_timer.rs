@@ -23,15 +23,20 @@ const SLOTS: usize = 3;
 /// GPU milliseconds of each pass of a recent frame; `None` for a pass that did not run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PassTimings {
+    /// The reflection pass (the scene through the mirror).
     pub reflection_ms: Option<f32>,
+    /// The refraction pass (the scene below the water).
     pub refraction_ms: Option<f32>,
+    /// The main pass: the scene and the sky into the app's target.
     pub scene_ms: Option<f32>,
+    /// The water pass: the surface composited into the app's target.
     pub water_ms: Option<f32>,
     /// The wave simulation's steps of the frame (`None` when none ran).
     pub simulation_ms: Option<f32>,
 }
 
 impl PassTimings {
+    /// Sum of the passes that ran, milliseconds (0 when none was timed).
     pub fn total_ms(&self) -> f32 {
         [
             self.reflection_ms,

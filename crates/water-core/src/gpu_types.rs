@@ -7,15 +7,18 @@ use bytemuck::{Pod, Zeroable};
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuVertex {
+    /// World-space position, metres.
     pub position: [f32; 3],
     /// Unit normal as snorm8 (w unused).
     pub normal: [i8; 4],
     /// sRGB colour as unorm8 (a unused).
     pub color: [u8; 4],
+    /// Texture coordinates (repeating beyond 0..1 where the material wraps).
     pub uv: [f32; 2],
 }
 
 impl GpuVertex {
+    /// Shader locations 0..=3: position, normal, colour, uv.
     pub const ATTRIBUTES: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![
         0 => Float32x3,
         1 => Snorm8x4,
@@ -23,6 +26,8 @@ impl GpuVertex {
         3 => Float32x2,
     ];
 
+    /// The vertex buffer layout of [`GpuVertex::ATTRIBUTES`], one vertex per
+    /// 28-byte step.
     pub fn layout() -> wgpu::VertexBufferLayout<'static> {
         wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<GpuVertex>() as u64,
@@ -31,12 +36,15 @@ impl GpuVertex {
         }
     }
 
+    /// Normalises `n` (+Y where it has no direction) and packs it as snorm8.
     pub fn pack_normal(n: glam::Vec3) -> [i8; 4] {
         let n = n.normalize_or(glam::Vec3::Y);
         let q = |c: f32| (c.clamp(-1.0, 1.0) * 127.0).round() as i8;
         [q(n.x), q(n.y), q(n.z), 0]
     }
 
+    /// Packs an sRGB colour, each channel clamped to 0..=1, as unorm8 with
+    /// alpha 255.
     pub fn pack_color(c: [f32; 3]) -> [u8; 4] {
         let q = |c: f32| (c.clamp(0.0, 1.0) * 255.0).round() as u8;
         [q(c[0]), q(c[1]), q(c[2]), 255]
@@ -48,7 +56,10 @@ impl GpuVertex {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuWaterView {
+    /// World to clip space of the pass (column-major), as in
+    /// [`PassView::clip_from_world`](crate::PassView::clip_from_world).
     pub clip_from_world: [[f32; 4]; 4],
+    /// Its inverse (column-major), for world positions from depth.
     pub world_from_clip: [[f32; 4]; 4],
     /// xyz: the eye this pass sees from; w: animation time in seconds.
     pub eye_time: [f32; 4],

@@ -5,6 +5,8 @@ use crate::formats::{DepthConvention, pipeline_constants};
 use crate::maps;
 use wgpu::util::DeviceExt;
 
+/// A uniform buffer of at least `size` bytes at `binding`, seen by the vertex
+/// and fragment stages.
 pub fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
@@ -18,6 +20,7 @@ pub fn uniform_entry(binding: u32, size: usize) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
+/// A filterable 2D float texture at `binding`, for the fragment stage.
 pub fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
@@ -31,6 +34,7 @@ pub fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
+/// A 2D depth texture at `binding`, for the fragment stage.
 pub fn depth_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
@@ -44,6 +48,8 @@ pub fn depth_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
+/// A sampler at `binding` for the fragment stage: filtering, or
+/// non-filtering when `filtering` is false.
 pub fn sampler_entry(binding: u32, filtering: bool) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,

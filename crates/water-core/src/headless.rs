@@ -8,13 +8,13 @@ use crate::stats::FrameStats;
 use crate::view::SceneDrawer;
 
 use crate::readback::read_texture_bytes;
-pub use crate::readback::{create_target, read_texture, read_texture_floats};
+pub use crate::readback::{create_target, read_texture};
 use std::sync::{Arc, Mutex};
 
 /// Format of headless output images.
 pub const HEADLESS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
-pub use crate::frame::HeadlessError;
+use crate::frame::HeadlessError;
 
 /// Which adapter to use.
 #[derive(Clone, Debug, Default)]
@@ -26,10 +26,17 @@ pub struct HeadlessOptions {
 
 /// A device and queue for offscreen work.
 pub struct GpuContext {
+    /// The instance the adapter was found through (backends from `WGPU_BACKEND`).
     pub instance: wgpu::Instance,
+    /// The adapter chosen: the best kind (discrete GPU first) of those whose
+    /// name matches.
     pub adapter: wgpu::Adapter,
+    /// The device, with the adapter's limits and `CLIP_DISTANCES` and
+    /// `TIMESTAMP_QUERY` where it has them.
     pub device: wgpu::Device,
+    /// The device's queue.
     pub queue: wgpu::Queue,
+    /// The adapter's name, backend and kind.
     pub info: wgpu::AdapterInfo,
     lost: Arc<Mutex<Option<String>>>,
     uncaptured: Arc<Mutex<Option<String>>>,
@@ -157,7 +164,9 @@ impl GpuContext {
 
 /// A renderer, an uploaded scene and an offscreen target.
 pub struct HeadlessRenderer {
+    /// The renderer, made for the target's format and size.
     pub renderer: WaterRenderer,
+    /// The scene, uploaded to the device.
     pub scene: MeshScene,
     target: wgpu::Texture,
     target_view: wgpu::TextureView,

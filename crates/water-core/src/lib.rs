@@ -53,66 +53,91 @@
 //! Without a window, [`render_image`] creates a device and returns one frame
 //! as an RGBA image; [`HeadlessRenderer`] renders many.
 
-pub mod blit;
-pub mod bounds;
-pub mod camera;
-pub mod culling;
-pub mod formats;
+#![warn(missing_docs)]
+
+// The crate's versions of the libraries its API speaks in: an app uses these
+// (`water_core::wgpu`, `water_core::glam`, `water_core::image`) and never
+// has two copies that do not fit together.
+pub use glam;
+pub use image;
+pub use wgpu;
+
+mod blit;
+mod bounds;
+mod camera;
+mod culling;
 #[cfg(target_arch = "wasm32")]
 mod cxx_shim;
-pub mod frame;
-pub mod gltf_scene;
-pub mod gpu_timer;
-pub mod gpu_types;
-pub mod gpu_util;
-pub mod headless;
-pub mod loader;
-pub mod lod;
-pub mod maps;
+mod formats;
+mod frame;
+mod gltf_scene;
+mod gpu_timer;
+mod gpu_types;
+mod gpu_util;
+mod headless;
+mod loader;
+mod lod;
+mod maps;
 mod mesh_pipelines;
-pub mod mesh_scene;
+mod mesh_scene;
 pub mod mirror;
 mod noise;
-pub mod obj;
+mod obj;
 pub mod oblique;
 pub mod params;
-pub mod pass_views;
-pub mod readback;
-pub mod renderer;
+mod pass_views;
+mod readback;
+mod renderer;
 mod resources;
-pub mod scene;
+mod scene;
 pub mod shaders;
-pub mod simulation;
+mod simulation;
 mod sky;
-pub mod stats;
-pub mod targets;
-pub mod terrain;
-pub mod view;
+mod stats;
+mod targets;
+mod terrain;
+mod view;
 mod water_pass;
 
+pub use blit::Blitter;
 pub use bounds::Aabb;
 pub use camera::{Camera, CameraError};
 pub use formats::DepthConvention;
-pub use frame::{DebugView, Frame, RenderError};
+pub use frame::{DebugView, Frame, HeadlessError, RenderError};
 pub use gpu_timer::PassTimings;
 pub use gpu_types::GpuWaterView;
 pub use headless::{
-    GpuContext, HEADLESS_FORMAT, HeadlessError, HeadlessOptions, HeadlessRenderer, read_texture, render_image,
-    render_scene,
+    GpuContext, HEADLESS_FORMAT, HeadlessOptions, HeadlessRenderer, read_texture, render_image, render_scene,
 };
 pub use loader::{FsResources, MemoryResources, NoResources, ResourceReader, SceneError, load_scene, load_scene_bytes};
-pub use maps::TextureError;
+pub use maps::{TextureError, decode_image, load_image};
 pub use mesh_scene::{MeshScene, MeshTuning};
-pub use obj::load_obj;
+pub use obj::{load_obj, load_obj_bytes};
 pub use params::{
     ClipMode, FresnelModel, OffscreenDetail, ParamsError, SimArea, SpecularModel, WaterExtent, WaterParams,
 };
-pub use renderer::{OffscreenTarget, RenderTuning, WaterRenderer, WaterRendererDescriptor};
-pub use scene::{Scene, WrapMode};
+pub use readback::{create_target, read_texture_floats};
+pub use renderer::{OffscreenTarget, RenderTuning, WAVE_GRID_CELLS, WaterRenderer, WaterRendererDescriptor};
+pub use scene::{Chunk, Material, Scene, WrapMode};
 pub use simulation::{Disturbance, WaterSimulation};
 pub use stats::{FrameStats, PassStats};
-pub use terrain::builtin_scene;
+pub use terrain::{TerrainOptions, builtin_scene, terrain_scene};
 pub use view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, SceneInfo, ScenePass, TargetKey};
+
+/// What the crate's own tests, benchmarks and fuzz targets reach into: the
+/// GPU twins of the WGSL structs, pipeline helpers, limits. Not an API.
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::formats::pipeline_constants;
+    pub use crate::gpu_types::{GpuMeshShading, GpuSim, GpuVertex, GpuWater};
+    pub use crate::gpu_util::{
+        buffer_binding, pipeline_layout, sampler_entry, shader_module, texture_entry, uniform_entry,
+    };
+    pub use crate::mesh_scene::check_scene;
+    pub use crate::simulation::{MAX_STEPS_PER_SECOND, history_seconds};
+    pub use crate::targets::DEPTH_FORMAT;
+    pub use crate::view::{VIEW_BUFFER_SIZE, view_layout};
+}
 
 /// The README's Rust examples, compiled as doc tests so they keep building.
 #[cfg(doctest)]

@@ -8,12 +8,29 @@ use std::path::Path;
 /// An image file that cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum TextureError {
+    /// The file could not be read.
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        /// The file, as shown in messages.
+        path: String,
+        /// Why reading it failed.
+        source: std::io::Error,
+    },
+    /// The bytes are not a PNG or JPEG image, are corrupt, or exceed 16384
+    /// pixels a side or 512 MiB decoded.
     #[error("{path}: not a readable PNG or JPEG image: {message}")]
-    Decode { path: String, message: String },
+    Decode {
+        /// The file, as shown in messages.
+        path: String,
+        /// The decoder's reason.
+        message: String,
+    },
+    /// The image decodes to zero width or height.
     #[error("{path}: image is empty (0 pixels)")]
-    Empty { path: String },
+    Empty {
+        /// The file, as shown in messages.
+        path: String,
+    },
 }
 
 /// Largest image dimension and decoded size accepted from a file: guards

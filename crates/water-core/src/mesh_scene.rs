@@ -238,6 +238,7 @@ impl MeshScene {
         })
     }
 
+    /// Chunks the scene is drawn, culled and levelled in.
     pub fn chunk_count(&self) -> usize {
         self.chunks.len()
     }

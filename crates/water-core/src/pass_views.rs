@@ -4,9 +4,9 @@
 
 use crate::bounds::Aabb;
 use crate::camera::Camera;
+use crate::formats::DepthConvention;
 use crate::gpu_types::GpuWaterView;
 use crate::mirror::{NO_CLIP_PLANE, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
-use crate::formats::DepthConvention;
 use crate::oblique::oblique_projection;
 use crate::params::{WaterExtent, WaterParams};
 use crate::view::{ClipMethod, PassView, ScenePass};
@@ -124,7 +124,13 @@ pub fn compute_views(s: &ViewSetup<'_>) -> FrameViewData {
             refract_plane,
             s.refraction_size,
         ),
-        view(ScenePass::Main, view_from_world, camera.eye, NO_CLIP_PLANE, s.output_size),
+        view(
+            ScenePass::Main,
+            view_from_world,
+            camera.eye,
+            NO_CLIP_PLANE,
+            s.output_size,
+        ),
     ];
     let sun = p.sun_unit();
     let gpu = views.map(|v| GpuWaterView {

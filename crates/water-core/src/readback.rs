@@ -72,19 +72,6 @@ fn f16_to_f32(h: u16) -> f32 {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn half_floats_decode() {
-        use super::f16_to_f32;
-        assert_eq!(f16_to_f32(0x3c00), 1.0);
-        assert_eq!(f16_to_f32(0xc000), -2.0);
-        assert_eq!(f16_to_f32(0x4400), 4.0);
-        assert_eq!(f16_to_f32(0x3555), 0.33325195);
-        assert_eq!(f16_to_f32(0x0001), 2f32.powi(-24));
-        assert!(f16_to_f32(0x7c00).is_infinite() && f16_to_f32(0x7e00).is_nan());
-    }
-}
 
 /// The rows of a texture of `bytes_per_pixel`, without row padding.
 pub(crate) fn read_texture_bytes(
@@ -148,4 +135,18 @@ pub(crate) fn read_texture_bytes(
     }
     readback.unmap();
     Ok(pixels)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn half_floats_decode() {
+        use super::f16_to_f32;
+        assert_eq!(f16_to_f32(0x3c00), 1.0);
+        assert_eq!(f16_to_f32(0xc000), -2.0);
+        assert_eq!(f16_to_f32(0x4400), 4.0);
+        assert_eq!(f16_to_f32(0x3555), 0.33325195);
+        assert_eq!(f16_to_f32(0x0001), 2f32.powi(-24));
+        assert!(f16_to_f32(0x7c00).is_infinite() && f16_to_f32(0x7e00).is_nan());
+    }
 }

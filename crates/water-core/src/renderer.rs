@@ -356,7 +356,7 @@ impl WaterRenderer {
     // ---- What the app builds its pipelines from, before the first frame.
 
     /// The layout of group 0 of every scene pass: the pass's view as a
-    /// [`GpuWaterView`] uniform (WGSL: [`crate::shaders::WATER_VIEW`]).
+    /// [`GpuWaterView`](crate::GpuWaterView) uniform (WGSL: [`crate::shaders::WATER_VIEW`]).
     pub fn view_layout(&self) -> &wgpu::BindGroupLayout {
         &self.views.layout
     }
@@ -1149,7 +1149,15 @@ impl WaterRenderer {
         // The last pass resolves the multisampled colour.
         let resolve_water = if main && water_first { None } else { resolve };
         if surface && water_first {
-            let mut pass = self.main_pass(encoder, "water::water pass", color, resolve_water, depth, false, Pass::Water);
+            let mut pass = self.main_pass(
+                encoder,
+                "water::water pass",
+                color,
+                resolve_water,
+                depth,
+                false,
+                Pass::Water,
+            );
             self.draw_water(&mut pass);
         }
         if main {

@@ -6,7 +6,7 @@ use crate::lod::{self, Lods};
 use crate::params::WaterExtent;
 use glam::Vec3;
 
-pub use crate::bounds::Aabb;
+pub(crate) use crate::bounds::Aabb;
 
 /// Triangles per chunk that [`split_spatially`] aims for.
 pub const TRIANGLES_PER_CHUNK: usize = 4096;
@@ -41,8 +41,12 @@ pub fn split_spatially(position: impl Fn(u32) -> Vec3, tris: &[[u32; 3]], target
 /// A contiguous range of the index buffer drawn with one material.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Chunk {
+    /// First index of the range, counted in indices (not bytes) into
+    /// [`Scene::indices`].
     pub first_index: u32,
+    /// Indices in the range: three per triangle.
     pub index_count: u32,
+    /// Bounds of the range's vertices, world space (set by [`Scene::from_parts`]).
     pub bounds: Aabb,
     /// Index into [`Scene::materials`].
     pub material: u32,
@@ -64,7 +68,9 @@ pub enum WrapMode {
 /// A material: an optional diffuse texture (sRGB), multiplied by the vertex colour.
 #[derive(Clone, Debug, Default)]
 pub struct Material {
+    /// The name the file gives it (OBJ `newmtl`; glTF `name`, else `material N`).
     pub name: String,
+    /// The diffuse texture, sRGB RGBA8; `None`: the vertex colour alone.
     pub texture: Option<image::RgbaImage>,
     /// How [`Material::texture`] wraps along u and v (the mesh scene's sampler follows it).
     pub wrap: [WrapMode; 2],
@@ -73,11 +79,15 @@ pub struct Material {
 /// Triangles ready for the GPU.
 #[derive(Clone, Debug)]
 pub struct Scene {
+    /// Every vertex of the mesh, world space.
     pub vertices: Vec<GpuVertex>,
+    /// Triangle list: three indices into [`Scene::vertices`] per triangle.
     pub indices: Vec<u32>,
+    /// The ranges of [`Scene::indices`] drawn, culled and simplified one by one.
     pub chunks: Vec<Chunk>,
     /// Material 0 is always the untextured one.
     pub materials: Vec<Material>,
+    /// Bounds of every chunk, world space.
     pub bounds: Aabb,
     /// A camera the scene was made to be seen from, if any.
     pub camera: Option<Camera>,
@@ -90,7 +100,7 @@ pub struct Scene {
     /// What was skipped or replaced while loading (a missing texture, bad faces).
     pub warnings: Vec<String>,
     /// Coarser meshes of every chunk for the offscreen passes, with their
-    /// errors (see [`lod`]); filled by [`Scene::from_parts`] and [`Scene::rebuild_lods`].
+    /// errors (see the `lod` module); filled by [`Scene::from_parts`] and [`Scene::rebuild_lods`].
     pub lods: Lods,
 }
 
@@ -142,6 +152,7 @@ impl Scene {
         self.lods = lod::build_levels(&self.vertices, &self.indices, &ranges);
     }
 
+    /// Triangles of the full mesh (`indices.len() / 3`).
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }

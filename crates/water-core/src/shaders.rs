@@ -44,6 +44,8 @@ pub const SCENE_CLIPPED: &str = wgsl!(
     "scene.wgsl",
     "scene_clip_hw.wgsl",
 );
+/// The sky: a fullscreen triangle at the far plane, drawn after the scene so
+/// it fills only the pixels nothing covered.
 pub const SKY: &str = wgsl!("color.wgsl", "water_view.wgsl", "common.wgsl", "sky.wgsl");
 /// The water surface, reading depth with `textureGather` (every backend but GL).
 pub const WATER: &str = wgsl!(
@@ -66,14 +68,23 @@ pub const WATER_SAMPLED_DEPTH: &str = wgsl!(
     "water_depth_sampled.wgsl",
     "water.wgsl"
 );
+/// Copies a texture to the whole target (the reflection and refraction
+/// debug views).
 pub const BLIT: &str = wgsl!("color.wgsl", "blit.wgsl");
 /// The wave simulation's height field for shaders that draw, bound at group 2
 /// (`water_sim_height(xz)`, `water_sim_sample(xz) -> vec3(h, dh/dx, dh/dz)`,
 /// `water_sim_curvature(xz)`).
 pub const WATER_SIMULATION: &str = include_str!("../shaders/sim_sample.wgsl");
+/// Compute: one step of the wave simulation's height field (wave equation,
+/// damping, this step's pushes).
 pub const SIM_STEP: &str = wgsl!("sim_common.wgsl", "sim_step.wgsl");
+/// Compute: one step's pushes, summed per cell into the buffer the step reads.
 pub const SIM_PUSH: &str = wgsl!("sim_common.wgsl", "sim_push.wgsl");
+/// Compute: the simulation's walls and wave speeds from a top-down depth
+/// pass of the scene.
 pub const SIM_GROUND: &str = wgsl!("sim_common.wgsl", "sim_ground.wgsl");
+/// Compute: the height, slope and curvature texture the water and the scene
+/// sample, once a frame from the latest state.
 pub const SIM_SURFACE: &str = wgsl!("sim_common.wgsl", "sim_surface.wgsl");
 
 /// Every composed shader with its name.
@@ -95,8 +106,8 @@ pub const ALL: &[(&str, &str)] = &[
 mod tests {
     use super::*;
 
-    /// Shaders outside the library that compose with [`WATER_VIEW`]: the
-    /// example's and the app-scene tests' materials.
+    /// Shaders outside the library: the examples' and the tests' materials
+    /// (composed with [`WATER_VIEW`], or, for an engine's own, alone).
     const APP_SHADERS: &[(&str, &str)] = &[
         ("own_scene example", wgsl!("water_view.wgsl", "examples/own_scene.wgsl")),
         (
@@ -119,6 +130,8 @@ mod tests {
             ),
         ),
         ("engine views test", wgsl!("tests/engine_views.wgsl")),
+        ("own_views example", wgsl!("examples/own_views.wgsl")),
+        ("own_views example, tonemap", wgsl!("examples/own_views_tonemap.wgsl")),
     ];
 
     fn every_shader() -> impl Iterator<Item = &'static (&'static str, &'static str)> {

@@ -34,11 +34,11 @@
 //!   changes by what pushes add.
 
 use crate::bounds::Aabb;
+use crate::formats::{DepthConvention, depth_only_view};
 use crate::gpu_types::GpuSim;
 use crate::gpu_util::{buffer_binding, uniform_entry};
 use crate::params::{SimArea, WaterParams};
 use crate::shaders;
-use crate::formats::{DepthConvention, depth_only_view};
 use crate::targets::OffscreenFormats;
 use crate::view::{ClipMethod, PassView, ScenePass};
 use glam::{Mat4, Vec3};
@@ -69,7 +69,7 @@ pub const HISTORY_FALLOFF: f32 = 1e-3;
 /// Seconds of history a fresh simulation replays before a frame: damping
 /// multiplies a wave's height by `exp(-damping t / 2)` (velocity falls by
 /// `exp(-damping t)`), so after `2 ln(1 / HISTORY_FALLOFF) / damping`
-/// seconds it is under [`HISTORY_FALLOFF`] of what it was. Unbounded
+/// seconds it is under `HISTORY_FALLOFF` of what it was. Unbounded
 /// without damping.
 pub fn history_seconds(damping: f32) -> f32 {
     if damping > 0.0 {
@@ -110,7 +110,9 @@ pub fn replay_start(
 /// metres at its centre and `radius` metres wide, at a time.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Disturbance {
+    /// World x of the centre, metres.
     pub x: f32,
+    /// World z of the centre, metres.
     pub z: f32,
     /// Metres; at least one cell is reached.
     pub radius: f32,
@@ -640,7 +642,7 @@ impl WaterSimulation {
     }
 
     /// Whether the water will have moved once stepped to `time_seconds`
-    /// (after [`Self::configure`]): a pure function of the inputs, so a
+    /// (after `configure`): a pure function of the inputs, so a
     /// frame's shaders never depend on how it was reached.
     pub fn moves_by(&self, params: &WaterParams, time_seconds: f32, pushes: &[Disturbance]) -> bool {
         if !self.available || self.grid.is_none() {

@@ -4,6 +4,7 @@
 /// What one pass of the prepared frame records.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PassStats {
+    /// Whether the frame records the pass at all (all else is 0 when not).
     pub recorded: bool,
     /// `set_pipeline` calls.
     pub pipelines: u32,
@@ -22,8 +23,13 @@ pub struct PassStats {
 /// What the prepared frame records, pass by pass.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FrameStats {
+    /// The reflection pass: the scene through the mirror, and the sky.
     pub reflection: PassStats,
+    /// The refraction pass: the scene below the water (the sky only from
+    /// under water).
     pub refraction: PassStats,
+    /// The water pass: the surface grid.
     pub water: PassStats,
+    /// The main pass: the scene and the sky into the app's target.
     pub scene: PassStats,
 }

@@ -18,7 +18,6 @@ pub struct OffscreenFormats {
 pub struct ColorDepth {
     pub color: wgpu::Texture,
     pub color_view: wgpu::TextureView,
-    pub depth: wgpu::Texture,
     /// The depth attachment (every aspect).
     pub depth_view: wgpu::TextureView,
     /// The depth aspect alone, for binding as a texture.
@@ -57,7 +56,6 @@ impl ColorDepth {
             depth_view: depth.create_view(&Default::default()),
             depth_sample_view: depth_only_view(&depth),
             color,
-            depth,
         }
     }
 }

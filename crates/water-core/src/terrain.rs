@@ -10,6 +10,7 @@ use glam::{Vec2, Vec3};
 /// Shape of the built-in terrain.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TerrainOptions {
+    /// Seed of the noise that shapes the terrain (default 7).
     pub seed: u32,
     /// Side of the square terrain in metres.
     pub size: f32,

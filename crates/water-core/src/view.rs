@@ -39,6 +39,7 @@ impl ScenePass {
         }
     }
 
+    /// Every pass, in [`ScenePass::index`] order.
     pub const ALL: [ScenePass; 4] = [
         ScenePass::Reflection,
         ScenePass::Refraction,
@@ -215,7 +216,9 @@ pub struct TargetKey {
 /// handed to [`SceneDrawer::prepare`] once per frame before any draw.
 #[derive(Clone, Copy, Debug)]
 pub struct FrameViews<'a> {
+    /// The frame's water parameters.
     pub params: &'a WaterParams,
+    /// The frame's animation time in seconds.
     pub time_seconds: f32,
     /// The eye is at or below the water plane: the reflection and refraction
     /// passes have swapped sides.
@@ -225,9 +228,13 @@ pub struct FrameViews<'a> {
     pub water_drawn: bool,
     /// The wave simulation has moved the water (its heights are not all 0).
     pub simulation_moved: bool,
-    /// The passes that will call [`SceneDrawer::draw`] this frame.
+    /// The reflection pass's view, where it will call [`SceneDrawer::draw`]
+    /// this frame (`None` when the water is out of view or not shown).
     pub reflection: Option<PassView<'a>>,
+    /// The refraction pass's view, likewise.
     pub refraction: Option<PassView<'a>>,
+    /// The main pass's view (`None` for the reflection and refraction debug
+    /// views, which show an offscreen target instead).
     pub main: Option<PassView<'a>>,
     /// The top-down view the wave simulation reads the ground with, on the
     /// frames it does (scene or water height changed).
@@ -343,7 +350,7 @@ pub struct ViewUniforms {
     pub bind_groups: [wgpu::BindGroup; 4],
 }
 
-/// Bytes of [`ViewUniforms::buffer`]: one aligned slot per pass.
+/// Bytes of `ViewUniforms::buffer`: one aligned slot per pass.
 pub const VIEW_BUFFER_SIZE: u64 = (ScenePass::ALL.len() * UNIFORM_ALIGN) as u64;
 
 impl ViewUniforms {

@@ -259,7 +259,7 @@ impl WaterApp {
 
     fn use_scene(&mut self, shown: &str, loaded: Result<Scene, String>, frame: &eframe::Frame) {
         let loaded = loaded.and_then(|scene| match frame.wgpu_render_state() {
-            Some(rs) => water_core::mesh_scene::check_scene(&rs.device, &scene)
+            Some(rs) => water_core::internals::check_scene(&rs.device, &scene)
                 .map(|_| scene)
                 .map_err(|e| format!("{shown}: {e}")),
             None => Ok(scene),

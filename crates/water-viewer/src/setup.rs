@@ -50,7 +50,7 @@ pub fn camera(args: &SceneArgs, scene: &Scene) -> Result<Camera, CliError> {
 pub fn load_maps(args: &SceneArgs) -> Result<[Option<image::RgbaImage>; 2], CliError> {
     let load = |p: &Option<std::path::PathBuf>| -> Result<_, CliError> {
         p.as_ref()
-            .map(|p| water_core::maps::load_image(p).map_err(|e| CliError::Input(e.to_string())))
+            .map(|p| water_core::load_image(p).map_err(|e| CliError::Input(e.to_string())))
             .transpose()
     };
     Ok([load(&args.dudv)?, load(&args.normal_map)?])

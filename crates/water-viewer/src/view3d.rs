@@ -6,7 +6,7 @@ use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
 use std::sync::{Arc, Mutex};
 // std::time::Instant panics on wasm32-unknown-unknown; web_time's is std's
 // on native and performance.now() in a browser.
-use water_core::blit::Blitter;
+use water_core::Blitter;
 use water_core::{ClipMode, Frame, MeshScene, Scene, WaterRenderer, WaterRendererDescriptor};
 use web_time::Instant;
 

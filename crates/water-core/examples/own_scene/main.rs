@@ -175,7 +175,7 @@ fn headless(args: &Args) -> Result<(), String> {
     descriptor.depth_format = DEPTH_FORMAT;
     let mut renderer = WaterRenderer::new(&device, &queue, &descriptor).map_err(|e| e.to_string())?;
     let mut scene = OwnScene::new(&device, &renderer);
-    let target = water_core::headless::create_target(&device, format, args.size);
+    let target = water_core::create_target(&device, format, args.size);
     let color = target.create_view(&Default::default());
     let depth = depth_texture(&device, args.size);
     draw_frame(&device, &queue, &mut renderer, &mut scene, args.time, &color, &depth).map_err(|e| e.to_string())?;

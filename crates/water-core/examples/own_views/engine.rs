@@ -185,9 +185,7 @@ impl Engine {
     pub fn new(device: &wgpu::Device, output_format: wgpu::TextureFormat, size: (u32, u32)) -> Self {
         let (vertices, indices, meshes) = build_meshes(device);
         let instances = scene_instances(&meshes);
-        let bounds = instances
-            .iter()
-            .fold(Aabb::EMPTY, |acc, i| acc.union(&i.bounds));
+        let bounds = instances.iter().fold(Aabb::EMPTY, |acc, i| acc.union(&i.bounds));
         let instance_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("own_views instances"),
             size: INSTANCE_STRIDE * (instances.len() * VIEWS) as u64,
@@ -351,7 +349,12 @@ impl Engine {
 
     /// Writes a view's camera slot and its culled instances; returns the
     /// instance ranges to draw per mesh (absolute instance indices).
-    fn prepare_view(&mut self, queue: &wgpu::Queue, slot: usize, v: &PassView<'_>) -> ([std::ops::Range<u32>; 2], ViewStats) {
+    fn prepare_view(
+        &mut self,
+        queue: &wgpu::Queue,
+        slot: usize,
+        v: &PassView<'_>,
+    ) -> ([std::ops::Range<u32>; 2], ViewStats) {
         let light = &self.light;
         let gpu = GpuCamera {
             clip_from_view: v.clip_from_view.to_cols_array_2d(),
@@ -401,8 +404,17 @@ impl Engine {
     }
 
     /// Records one view's draws into a pass whose targets match `v`.
-    fn draw_view(&self, pass: &mut wgpu::RenderPass<'_>, slot: usize, v: &PassView<'_>, ranges: &[std::ops::Range<u32>; 2]) {
-        let Some(pipeline) = self.pipelines.get(&(v.target_key(), v.front_face(wgpu::FrontFace::Ccw))) else {
+    fn draw_view(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        slot: usize,
+        v: &PassView<'_>,
+        ranges: &[std::ops::Range<u32>; 2],
+    ) {
+        let Some(pipeline) = self
+            .pipelines
+            .get(&(v.target_key(), v.front_face(wgpu::FrontFace::Ccw)))
+        else {
             return;
         };
         pass.set_pipeline(pipeline);
@@ -614,7 +626,10 @@ fn tonemap_pipeline(
         immediate_size: 0,
     });
     // A plain (non-sRGB) output, e.g. a `Bgra8Unorm` swapchain: the shader encodes.
-    let constants = [("ENCODE_SRGB", f64::from(u8::from(!format.is_srgb()))), ("EXPOSURE", 1.0)];
+    let constants = [
+        ("ENCODE_SRGB", f64::from(u8::from(!format.is_srgb()))),
+        ("EXPOSURE", 1.0),
+    ];
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("own_views tonemap"),
         layout: Some(&pipeline_layout),
@@ -666,9 +681,9 @@ fn in_frustum(clip_from_world: &Mat4, b: &Aabb) -> bool {
 
 fn default_camera() -> EngineCamera {
     EngineCamera {
-        position: Vec3::new(9.0, 3.2, 14.0),
+        position: Vec3::new(9.0, 4.6, 15.0),
         yaw: 0.42,
-        pitch: -0.12,
+        pitch: -0.19,
         fov_y: 52f32.to_radians(),
         near: 0.1,
         far: 500.0,
@@ -769,12 +784,12 @@ fn build_meshes(device: &wgpu::Device) -> (wgpu::Buffer, wgpu::Buffer, Vec<MeshR
     (vertex_buffer, index_buffer, meshes)
 }
 
-/// The engine's level: a checkered sea floor 3.5 m under the water, a gate
+/// The engine's level: a checkered sea floor 2.5 m under the water, a gate
 /// of two striped pillars through the waterline with a beam across their
 /// tops, mooring posts, a pedestal carrying a crate above the water, and an
 /// orange box on the floor below it.
 fn scene_instances(meshes: &[MeshRange]) -> Vec<Instance> {
-    const FLOOR: f32 = -3.5;
+    const FLOOR: f32 = -2.5;
     let mut out = Vec::new();
     let mut push = |mesh: Mesh, world_from_local: Mat4, albedo: [f32; 3], pattern: f32| {
         let local = meshes[mesh as usize].local;
@@ -817,8 +832,16 @@ fn scene_instances(meshes: &[MeshRange]) -> Vec<Instance> {
         0.0,
     );
     // Mooring posts.
-    for (i, (x, z)) in [(7.0, -4.0), (8.5, -8.0), (10.0, -12.0), (11.5, -16.0)].into_iter().enumerate() {
-        push(Mesh::Cylinder, post(x, z, 0.28, 1.4 + 0.3 * i as f32), [0.42, 0.30, 0.20], 0.0);
+    for (i, (x, z)) in [(7.0, -4.0), (8.5, -8.0), (10.0, -12.0), (11.5, -16.0)]
+        .into_iter()
+        .enumerate()
+    {
+        push(
+            Mesh::Cylinder,
+            post(x, z, 0.28, 1.4 + 0.3 * i as f32),
+            [0.42, 0.30, 0.20],
+            0.0,
+        );
     }
     // A pedestal through the waterline and a crate on it (above the water only).
     push(Mesh::Cylinder, post(-7.0, -4.0, 1.3, 0.8), [0.55, 0.55, 0.58], 0.0);
@@ -831,7 +854,7 @@ fn scene_instances(meshes: &[MeshRange]) -> Vec<Instance> {
     // A box on the sea floor, below the water only (the reflection never draws it).
     push(
         Mesh::Cube,
-        cube(Vec3::new(1.5, FLOOR + 0.9, 3.0), Vec3::new(2.4, 1.8, 2.4), 0.4),
+        cube(Vec3::new(0.5, FLOOR + 1.0, 6.5), Vec3::new(2.4, 2.0, 2.4), 0.4),
         [1.0, 0.45, 0.08],
         0.0,
     );
