@@ -72,7 +72,6 @@ fn f16_to_f32(h: u16) -> f32 {
     }
 }
 
-
 /// The rows of a texture of `bytes_per_pixel`, without row padding.
 pub(crate) fn read_texture_bytes(
     device: &wgpu::Device,
