@@ -29,6 +29,8 @@ struct TestVertex {
 const YELLOW: [f32; 3] = [1.0, 1.0, 0.0];
 const CYAN: [f32; 3] = [0.0, 1.0, 1.0];
 const MAGENTA: [f32; 3] = [1.0, 0.0, 1.0];
+/// Linear; sRGB-encoded about (255, 137, 63).
+const ORANGE: [f32; 3] = [1.0, 0.25, 0.05];
 const GREY: [f32; 3] = [0.25, 0.25, 0.25];
 
 fn is(c: [f32; 3]) -> impl Fn([u8; 3]) -> bool {
@@ -145,6 +147,19 @@ fn test_scene(ctx: &GpuContext, renderer: &WaterRenderer, support: ClipSupport) 
             MAGENTA,
             MAGENTA,
             MAGENTA,
+        ),
+        true,
+        false,
+    );
+    // A mid-tone box above the water: its colour shows whether each pass
+    // encodes the app's linear colour as its target wants.
+    add(
+        cuboid(
+            Vec3::new(3.0, 0.0, 2.0),
+            Vec3::new(4.0, 1.5, 3.0),
+            ORANGE,
+            ORANGE,
+            ORANGE,
         ),
         true,
         false,
@@ -449,22 +464,11 @@ impl App {
 fn read_srgb8(ctx: &GpuContext, texture: &wgpu::Texture) -> RgbaImage {
     use wgpu::TextureFormat as F;
     match texture.format() {
-        F::Rgba16Float | F::Rgba32Float => {
-            let px = water_core::read_texture_floats(&ctx.device, &ctx.queue, texture).unwrap();
-            let encode = |c: f32| {
-                let c = c.clamp(0.0, 1.0);
-                let e = if c <= 0.0031308 {
-                    c * 12.92
-                } else {
-                    1.055 * c.powf(1.0 / 2.4) - 0.055
-                };
-                (e * 255.0).round() as u8
-            };
-            RgbaImage::from_fn(W, H, |x, y| {
-                let p = px[(y * W + x) as usize];
-                image::Rgba([encode(p[0]), encode(p[1]), encode(p[2]), 255])
-            })
-        }
+        F::Rgba16Float | F::Rgba32Float => encode_srgb8(
+            &water_core::read_texture_floats(&ctx.device, &ctx.queue, texture).unwrap(),
+            W,
+            H,
+        ),
         format => {
             let mut img = read_texture(&ctx.device, &ctx.queue, texture).unwrap();
             if matches!(format, F::Bgra8Unorm | F::Bgra8UnormSrgb) {
@@ -646,19 +650,6 @@ fn targets() -> Vec<(&'static str, WaterRendererDescriptor)> {
     ]
 }
 
-/// How two frames differ: mean absolute difference (of 255) and the share
-/// of pixels off by more than 24 in a channel.
-fn difference(a: &RgbaImage, b: &RgbaImage) -> (f64, f64) {
-    let (mut sum, mut off) = (0u64, 0usize);
-    for (p, q) in a.pixels().zip(b.pixels()) {
-        let d: Vec<u8> = (0..3).map(|i| p[i].abs_diff(q[i])).collect();
-        sum += d.iter().map(|&v| u64::from(v)).sum::<u64>();
-        off += usize::from(d.iter().any(|&v| v > 24));
-    }
-    let n = f64::from(W * H);
-    (sum as f64 / (3.0 * n), off as f64 / n)
-}
-
 /// Every target an app may render to composites the same water as the
 /// 8-bit sRGB, forward-depth, single-sample one: the same scene, the same
 /// camera, the app's shader writing the same linear colour in every pass.
@@ -687,6 +678,14 @@ fn every_target_composites_the_same_water() {
             off * 100.0
         );
         assert!(mean < 1.5 && off < 0.02, "{name}: mean {mean}, {off} of pixels differ");
+        // The app's mid-tone box reads the same on every target (an sRGB
+        // encoding missing or doubled moves it by 60 or more).
+        let (x, y) = pixel(Vec3::new(3.5, 0.9, 3.0));
+        let (want, got) = (base.get_pixel(x, y), img.get_pixel(x, y));
+        assert!(
+            (0..3).all(|c| want[c].abs_diff(got[c]) <= 6),
+            "{name}: the orange box reads {got:?}, {want:?} on the sRGB target"
+        );
         // The app's colour is the same in its main pass and in the mirror.
         let (b, i) = (pillar(&base), pillar(&img));
         assert!(
@@ -977,7 +976,7 @@ fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
     let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::OBLIQUE_ONLY);
     let drawer = app.frame(&ctx, &mut scene, &f).unwrap();
     // The heights each object spans: the engine's own culling per pass.
-    let bounds = [(-5.0, -4.0), (1.0, 3.0), (-3.0, -1.0), (-4.0, 4.0)];
+    let bounds = [(-5.0, -4.0), (1.0, 3.0), (-3.0, -1.0), (-4.0, 4.0), (0.0, 1.5)];
     let mut engine = Engine::new(&ctx, &bounds);
     let mut info = water_core::SceneInfo::default();
     app.renderer.prepare(&ctx.device, &ctx.queue, &f, &mut info).unwrap();

@@ -283,3 +283,34 @@ pub fn mean_color(img: &RgbaImage, x0: u32, y0: u32, x1: u32, y1: u32) -> [f32; 
     }
     s.map(|v| v / n)
 }
+
+/// Linear float pixels (an HDR frame) as 8-bit sRGB, clamped: what the same
+/// frame on an sRGB target holds.
+pub fn encode_srgb8(px: &[[f32; 4]], w: u32, h: u32) -> RgbaImage {
+    let encode = |c: f32| {
+        let c = c.clamp(0.0, 1.0);
+        let e = if c <= 0.0031308 {
+            c * 12.92
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        };
+        (e * 255.0).round() as u8
+    };
+    RgbaImage::from_fn(w, h, |x, y| {
+        let p = px[(y * w + x) as usize];
+        image::Rgba([encode(p[0]), encode(p[1]), encode(p[2]), 255])
+    })
+}
+
+/// How two frames differ: mean absolute difference (of 255) and the share
+/// of pixels off by more than 24 in a channel.
+pub fn difference(a: &RgbaImage, b: &RgbaImage) -> (f64, f64) {
+    let (mut sum, mut off) = (0u64, 0usize);
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let d: Vec<u8> = (0..3).map(|i| p[i].abs_diff(q[i])).collect();
+        sum += d.iter().map(|&v| u64::from(v)).sum::<u64>();
+        off += usize::from(d.iter().any(|&v| v > 24));
+    }
+    let n = (a.width() * a.height()) as f64;
+    (sum as f64 / (3.0 * n), off as f64 / n)
+}

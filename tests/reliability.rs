@@ -422,21 +422,13 @@ fn odd_output_sizes_render_and_read_back_unsheared() {
         let mut rf = HeadlessRenderer::with_format(&ctx, &scene, w, h, wgpu::TextureFormat::Rgba32Float).unwrap();
         rf.render(&ctx, &f).unwrap();
         let floats = rf.read_floats(&ctx).unwrap();
-        let encode = |c: f32| {
-            let c = c.clamp(0.0, 1.0);
-            let s = if c <= 0.0031308 {
-                c * 12.92
-            } else {
-                1.055 * c.powf(1.0 / 2.4) - 0.055
-            };
-            (s * 255.0).round()
-        };
+        let encoded = encode_srgb8(&floats, w, h);
         // (A float output has float offscreen targets: where the mirror holds
         // more than 1, such as the sun's glint, the frames rightly differ.)
         let off = img
             .pixels()
-            .zip(&floats)
-            .filter(|(p, q)| (0..3).any(|c| (p[c] as f32 - encode(q[c])).abs() > 2.0))
+            .zip(encoded.pixels())
+            .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 2))
             .count();
         let allowed = ((w * h) as usize / 50).max(1);
         assert!(

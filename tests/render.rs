@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use glam::Vec3;
 use water_core::mirror::projective_uv;
-use water_core::{Camera, ClipMode, DebugView, HeadlessRenderer, WaterParams, builtin_scene};
+use water_core::{Camera, ClipMode, DebugView, HeadlessRenderer, WaterParams, WaterRendererDescriptor, builtin_scene};
 
 const W: u32 = 256;
 const H: u32 = 192;
@@ -450,4 +450,103 @@ fn replacing_the_maps_replaces_the_ripples() {
         shot(&mut r, 2.0),
         "constant maps: the water no longer changes with time"
     );
+}
+
+/// The crate's own mesh scene through `render` (the renderer's own depth and,
+/// with MSAA, its own multisampled colour resolved into the target) at the
+/// default look, with every depth effect on, on a scene the defaults were
+/// not made for: a 120 m floor with small props, a 10 cm pole through the
+/// waterline, a box under water; seen from above and from under the water.
+/// Each target gives the frame of the 8-bit forward single-sample one: a
+/// mean difference under 0.05 of 255 and under 0.1% of pixels off by more
+/// than 24 for another depth format or direction alone; under 1.5 and 2%
+/// with MSAA or a float target.
+#[test]
+fn the_mesh_scene_draws_the_same_water_into_every_target() {
+    use water_core::DepthConvention::{Forward, Reversed};
+    use wgpu::TextureFormat as F;
+    let Some(ctx) = gpu() else { return };
+    let (w, h) = (256, 144);
+    let scene = box_scene(
+        &[
+            (Vec3::new(-0.05, -3.0, -0.05), Vec3::new(0.05, 2.5, 0.05), RED),
+            (Vec3::new(1.0, 0.0, -2.0), Vec3::new(1.6, 0.6, -1.4), GREEN),
+            (Vec3::new(-2.0, -1.5, 1.0), Vec3::new(-1.0, -0.5, 2.0), [0.9, 0.8, 0.2]),
+        ],
+        true,
+    );
+    let above = Camera {
+        eye: Vec3::new(0.5, 1.8, 6.0),
+        target: Vec3::new(0.0, 0.0, 0.0),
+        fov_y_degrees: 55.0,
+        near: 0.05,
+        far: 400.0,
+    };
+    let below = Camera {
+        eye: Vec3::new(0.5, -1.0, 5.0),
+        target: Vec3::new(0.0, 0.5, 0.0),
+        ..above
+    };
+    let terrain = builtin_scene();
+    let base = WaterRendererDescriptor::new(F::Rgba8UnormSrgb, (w, h));
+    let targets = [
+        ("reversed Depth32Float", base.with_depth(F::Depth32Float, Reversed)),
+        ("Depth24Plus", base.with_depth(F::Depth24Plus, Forward)),
+        (
+            "4x MSAA, reversed",
+            base.with_depth(F::Depth32Float, Reversed).with_sample_count(4),
+        ),
+        ("Rgba32Float", WaterRendererDescriptor::new(F::Rgba32Float, (w, h))),
+    ];
+    // "rings": a push beside the props, 1.5 s later, in the height view: the
+    // simulation reads the ground (its walls at the props) through the
+    // scene's own depth, in the frame's convention.
+    let shot = |descriptor: &WaterRendererDescriptor, side: &str, camera: Camera| {
+        // "terrain": the built-in lake, its shore where the refraction is
+        // empty above the water.
+        let (scene, camera) = match side {
+            "terrain" => (&terrain, terrain.default_camera(55.0)),
+            _ => (&scene, camera),
+        };
+        let mut r = HeadlessRenderer::with_descriptor(&ctx, scene, descriptor).unwrap();
+        let mut f = frame(camera, WaterParams::default(), DebugView::Final);
+        if side == "rings" {
+            let push = water_core::Disturbance {
+                x: 0.0,
+                z: -1.0,
+                radius: 3.0,
+                strength: 0.5,
+                time_seconds: 0.0,
+            };
+            r.renderer.push_disturbance(push).unwrap();
+            f.time_seconds = 1.0;
+            f.view = DebugView::Height;
+            // Cells of 6 cm: the pole and the green box are walls.
+            f.params.sim_area = water_core::SimArea::Rect([-8.0, -8.0, 8.0, 8.0]);
+        }
+        r.render(&ctx, &f).unwrap();
+        if descriptor.color_format == F::Rgba32Float {
+            encode_srgb8(&r.read_floats(&ctx).unwrap(), w, h)
+        } else {
+            r.read_image(&ctx).unwrap()
+        }
+    };
+    for (side, camera) in [("above", above), ("below", below), ("rings", above), ("terrain", above)] {
+        let reference = shot(&base, side, camera);
+        reference.save(out_dir().join(format!("targets-mesh-{side}.png"))).ok();
+        for (name, descriptor) in &targets {
+            let img = shot(descriptor, side, camera);
+            let (mean, off) = difference(&reference, &img);
+            println!("{side}, {name}: mean {mean:.3}, {:.2}% off by > 24", off * 100.0);
+            // Another depth format or direction alone changes almost nothing
+            // (what reads depth must agree); MSAA moves edges and float
+            // colour rounds otherwise.
+            let same_colour = descriptor.sample_count == 1 && descriptor.color_format == base.color_format;
+            let (max_mean, max_off) = if same_colour { (0.05, 0.001) } else { (1.5, 0.02) };
+            assert!(
+                mean < max_mean && off < max_off,
+                "{side}, {name}: mean {mean}, {off} of pixels"
+            );
+        }
+    }
 }

@@ -7,7 +7,6 @@ use crate::scene::Scene;
 use crate::stats::FrameStats;
 use crate::view::SceneDrawer;
 
-use crate::readback::read_texture_bytes;
 pub use crate::readback::{create_target, read_texture};
 use std::sync::{Arc, Mutex};
 
@@ -186,15 +185,23 @@ impl HeadlessRenderer {
         height: u32,
         format: wgpu::TextureFormat,
     ) -> Result<Self, HeadlessError> {
+        Self::with_descriptor(ctx, scene, &WaterRendererDescriptor::new(format, (width, height)))
+    }
+
+    /// Renders as `descriptor` says (its depth format and convention, its
+    /// sample count: with MSAA the renderer resolves into the single-sample
+    /// target), into a target of its colour format and size.
+    pub fn with_descriptor(
+        ctx: &GpuContext,
+        scene: &Scene,
+        descriptor: &WaterRendererDescriptor,
+    ) -> Result<Self, HeadlessError> {
+        let (width, height) = descriptor.size;
         check_size(&ctx.device, width, height)?;
         ctx.checked(|| {
-            let renderer = WaterRenderer::new(
-                &ctx.device,
-                &ctx.queue,
-                &WaterRendererDescriptor::new(format, (width, height)),
-            )?;
+            let renderer = WaterRenderer::new(&ctx.device, &ctx.queue, descriptor)?;
             let gpu_scene = MeshScene::new(&ctx.device, &ctx.queue, &renderer, scene)?;
-            let target = create_target(&ctx.device, format, (width, height));
+            let target = create_target(&ctx.device, descriptor.color_format, (width, height));
             Ok(Self {
                 renderer,
                 scene: gpu_scene,
@@ -230,16 +237,9 @@ impl HeadlessRenderer {
         ctx.checked(|| read_texture(&ctx.device, &ctx.queue, &self.target))
     }
 
-    /// Copies the last frame back as linear RGBA floats; for `Rgba32Float`.
+    /// Copies the last frame back as linear RGBA floats; for `Rgba32Float` or `Rgba16Float`.
     pub fn read_floats(&self, ctx: &GpuContext) -> Result<Vec<[f32; 4]>, HeadlessError> {
-        if self.target.format() != wgpu::TextureFormat::Rgba32Float {
-            return Err(HeadlessError::Readback(format!(
-                "{:?} is not Rgba32Float",
-                self.target.format()
-            )));
-        }
-        let bytes = ctx.checked(|| read_texture_bytes(&ctx.device, &ctx.queue, &self.target, 16))?;
-        Ok(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bytes))
+        ctx.checked(|| crate::readback::read_texture_floats(&ctx.device, &ctx.queue, &self.target))
     }
 }
 
