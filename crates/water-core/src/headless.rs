@@ -1,11 +1,11 @@
 //! Rendering without a window: device creation, offscreen frames, readback.
 
-use crate::frame::{Frame, check_size};
-use crate::mesh_scene::MeshScene;
+use crate::mesh::mesh_scene::MeshScene;
+use crate::mesh::scene::Scene;
 use crate::renderer::{WaterRenderer, WaterRendererDescriptor};
-use crate::scene::Scene;
-use crate::stats::FrameStats;
-use crate::view::SceneDrawer;
+use crate::technique::frame::{Frame, check_size};
+use crate::technique::stats::FrameStats;
+use crate::technique::view::SceneDrawer;
 
 pub use crate::readback::{create_target, read_texture};
 use std::sync::{Arc, Mutex};
@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 /// Format of headless output images.
 pub const HEADLESS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
-use crate::frame::HeadlessError;
+use crate::technique::frame::HeadlessError;
 
 /// Which adapter to use.
 #[derive(Clone, Debug, Default)]

@@ -62,81 +62,60 @@ pub use glam;
 pub use image;
 pub use wgpu;
 
-mod blit;
-mod bounds;
-mod camera;
-mod culling;
-#[cfg(target_arch = "wasm32")]
-mod cxx_shim;
-mod formats;
-mod frame;
-mod gltf_scene;
-mod gpu_timer;
-mod gpu_types;
-mod gpu_util;
+mod gpu;
 mod headless;
-mod loader;
-mod lod;
-mod maps;
-mod mesh_pipelines;
-mod mesh_scene;
-pub mod mirror;
-mod noise;
-mod obj;
-pub mod oblique;
-pub mod params;
-mod pass_views;
+mod loaders;
+mod mesh;
 mod readback;
 mod renderer;
-mod resources;
-mod scene;
 pub mod shaders;
 mod simulation;
-mod sky;
-mod stats;
-mod targets;
-mod terrain;
-mod view;
-mod water_pass;
+mod technique;
 
-pub use blit::Blitter;
-pub use bounds::Aabb;
-pub use camera::{Camera, CameraError};
-pub use formats::DepthConvention;
-pub use frame::{DebugView, Frame, HeadlessError, RenderError};
-pub use gpu_timer::PassTimings;
-pub use gpu_types::GpuWaterView;
+pub use technique::{mirror, oblique, params};
+
+pub use gpu::formats::DepthConvention;
+pub use gpu::gpu_timer::PassTimings;
+pub use gpu::gpu_types::GpuWaterView;
+pub use gpu::maps::{TextureError, decode_image, load_image};
 pub use headless::{
     GpuContext, HEADLESS_FORMAT, HeadlessOptions, HeadlessRenderer, read_texture, render_image, render_scene,
 };
-pub use loader::{FsResources, MemoryResources, NoResources, ResourceReader, SceneError, load_scene, load_scene_bytes};
-pub use maps::{TextureError, decode_image, load_image};
-pub use mesh_scene::{MeshScene, MeshTuning};
-pub use obj::{load_obj, load_obj_bytes};
-pub use params::{
-    ClipMode, FresnelModel, OffscreenDetail, ParamsError, SimArea, SpecularModel, WaterExtent, WaterParams,
+pub use loaders::loader::{
+    FsResources, MemoryResources, NoResources, ResourceReader, SceneError, load_scene, load_scene_bytes,
 };
+pub use loaders::obj::{load_obj, load_obj_bytes};
+pub use mesh::mesh_scene::{MeshScene, MeshTuning};
+pub use mesh::scene::{Chunk, Material, Scene, WrapMode};
+pub use mesh::terrain::{TerrainOptions, builtin_scene, terrain_scene};
 pub use readback::{create_target, read_texture_floats};
 pub use renderer::{OffscreenTarget, RenderTuning, WAVE_GRID_CELLS, WaterRenderer, WaterRendererDescriptor};
-pub use scene::{Chunk, Material, Scene, WrapMode};
 pub use simulation::{Disturbance, WaterSimulation};
-pub use stats::{FrameStats, PassStats};
-pub use terrain::{TerrainOptions, builtin_scene, terrain_scene};
-pub use view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, SceneInfo, ScenePass, TargetKey};
+pub use technique::blit::Blitter;
+pub use technique::bounds::Aabb;
+pub use technique::camera::{Camera, CameraError};
+pub use technique::frame::{DebugView, Frame, HeadlessError, RenderError};
+pub use technique::params::{
+    ClipMode, FresnelModel, OffscreenDetail, ParamsError, SimArea, SpecularModel, WaterExtent, WaterParams,
+};
+pub use technique::stats::{FrameStats, PassStats};
+pub use technique::view::{
+    ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, SceneInfo, ScenePass, TargetKey,
+};
 
 /// What the crate's own tests, benchmarks and fuzz targets reach into: the
 /// GPU twins of the WGSL structs, pipeline helpers, limits. Not an API.
 #[doc(hidden)]
 pub mod internals {
-    pub use crate::formats::pipeline_constants;
-    pub use crate::gpu_types::{GpuMeshShading, GpuSim, GpuVertex, GpuWater};
-    pub use crate::gpu_util::{
+    pub use crate::gpu::formats::pipeline_constants;
+    pub use crate::gpu::gpu_types::{GpuMeshShading, GpuSim, GpuVertex, GpuWater};
+    pub use crate::gpu::gpu_util::{
         buffer_binding, pipeline_layout, sampler_entry, shader_module, texture_entry, uniform_entry,
     };
-    pub use crate::mesh_scene::check_scene;
+    pub use crate::mesh::mesh_scene::check_scene;
     pub use crate::simulation::{MAX_STEPS_PER_SECOND, history_seconds};
-    pub use crate::targets::DEPTH_FORMAT;
-    pub use crate::view::{VIEW_BUFFER_SIZE, view_layout};
+    pub use crate::technique::targets::DEPTH_FORMAT;
+    pub use crate::technique::view::{VIEW_BUFFER_SIZE, view_layout};
 }
 
 /// The README's Rust examples, compiled as doc tests so they keep building.

@@ -4,7 +4,7 @@
 //! reads return an error at once; map a buffer asynchronously instead (as
 //! `gpu_timer.rs` does).
 
-use crate::frame::HeadlessError;
+use crate::technique::frame::HeadlessError;
 
 /// A texture frames can be rendered into and read back from.
 pub fn create_target(device: &wgpu::Device, format: wgpu::TextureFormat, (width, height): (u32, u32)) -> wgpu::Texture {

@@ -12,21 +12,21 @@
 //!
 //! The renderer knows nothing of meshes or chunks: the scene does.
 
-use crate::blit::Blitter;
-use crate::bounds::Aabb;
-use crate::culling::Frustum;
-use crate::formats::{DepthConvention, offscreen_color_format};
-use crate::frame::{DebugView, Frame, RenderError, check_size};
-use crate::gpu_timer::{GpuTimer, Pass, PassTimings};
-use crate::gpu_types::{GpuWater, UNIFORM_ALIGN};
-use crate::params::{ClipMode, FresnelModel, SpecularModel, WaterParams};
-use crate::pass_views::{FrameViewData, ViewSetup, WaterArea, compute_views, water_area};
+use crate::gpu::formats::{DepthConvention, offscreen_color_format};
+use crate::gpu::gpu_timer::{GpuTimer, Pass, PassTimings};
+use crate::gpu::gpu_types::{GpuWater, UNIFORM_ALIGN};
 use crate::simulation::{Disturbance, RAIN_STRENGTH, WaterSimulation};
-use crate::sky::Sky;
-use crate::stats::{FrameStats, PassStats};
-use crate::targets::{DEPTH_FORMAT, MainFormats, OffscreenFormats, Targets};
-use crate::view::{ClipMethod, FrameViews, PassView, SceneDrawer, ScenePass, ViewUniforms};
-use crate::water_pass::{WaterPass, WaterVariant};
+use crate::technique::blit::Blitter;
+use crate::technique::bounds::Aabb;
+use crate::technique::culling::Frustum;
+use crate::technique::frame::{DebugView, Frame, RenderError, check_size};
+use crate::technique::params::{ClipMode, FresnelModel, SpecularModel, WaterParams};
+use crate::technique::pass_views::{FrameViewData, ViewSetup, WaterArea, compute_views, water_area};
+use crate::technique::sky::Sky;
+use crate::technique::stats::{FrameStats, PassStats};
+use crate::technique::targets::{DEPTH_FORMAT, MainFormats, OffscreenFormats, Targets};
+use crate::technique::view::{ClipMethod, FrameViews, PassView, SceneDrawer, ScenePass, ViewUniforms};
+use crate::technique::water_pass::{WaterPass, WaterVariant};
 use glam::{Vec3, Vec4};
 
 /// What a renderer draws into: the app's main pass (colour format, depth
@@ -273,7 +273,7 @@ impl WaterRenderer {
         // Debug views of the offscreen targets, drawn inside the main pass.
         let blitter = Blitter::for_target(device, main.color, Some(main.depth), convention, main.sample_count);
         let (blit_reflection, blit_refraction) = Self::blit_bind_groups(device, &blitter, &targets);
-        let camera = crate::camera::Camera::framing(&Aabb::new(Vec3::splat(-1.0), Vec3::ONE), 55.0);
+        let camera = crate::technique::camera::Camera::framing(&Aabb::new(Vec3::splat(-1.0), Vec3::ONE), 55.0);
         let view_data = compute_views(&ViewSetup {
             camera: &camera,
             params: &defaults,
@@ -737,15 +737,15 @@ impl WaterRenderer {
     }
 
     fn write_uniforms(&mut self, queue: &wgpu::Queue, p: &WaterParams, view: DebugView, ground: Option<&PassView<'_>>) {
-        let mut slots = [0u8; crate::view::VIEW_BUFFER_SIZE as usize];
-        let ground_gpu = ground.map(|g| crate::pass_views::gpu_view(g, &self.view_data.gpu[0]));
+        let mut slots = [0u8; crate::technique::view::VIEW_BUFFER_SIZE as usize];
+        let ground_gpu = ground.map(|g| crate::technique::pass_views::gpu_view(g, &self.view_data.gpu[0]));
         for (i, v) in self.view_data.gpu.iter().chain(ground_gpu.as_ref()).enumerate() {
             let bytes = bytemuck::bytes_of(v);
             slots[i * UNIFORM_ALIGN..i * UNIFORM_ALIGN + bytes.len()].copy_from_slice(bytes);
         }
         queue.write_buffer(&self.views.buffer, 0, &slots);
         let depth_row = |pass: ScenePass| {
-            crate::oblique::view_depth_row(&self.view_data.views[pass.index()].world_from_clip).to_array()
+            crate::technique::oblique::view_depth_row(&self.view_data.views[pass.index()].world_from_clip).to_array()
         };
         let (fade_start, fade_end) = self.area.fade;
         self.water_uniform = GpuWater {

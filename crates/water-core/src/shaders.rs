@@ -211,7 +211,7 @@ mod tests {
 
     #[test]
     fn gpu_structs_match_their_wgsl_twins() {
-        use crate::gpu_types::*;
+        use crate::gpu::gpu_types::*;
         let (module, _) = validate("water", WATER);
         assert_eq!(
             struct_size(&module, "WaterView") as usize,

@@ -33,14 +33,14 @@
 //!   neighbour, and damping acts on velocity, so the sum of heights only
 //!   changes by what pushes add.
 
-use crate::bounds::Aabb;
-use crate::formats::{DepthConvention, depth_only_view};
-use crate::gpu_types::GpuSim;
-use crate::gpu_util::{buffer_binding, uniform_entry};
-use crate::params::{SimArea, WaterParams};
+use crate::gpu::formats::{DepthConvention, depth_only_view};
+use crate::gpu::gpu_types::GpuSim;
+use crate::gpu::gpu_util::{buffer_binding, uniform_entry};
 use crate::shaders;
-use crate::targets::OffscreenFormats;
-use crate::view::{ClipMethod, PassView, ScenePass};
+use crate::technique::bounds::Aabb;
+use crate::technique::params::{SimArea, WaterParams};
+use crate::technique::targets::OffscreenFormats;
+use crate::technique::view::{ClipMethod, PassView, ScenePass};
 use glam::{Mat4, Vec3};
 
 /// The largest Courant number `c dt / dx` the simulation steps with.
@@ -438,8 +438,8 @@ impl Kernels {
             ],
         );
         let pipeline = |label: &str, source: &str, entry: &str, layouts: &[&wgpu::BindGroupLayout]| {
-            let module = crate::gpu_util::shader_module(device, label, source);
-            let layout = crate::gpu_util::pipeline_layout(device, label, layouts);
+            let module = crate::gpu::gpu_util::shader_module(device, label, source);
+            let layout = crate::gpu::gpu_util::pipeline_layout(device, label, layouts);
             // The ground's depth runs as the scene's pipelines write it.
             let constants = [("REVERSED_DEPTH", f64::from(u8::from(convention.is_reversed())))];
             let uses_depth = source.contains("override REVERSED_DEPTH");
@@ -861,7 +861,7 @@ impl WaterSimulation {
             view_from_world: view,
             clip_from_view: proj,
             eye: centre,
-            clip_plane: crate::mirror::NO_CLIP_PLANE,
+            clip_plane: crate::technique::mirror::NO_CLIP_PLANE,
             clip: ClipMethod::None,
             mirrored: false,
             color_format: self.formats.color,

@@ -1,8 +1,8 @@
 //! Small wgpu helpers shared by the passes: bind group layout entries,
 //! textures from images, and render pipelines from a short description.
 
-use crate::formats::{DepthConvention, pipeline_constants};
-use crate::maps;
+use crate::gpu::formats::{DepthConvention, pipeline_constants};
+use crate::gpu::maps;
 use wgpu::util::DeviceExt;
 
 /// A uniform buffer of at least `size` bytes at `binding`, seen by the vertex

@@ -82,8 +82,8 @@ pub fn view_depth(row: Vec4, ndc_x: f32, ndc_y: f32, depth: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::Camera;
-    use crate::mirror::{linear_depth, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
+    use crate::technique::camera::Camera;
+    use crate::technique::mirror::{linear_depth, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
     use glam::Vec3;
 
     fn cam() -> Camera {

@@ -1,10 +1,10 @@
 //! The built-in scene: a seeded procedural terrain with hills around a lake
 //! basin, an island, sandy shores and a lake bed, coloured by height and slope.
 
-use crate::camera::Camera;
-use crate::gpu_types::GpuVertex;
-use crate::noise::fbm;
-use crate::scene::{Aabb, Chunk, Material, Scene};
+use crate::gpu::gpu_types::GpuVertex;
+use crate::gpu::noise::fbm;
+use crate::mesh::scene::{Aabb, Chunk, Material, Scene};
+use crate::technique::camera::Camera;
 use glam::{Vec2, Vec3};
 
 /// Shape of the built-in terrain.
@@ -155,7 +155,7 @@ pub fn terrain_scene(opt: &TerrainOptions) -> Scene {
     });
     scene.water_height = Some(0.0);
     // The lake is ringed by hills: its water ends with the terrain.
-    scene.auto_water_extent = crate::params::WaterExtent::Scene;
+    scene.auto_water_extent = crate::technique::params::WaterExtent::Scene;
     scene
 }
 

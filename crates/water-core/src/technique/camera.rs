@@ -1,6 +1,6 @@
 //! The viewer's camera and the projection it implies.
 
-use crate::bounds::Aabb;
+use crate::technique::bounds::Aabb;
 use glam::{Mat4, Vec3};
 
 /// A perspective camera looking from `eye` at `target`, world up +Y.

@@ -1,7 +1,7 @@
 //! The DU/DV and normal maps: generated procedurally (tileable) or loaded
 //! from PNG/JPEG files; and image loading for material textures.
 
-use crate::noise::fbm;
+use crate::gpu::noise::fbm;
 use image::RgbaImage;
 use std::path::Path;
 

@@ -2,14 +2,14 @@
 //! oblique projections, what each scene pass is handed, and the area the
 //! water covers. Everything here is plain maths, tested without a GPU.
 
-use crate::bounds::Aabb;
-use crate::camera::Camera;
-use crate::formats::DepthConvention;
-use crate::gpu_types::GpuWaterView;
-use crate::mirror::{NO_CLIP_PLANE, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
-use crate::oblique::oblique_projection;
-use crate::params::{WaterExtent, WaterParams};
-use crate::view::{ClipMethod, PassView, ScenePass};
+use crate::gpu::formats::DepthConvention;
+use crate::gpu::gpu_types::GpuWaterView;
+use crate::technique::bounds::Aabb;
+use crate::technique::camera::Camera;
+use crate::technique::mirror::{NO_CLIP_PLANE, reflection_clip_plane, refraction_clip_plane, world_from_mirror};
+use crate::technique::oblique::oblique_projection;
+use crate::technique::params::{WaterExtent, WaterParams};
+use crate::technique::view::{ClipMethod, PassView, ScenePass};
 use glam::{Mat4, Vec3, Vec4};
 
 /// What the views of a frame are computed from.
@@ -236,7 +236,7 @@ pub fn water_area(params: &WaterParams, auto: WaterExtent, bounds: Option<Aabb>,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mirror::clip_distance;
+    use crate::technique::mirror::clip_distance;
 
     fn setup<'a>(camera: &'a Camera, params: &'a WaterParams, clip: ClipMethod) -> ViewSetup<'a> {
         ViewSetup {

@@ -1,7 +1,7 @@
 //! The planar-reflection maths: the mirror matrix, the paper's mirrored
 //! camera, clip planes and the projective lookup.
 
-use crate::camera::Camera;
+use crate::technique::camera::Camera;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
 /// Mirror about the plane `y = h`: `translate(0, 2h, 0) * scale(1, -1, 1)`.

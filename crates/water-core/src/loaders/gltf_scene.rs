@@ -19,11 +19,11 @@
 //! Skins, morph targets, cameras, lights and the other PBR inputs are not
 //! read.
 
-use crate::gpu_types::GpuVertex;
-use crate::maps::decode_image;
-use crate::obj::MAX_VERTICES;
-use crate::resources::{ResourceReader, SceneError};
-use crate::scene::{Aabb, Chunk, Material, Scene, TRIANGLES_PER_CHUNK, WrapMode, split_spatially};
+use crate::gpu::gpu_types::GpuVertex;
+use crate::gpu::maps::decode_image;
+use crate::loaders::obj::MAX_VERTICES;
+use crate::loaders::resources::{ResourceReader, SceneError};
+use crate::mesh::scene::{Aabb, Chunk, Material, Scene, TRIANGLES_PER_CHUNK, WrapMode, split_spatially};
 use base64::DecodeError;
 use base64::engine::{DecodePaddingMode, Engine as _, GeneralPurpose, GeneralPurposeConfig};
 use glam::{Mat3, Mat4, Quat, Vec3};

@@ -5,11 +5,11 @@
 //! than run and discarded: a CPU rasterizer runs both sides of every
 //! branch, and lavapipe must not branch on uniforms at all.
 
-use crate::formats::DepthConvention;
-use crate::gpu_types::GpuVertex;
-use crate::gpu_util::{PipelineSpec, create_pipeline, pipeline_layout, shader_module};
+use crate::gpu::formats::DepthConvention;
+use crate::gpu::gpu_types::GpuVertex;
+use crate::gpu::gpu_util::{PipelineSpec, create_pipeline, pipeline_layout, shader_module};
 use crate::shaders;
-use crate::view::{ClipMethod, TargetKey};
+use crate::technique::view::{ClipMethod, TargetKey};
 
 /// Compile-time switches of the scene's fragment shader.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

@@ -1,8 +1,10 @@
 //! Draws a texture over the whole viewport of a render pass: the renderer's
 //! reflection/refraction debug views, and a window showing a rendered frame.
 
-use crate::formats::DepthConvention;
-use crate::gpu_util::{PipelineSpec, create_pipeline, pipeline_layout, sampler_entry, shader_module, texture_entry};
+use crate::gpu::formats::DepthConvention;
+use crate::gpu::gpu_util::{
+    PipelineSpec, create_pipeline, pipeline_layout, sampler_entry, shader_module, texture_entry,
+};
 use crate::shaders;
 
 /// A fullscreen-triangle pipeline for one target format.

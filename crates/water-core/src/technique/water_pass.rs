@@ -2,8 +2,8 @@
 //! its parameters' uniform, the DU/DV and normal maps, the samplers, and
 //! the bind group pointing at the reflection and refraction targets.
 
-use crate::gpu_types::GpuWater;
-use crate::gpu_util::{
+use crate::gpu::gpu_types::GpuWater;
+use crate::gpu::gpu_util::{
     PipelineSpec, buffer_binding, create_pipeline, depth_texture_entry, pipeline_layout, sampler_entry, shader_module,
     texture_entry, texture_from_image, uniform_entry,
 };
@@ -49,10 +49,10 @@ impl DepthReads {
         }
     }
 }
-use crate::formats::DepthConvention;
-use crate::maps;
+use crate::gpu::formats::DepthConvention;
+use crate::gpu::maps;
 use crate::shaders;
-use crate::targets::{MainFormats, Targets};
+use crate::technique::targets::{MainFormats, Targets};
 
 /// Compile-time switches of the water's fragment shader.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

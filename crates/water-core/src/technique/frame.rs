@@ -1,7 +1,7 @@
 //! What a frame is made from (its inputs), and why it may be refused.
 
-use crate::camera::{Camera, CameraError};
-use crate::params::{ParamsError, WaterParams};
+use crate::technique::camera::{Camera, CameraError};
+use crate::technique::params::{ParamsError, WaterParams};
 
 /// What the frame shows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -3,10 +3,10 @@
 //! far plane (`LessEqual`, or `GreaterEqual` under reversed depth), so it
 //! only fills what the scene left empty. One pipeline per target.
 
-use crate::formats::DepthConvention;
-use crate::gpu_util::{PipelineSpec, create_pipeline, pipeline_layout, shader_module};
+use crate::gpu::formats::DepthConvention;
+use crate::gpu::gpu_util::{PipelineSpec, create_pipeline, pipeline_layout, shader_module};
 use crate::shaders;
-use crate::targets::{MainFormats, OffscreenFormats};
+use crate::technique::targets::{MainFormats, OffscreenFormats};
 
 pub struct Sky {
     /// Into the caller's target (the main pass).

@@ -1,12 +1,12 @@
 //! A scene: one indexed mesh split into chunks with bounds, and its materials.
 
-use crate::camera::Camera;
-use crate::gpu_types::GpuVertex;
-use crate::lod::{self, Lods};
-use crate::params::WaterExtent;
+use crate::gpu::gpu_types::GpuVertex;
+use crate::mesh::lod::{self, Lods};
+use crate::technique::camera::Camera;
+use crate::technique::params::WaterExtent;
 use glam::Vec3;
 
-pub(crate) use crate::bounds::Aabb;
+pub(crate) use crate::technique::bounds::Aabb;
 
 /// Triangles per chunk that [`split_spatially`] aims for.
 pub const TRIANGLES_PER_CHUNK: usize = 4096;

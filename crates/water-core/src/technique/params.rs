@@ -594,7 +594,7 @@ impl WaterParams {
 
     /// Height of the highest Gerstner crest above the plane (the sum of the wave amplitudes).
     pub fn max_wave_height(&self) -> f32 {
-        self.wave_amplitude * crate::params::WAVE_AMPLITUDE_SUM
+        self.wave_amplitude * crate::technique::params::WAVE_AMPLITUDE_SUM
     }
 
     /// The unit vector towards the sun.

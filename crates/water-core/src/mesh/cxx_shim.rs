@@ -5,7 +5,7 @@
 //! `_Znwm` (operator new(unsigned long)) and `_ZdlPv` (operator delete(void*)),
 //! and rust-lld stops with "undefined symbol: _Znwm". These forward to Rust's
 //! global allocator, with a 16-byte header holding the size (operator delete
-//! gets no size). Only on wasm32 (lib.rs); native builds link libstdc++.
+//! gets no size). Only on wasm32 (mesh/mod.rs); native builds link libstdc++.
 
 use std::alloc::{Layout, alloc, dealloc, handle_alloc_error};
 

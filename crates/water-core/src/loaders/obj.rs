@@ -1,15 +1,15 @@
 //! OBJ scenes through tobj: triangulated, normals computed when absent,
 //! colour from MTL `Kd`, `map_Kd`, vertex colours, else by height.
 
-use crate::gpu_types::GpuVertex;
-use crate::maps::{TextureError, decode_image};
-use crate::resources::{FsResources, ResourceReader, sibling};
-use crate::scene::{Aabb, Chunk, Material, Scene, TRIANGLES_PER_CHUNK, split_spatially};
-use crate::terrain::terrain_color;
+use crate::gpu::gpu_types::GpuVertex;
+use crate::gpu::maps::{TextureError, decode_image};
+use crate::loaders::resources::{FsResources, ResourceReader, sibling};
+use crate::mesh::scene::{Aabb, Chunk, Material, Scene, TRIANGLES_PER_CHUNK, split_spatially};
+use crate::mesh::terrain::terrain_color;
 use glam::Vec3;
 use std::path::Path;
 
-pub use crate::resources::SceneError;
+pub use crate::loaders::resources::SceneError;
 
 /// Most vertices accepted from one file (keeps memory bounded).
 pub const MAX_VERTICES: usize = 1 << 25;
@@ -473,6 +473,6 @@ mod tests {
         }
         // Coarser levels exist for every chunk and have fewer triangles.
         assert_eq!(s.lods.chunks.len(), s.chunks.len());
-        assert!(s.lods.triangles_at_level(crate::lod::LOD_LEVELS - 1) < s.triangle_count() as u64 / 2);
+        assert!(s.lods.triangles_at_level(crate::mesh::lod::LOD_LEVELS - 1) < s.triangle_count() as u64 / 2);
     }
 }

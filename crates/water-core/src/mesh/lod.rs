@@ -20,7 +20,7 @@
 //! No new vertices are made: a level is an index list into the scene's
 //! vertex buffer.
 
-use crate::gpu_types::GpuVertex;
+use crate::gpu::gpu_types::GpuVertex;
 use glam::Vec3;
 
 /// Levels kept per chunk, the full mesh (level 0) included.
@@ -313,7 +313,7 @@ pub fn concatenated(indices: &[u32], lods: &Lods) -> Vec<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::terrain::builtin_scene;
+    use crate::mesh::terrain::builtin_scene;
 
     fn vertex(p: [f32; 3]) -> GpuVertex {
         GpuVertex {

@@ -1,6 +1,6 @@
 //! Which chunks a pass draws: its side of the water plane and its frustum.
 
-use crate::bounds::Aabb;
+use crate::technique::bounds::Aabb;
 use glam::{Mat4, Vec4};
 
 /// The six planes of a clip_from_world matrix (WebGPU 0..1 depth), each
@@ -41,8 +41,8 @@ pub fn reaches_positive_side(plane: Vec4, b: &Aabb) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::Camera;
-    use crate::mirror::{reflection_clip_plane, refraction_clip_plane, world_from_mirror};
+    use crate::technique::camera::Camera;
+    use crate::technique::mirror::{reflection_clip_plane, refraction_clip_plane, world_from_mirror};
     use glam::Vec3;
 
     fn cam() -> Camera {

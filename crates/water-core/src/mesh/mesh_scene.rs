@@ -5,17 +5,17 @@
 //! per chunk and pass from their projected error, materials and its own
 //! pipelines.
 
-use crate::bounds::Aabb;
-use crate::culling::{Frustum, reaches_positive_side};
-use crate::frame::RenderError;
-use crate::gpu_types::GpuMeshShading;
-use crate::gpu_util::{buffer_binding, sampler_entry, texture_entry, texture_from_image, uniform_entry};
-use crate::lod::{ChunkLevels, LOD_LEVELS, level_for};
-use crate::mesh_pipelines::{MeshPipelines, PipelineKey, SceneVariant};
-use crate::params::WaterExtent;
-use crate::scene::{Chunk, Scene, WrapMode};
-use crate::stats::PassStats;
-use crate::view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, ScenePass};
+use crate::gpu::gpu_types::GpuMeshShading;
+use crate::gpu::gpu_util::{buffer_binding, sampler_entry, texture_entry, texture_from_image, uniform_entry};
+use crate::mesh::lod::{ChunkLevels, LOD_LEVELS, level_for};
+use crate::mesh::mesh_pipelines::{MeshPipelines, PipelineKey, SceneVariant};
+use crate::mesh::scene::{Chunk, Scene, WrapMode};
+use crate::technique::bounds::Aabb;
+use crate::technique::culling::{Frustum, reaches_positive_side};
+use crate::technique::frame::RenderError;
+use crate::technique::params::WaterExtent;
+use crate::technique::stats::PassStats;
+use crate::technique::view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, ScenePass};
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
@@ -125,7 +125,7 @@ impl MeshScene {
         scene: &Scene,
     ) -> Result<Self, RenderError> {
         check_scene(device, scene)?;
-        let indices = crate::lod::concatenated(&scene.indices, &scene.lods);
+        let indices = crate::mesh::lod::concatenated(&scene.indices, &scene.lods);
         let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("water::mesh vertices"),
             contents: bytemuck::cast_slice(&scene.vertices),

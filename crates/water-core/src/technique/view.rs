@@ -6,9 +6,9 @@
 //! The app implements [`SceneDrawer`]; the crate's own mesh scene
 //! ([`crate::MeshScene`]) is one implementation among the app's.
 
-use crate::formats::DepthConvention;
-use crate::gpu_types::{GpuWaterView, UNIFORM_ALIGN};
-use crate::params::WaterParams;
+use crate::gpu::formats::DepthConvention;
+use crate::gpu::gpu_types::{GpuWaterView, UNIFORM_ALIGN};
+use crate::technique::params::WaterParams;
 use glam::{Mat4, Vec3, Vec4};
 
 /// The scene passes of a frame.
@@ -174,7 +174,7 @@ impl PassView<'_> {
     /// encode sRGB itself (a plain `Unorm` target; WGSL `water_encode_color`
     /// does it from the view's uniform).
     pub fn shader_encodes_srgb(&self) -> bool {
-        crate::formats::shader_encodes_srgb(self.color_format)
+        crate::gpu::formats::shader_encodes_srgb(self.color_format)
     }
 
     /// What a pipeline drawing into this pass must match: colour format,
@@ -289,13 +289,13 @@ pub trait SceneDrawer {
     /// The scene's bounds, if it knows them: the extent of the water when
     /// `water_extent` is `"scene"`, and of the ground the wave simulation
     /// reads. `None`: unknown.
-    fn bounds(&self) -> Option<crate::bounds::Aabb> {
+    fn bounds(&self) -> Option<crate::technique::bounds::Aabb> {
         None
     }
 
     /// What `water_extent: "auto"` means for this scene.
-    fn auto_water_extent(&self) -> crate::params::WaterExtent {
-        crate::params::WaterExtent::Horizon
+    fn auto_water_extent(&self) -> crate::technique::params::WaterExtent {
+        crate::technique::params::WaterExtent::Horizon
     }
 
     /// Changes whenever the scene's geometry does, so the wave simulation
@@ -313,9 +313,9 @@ pub trait SceneDrawer {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SceneInfo {
     /// The scene's bounds, if known ([`SceneDrawer::bounds`]).
-    pub bounds: Option<crate::bounds::Aabb>,
+    pub bounds: Option<crate::technique::bounds::Aabb>,
     /// What `water_extent: "auto"` means ([`SceneDrawer::auto_water_extent`]).
-    pub auto_water_extent: crate::params::WaterExtent,
+    pub auto_water_extent: crate::technique::params::WaterExtent,
     /// The clip methods the engine's offscreen pipelines implement.
     pub clip_support: ClipSupport,
     /// Changes when the scene's geometry does ([`SceneDrawer::revision`]).
@@ -329,11 +329,11 @@ impl SceneDrawer for SceneInfo {
         self.clip_support
     }
 
-    fn bounds(&self) -> Option<crate::bounds::Aabb> {
+    fn bounds(&self) -> Option<crate::technique::bounds::Aabb> {
         self.bounds
     }
 
-    fn auto_water_extent(&self) -> crate::params::WaterExtent {
+    fn auto_water_extent(&self) -> crate::technique::params::WaterExtent {
         self.auto_water_extent
     }
 

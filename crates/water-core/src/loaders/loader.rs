@@ -6,10 +6,10 @@
 //! from a folder, from memory (files dropped together on a web page) or
 //! from nothing at all.
 
-use crate::scene::Scene;
+use crate::mesh::scene::Scene;
 use std::path::Path;
 
-pub use crate::resources::{FsResources, MemoryResources, NoResources, ResourceReader, SceneError};
+pub use crate::loaders::resources::{FsResources, MemoryResources, NoResources, ResourceReader, SceneError};
 
 /// What a scene file's bytes are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -87,14 +87,14 @@ pub fn load_scene_bytes(bytes: &[u8], shown_name: &str, resources: &dyn Resource
     let by_content = Format::sniff(bytes);
     let format = by_content.or(by_name).unwrap_or(Format::Obj);
     let mut scene = match format {
-        Format::Obj => crate::obj::load_obj_from(bytes, shown_name, resources)?,
+        Format::Obj => crate::loaders::obj::load_obj_from(bytes, shown_name, resources)?,
         Format::Glb if !bytes.starts_with(b"glTF") => {
             return Err(SceneError::Glb {
                 path: shown_name.to_string(),
                 message: "it does not start with `glTF`".into(),
             });
         }
-        Format::Gltf | Format::Glb => crate::gltf_scene::load_gltf_bytes(bytes, shown_name, resources)?,
+        Format::Gltf | Format::Glb => crate::loaders::gltf_scene::load_gltf_bytes(bytes, shown_name, resources)?,
     };
     if let (Some(named), Some(is)) = (by_name, by_content)
         && named != is

@@ -2,7 +2,7 @@
 //! at their resolution scales, and the main pass's own depth (and, with
 //! MSAA, colour) at output size for [`crate::WaterRenderer::render`].
 
-use crate::formats::depth_only_view;
+use crate::gpu::formats::depth_only_view;
 
 /// The default depth format of a renderer (0..1 depth).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
