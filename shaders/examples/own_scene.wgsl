@@ -57,7 +57,9 @@ fn shade(in: Varyings) -> vec4<f32> {
     let cell = floor(in.world.xz * 0.5) + floor(in.world.y * 0.5);
     let checker = 1.0 - object.tint_pattern.w * 0.35 * (abs(cell.x + cell.y) % 2.0);
     let lit = in.color * checker * (water_view.sun_color_haze.rgb * diffuse + ambient);
-    return vec4<f32>(lit, 1.0);
+    // Linear light, encoded as each pass's target wants it (a window's
+    // surface may be a plain Unorm format).
+    return vec4<f32>(water_encode_color(lit), 1.0);
 }
 
 @fragment

@@ -388,7 +388,7 @@ impl OwnScene {
                         depth_stencil: Some(wgpu::DepthStencilState {
                             format: depth,
                             depth_write_enabled: Some(true),
-                            depth_compare: Some(wgpu::CompareFunction::Less),
+                            depth_compare: Some(renderer.depth_convention().compare()),
                             stencil: Default::default(),
                             bias: Default::default(),
                         }),

@@ -44,6 +44,8 @@
 //!    as PNG, or the window's surface (encoding sRGB in the shader where the
 //!    surface's format is not `*Srgb`); then one submit.
 
+#[path = "../common/mod.rs"]
+mod common;
 mod engine;
 
 use engine::{DEPTH_FORMAT, Engine, FrameReport, HDR_FORMAT, SAMPLES};
@@ -101,71 +103,8 @@ fn describe(report: &FrameReport) -> String {
     )
 }
 
-struct Args {
-    out: std::path::PathBuf,
-    size: (u32, u32),
-    time: f32,
-    window: bool,
-    /// In the window: close after this many frames.
-    frames: Option<u64>,
-}
-
-const USAGE: &str = "own_views [--out PATH.png] [--size WxH] [--time SECONDS] [--window [--frames N]]";
-
-fn parse_args() -> Result<Args, String> {
-    let mut args = Args {
-        out: "own-views.png".into(),
-        size: (960, 540),
-        time: 2.0,
-        window: false,
-        frames: None,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--out" => args.out = value()?.into(),
-            "--time" => {
-                let v = value()?;
-                args.time = v
-                    .parse()
-                    .ok()
-                    .filter(|t: &f32| t.is_finite())
-                    .ok_or(format!("--time: not a number: {v}"))?;
-            }
-            "--size" => {
-                let v = value()?;
-                let (w, h) = v.split_once('x').ok_or(format!("--size: expected WxH, got {v}"))?;
-                let dim = |s: &str, what: &str| {
-                    s.parse::<u32>()
-                        .ok()
-                        .filter(|&n| n > 0)
-                        .ok_or(format!("--size: bad {what} {s}"))
-                };
-                args.size = (dim(w, "width")?, dim(h, "height")?);
-            }
-            "--window" => args.window = true,
-            "--frames" => {
-                let v = value()?;
-                args.frames = Some(
-                    v.parse()
-                        .ok()
-                        .filter(|&n: &u64| n > 0)
-                        .ok_or(format!("--frames: expected a whole number above 0, got {v}"))?,
-                )
-            }
-            "-h" | "--help" => {
-                println!("{USAGE}");
-                std::process::exit(0);
-            }
-            other => return Err(format!("unknown option {other} (usage: {USAGE})")),
-        }
-    }
-    Ok(args)
-}
-
 /// Headless: a device from water-core's `GpuContext`, one frame to a PNG.
-fn headless(args: &Args) -> Result<(), String> {
+fn headless(args: &common::Args) -> Result<(), String> {
     let ctx = water_core::GpuContext::new(&water_core::HeadlessOptions::default()).map_err(|e| e.to_string())?;
     let (device, queue) = (&ctx.device, &ctx.queue);
     let started = std::time::Instant::now();
@@ -212,172 +151,67 @@ fn headless(args: &Args) -> Result<(), String> {
     Ok(())
 }
 
-/// The same graph in a winit window, every frame, time advancing.
-mod window {
-    use super::*;
-    use std::sync::Arc;
-    use winit::application::ApplicationHandler;
-    use winit::event::WindowEvent;
-    use winit::event_loop::{ActiveEventLoop, EventLoop};
-    use winit::window::{Window, WindowId};
+/// The same graph in a winit window, every frame, time advancing (the
+/// window itself: `common`).
+struct Windowed {
+    renderer: WaterRenderer,
+    engine: Engine,
+    last_report: Option<FrameReport>,
+}
 
-    struct Gpu {
-        window: Arc<Window>,
-        surface: wgpu::Surface<'static>,
-        device: wgpu::Device,
-        queue: wgpu::Queue,
-        config: wgpu::SurfaceConfiguration,
-        renderer: WaterRenderer,
-        engine: Engine,
-    }
+impl common::WindowApp for Windowed {
+    const TITLE: &'static str = "water-core: own views";
 
-    struct App {
-        size: (u32, u32),
-        gpu: Option<Gpu>,
-        start: std::time::Instant,
-        error: Option<String>,
-        frames_left: Option<u64>,
-        last_report: Option<FrameReport>,
-    }
-
-    impl App {
-        fn init(&mut self, event_loop: &ActiveEventLoop) -> Result<Gpu, String> {
-            let attributes = Window::default_attributes()
-                .with_title("water-core: own views")
-                .with_inner_size(winit::dpi::PhysicalSize::new(self.size.0, self.size.1));
-            let window = Arc::new(event_loop.create_window(attributes).map_err(|e| e.to_string())?);
-            let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(
-                event_loop.owned_display_handle(),
-            )));
-            let surface = instance.create_surface(window.clone()).map_err(|e| e.to_string())?;
-            // WGPU_ADAPTER_NAME picks the adapter where set.
-            let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
-                &instance,
-                Some(&surface),
-            ))
-            .map_err(|e| format!("no GPU adapter for the window: {e}"))?;
-            let (device, queue) =
-                pollster::block_on(adapter.request_device(&Default::default())).map_err(|e| e.to_string())?;
-            let size = window.inner_size();
-            let config = surface
-                .get_default_config(&adapter, size.width.max(1), size.height.max(1))
-                .ok_or("the surface does not fit this adapter")?;
-            surface.configure(&device, &config);
-            let size = (config.width, config.height);
-            let renderer = WaterRenderer::new(&device, &queue, &descriptor(size)).map_err(|e| e.to_string())?;
-            // The tonemap writes the surface's own format (encoding sRGB
-            // itself where that format is not `*Srgb`).
-            let engine = Engine::new(&device, config.format, size);
-            window.request_redraw();
-            Ok(Gpu {
-                window,
-                surface,
-                device,
-                queue,
-                config,
-                renderer,
-                engine,
-            })
-        }
-    }
-
-    impl ApplicationHandler for App {
-        fn resumed(&mut self, event_loop: &ActiveEventLoop) {
-            if self.gpu.is_none() {
-                match self.init(event_loop) {
-                    Ok(gpu) => self.gpu = Some(gpu),
-                    Err(e) => {
-                        self.error = Some(e);
-                        event_loop.exit();
-                    }
-                }
-            }
-        }
-
-        fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
-            let Some(gpu) = &mut self.gpu else { return };
-            match event {
-                WindowEvent::CloseRequested => event_loop.exit(),
-                WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
-                    gpu.config.width = size.width;
-                    gpu.config.height = size.height;
-                    gpu.surface.configure(&gpu.device, &gpu.config);
-                    if let Err(e) = gpu.renderer.resize(&gpu.device, (size.width, size.height)) {
-                        self.error = Some(e.to_string());
-                        event_loop.exit();
-                    }
-                    gpu.engine.resize(&gpu.device, (size.width, size.height));
-                }
-                WindowEvent::RedrawRequested => {
-                    let texture = match gpu.surface.get_current_texture() {
-                        wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
-                        _ => {
-                            gpu.surface.configure(&gpu.device, &gpu.config);
-                            gpu.window.request_redraw();
-                            return;
-                        }
-                    };
-                    let view = texture.texture.create_view(&Default::default());
-                    let t = self.start.elapsed().as_secs_f32();
-                    match draw_frame(&gpu.device, &gpu.queue, &mut gpu.renderer, &mut gpu.engine, t, &view) {
-                        Ok(report) => self.last_report = Some(report),
-                        Err(e) => {
-                            self.error = Some(e.to_string());
-                            event_loop.exit();
-                        }
-                    }
-                    gpu.queue.present(texture);
-                    if let Some(n) = &mut self.frames_left {
-                        *n = n.saturating_sub(1);
-                        if *n == 0 {
-                            println!(
-                                "own_views: drew the requested frames in a {}x{} window ({:?} surface; clip mode {}; {})",
-                                gpu.config.width,
-                                gpu.config.height,
-                                gpu.config.format,
-                                gpu.renderer.active_clip_mode().name(),
-                                self.last_report.as_ref().map_or_else(String::new, describe),
-                            );
-                            event_loop.exit();
-                        }
-                    }
-                    gpu.window.request_redraw();
-                }
-                _ => {}
-            }
-        }
-    }
-
-    pub fn run(size: (u32, u32), frames: Option<u64>) -> Result<(), String> {
-        let event_loop = EventLoop::new().map_err(|e| e.to_string())?;
-        let mut app = App {
-            size,
-            gpu: None,
-            start: std::time::Instant::now(),
-            error: None,
-            frames_left: frames,
+    fn new(device: &wgpu::Device, queue: &wgpu::Queue, config: &wgpu::SurfaceConfiguration) -> Result<Self, String> {
+        let size = (config.width, config.height);
+        let renderer = WaterRenderer::new(device, queue, &descriptor(size)).map_err(|e| e.to_string())?;
+        // The tonemap writes the surface's own format (encoding sRGB
+        // itself where that format is not `*Srgb`).
+        let engine = Engine::new(device, config.format, size);
+        Ok(Windowed {
+            renderer,
+            engine,
             last_report: None,
-        };
-        event_loop.run_app(&mut app).map_err(|e| e.to_string())?;
-        app.error.map_or(Ok(()), Err)
+        })
+    }
+
+    fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), String> {
+        self.engine.resize(device, size);
+        self.renderer.resize(device, size).map_err(|e| e.to_string())
+    }
+
+    fn frame(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        target: &wgpu::TextureView,
+        time_seconds: f32,
+    ) -> Result<(), String> {
+        let report = draw_frame(
+            device,
+            queue,
+            &mut self.renderer,
+            &mut self.engine,
+            time_seconds,
+            target,
+        )
+        .map_err(|e| e.to_string())?;
+        self.last_report = Some(report);
+        Ok(())
+    }
+
+    fn report(&self, config: &wgpu::SurfaceConfiguration) -> String {
+        format!(
+            "own_views: drew the requested frames in a {}x{} window ({:?} surface; clip mode {}; {})",
+            config.width,
+            config.height,
+            config.format,
+            self.renderer.active_clip_mode().name(),
+            self.last_report.as_ref().map_or_else(String::new, describe),
+        )
     }
 }
 
 fn main() {
-    let args = match parse_args() {
-        Ok(args) => args,
-        Err(e) => {
-            eprintln!("own_views: {e}");
-            std::process::exit(2);
-        }
-    };
-    let result = if args.window {
-        window::run(args.size, args.frames)
-    } else {
-        headless(&args)
-    };
-    if let Err(e) = result {
-        eprintln!("own_views: error: {e}");
-        std::process::exit(1);
-    }
+    common::main::<Windowed>("own_views", "own-views.png", headless);
 }
