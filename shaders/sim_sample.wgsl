@@ -5,8 +5,8 @@
 // height is 0.
 //
 // Binding 0 is the simulated surface (sim_surface.wgsl makes it once a frame
-// after the steps): per cell x height (m), yz slope (dh/dx, dh/dz) at the
-// cell's centre, w the height's Laplacian (1/m).
+// after the steps, in half floats): per cell x height (m), yz slope (dh/dx,
+// dh/dz) at the cell's centre, w the height's Laplacian (1/m).
 
 struct WaterSim {
     // xy: min corner (x, z) of the simulated rectangle, zw: max corner.
@@ -22,6 +22,8 @@ struct WaterSim {
 
 @group(2) @binding(0) var water_sim_surface: texture_2d<f32>;
 @group(2) @binding(1) var<uniform> water_sim: WaterSim;
+// Bilinear, clamped to the edge.
+@group(2) @binding(2) var water_sim_sampler: sampler;
 
 // Fades to 0 over the last 8 cells of the simulated rectangle (no seam at
 // its edge), and is 0 outside it.
@@ -31,23 +33,15 @@ fn water_sim_fade(xz: vec2<f32>) -> f32 {
     return select(0.0, smoothstep(0.0, 1.0, clamp(min(edge.x, edge.y), 0.0, 1.0)), inside);
 }
 
-// The surface at a point: the four cells around it blended bilinearly
-// (height, slope, curvature), faded at the rectangle's edge. The slope is
-// each cell's central difference blended, so it is continuous across cell
-// borders (the bilinear height's own derivative jumps there, which showed as
-// bands of light and dark one cell wide on near water).
+// The surface at a point: the four cells around it blended bilinearly by
+// one filtered lookup (height, slope, curvature; half floats), faded at the
+// rectangle's edge. The slope is each cell's central difference blended, so
+// it is continuous across cell borders (the bilinear height's own
+// derivative jumps there, which showed as bands of light and dark one cell
+// wide on near water).
 fn water_sim_surface_at(xz: vec2<f32>) -> vec4<f32> {
-    let n = i32(water_sim.grid.x);
-    let t = (xz - water_sim.rect.xy) / water_sim.grid.yz - 0.5;
-    let base = vec2<i32>(floor(t));
-    let f = t - floor(t);
-    let lo = clamp(base, vec2<i32>(0), vec2<i32>(n - 1));
-    let hi = clamp(base + 1, vec2<i32>(0), vec2<i32>(n - 1));
-    let s00 = textureLoad(water_sim_surface, lo, 0);
-    let s10 = textureLoad(water_sim_surface, vec2<i32>(hi.x, lo.y), 0);
-    let s01 = textureLoad(water_sim_surface, vec2<i32>(lo.x, hi.y), 0);
-    let s11 = textureLoad(water_sim_surface, hi, 0);
-    return mix(mix(s00, s10, f.x), mix(s01, s11, f.x), f.y) * water_sim_fade(xz);
+    let uv = (xz - water_sim.rect.xy) / (water_sim.rect.zw - water_sim.rect.xy);
+    return textureSampleLevel(water_sim_surface, water_sim_sampler, uv, 0.0) * water_sim_fade(xz);
 }
 
 // Height (m) at a point. (What the vertex stage displaces by.)

@@ -7,7 +7,7 @@
 // state texels for the slope alone (sim_sample.wgsl).
 
 @group(0) @binding(1) var state_in: texture_2d<f32>;
-@group(0) @binding(2) var surface_out: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(2) var surface_out: texture_storage_2d<rgba16float, write>;
 
 fn height_at(p: vec2<i32>, n: i32) -> f32 {
     return textureLoad(state_in, clamp(p, vec2<i32>(0), vec2<i32>(n - 1)), 0).x;

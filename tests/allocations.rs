@@ -89,7 +89,7 @@ impl Floor {
                 water_core::internals::sampler_entry(2, true),
             ],
         });
-        // Like the simulation's: a float texture and a uniform.
+        // Like the simulation's: a filterable float texture, a uniform and a sampler.
         let sim_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: None,
             entries: &[
@@ -97,13 +97,17 @@ impl Floor {
                     binding: 0,
                     visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                     ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
                         view_dimension: wgpu::TextureViewDimension::D2,
                         multisampled: false,
                     },
                     count: None,
                 },
                 water_core::internals::uniform_entry(1, std::mem::size_of::<water_core::internals::GpuSim>()),
+                wgpu::BindGroupLayoutEntry {
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ..water_core::internals::sampler_entry(2, true)
+                },
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -232,7 +236,7 @@ impl Floor {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
+                format: wgpu::TextureFormat::Rgba16Float,
                 usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
                 view_formats: &[],
             })
@@ -252,6 +256,10 @@ impl Floor {
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: sim_uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&device.create_sampler(&Default::default())),
                 },
             ],
         });
@@ -384,7 +392,11 @@ fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
     let scene = water_core::builtin_scene();
     let camera = scene.default_camera(55.0);
     let mut r = HeadlessRenderer::new(&ctx, &scene, 320, 180).unwrap();
-    let floor = Floor::new(&ctx);
+    // (Checked: a floor whose pipelines failed validation would record
+    // almost nothing and pass for a low floor.)
+    let floor = ctx
+        .checked(|| Ok(Floor::new(&ctx)))
+        .expect("the floor's pipelines and bind groups are valid");
     for timed in [false, true] {
         r.renderer.set_tuning(RenderTuning {
             gpu_timestamps: timed,

@@ -35,7 +35,7 @@
 
 use crate::gpu::formats::{DepthConvention, depth_only_view};
 use crate::gpu::gpu_types::GpuSim;
-use crate::gpu::gpu_util::{buffer_binding, uniform_entry};
+use crate::gpu::gpu_util::{buffer_binding, sampler_entry, texture_entry, uniform_entry};
 use crate::shaders;
 use crate::technique::bounds::Aabb;
 use crate::technique::params::{SimArea, WaterParams};
@@ -301,7 +301,7 @@ impl Grid {
             texture("water::sim state b", wgpu::TextureFormat::Rgba32Float, state_usage),
         ];
         let speed = texture("water::sim speed", wgpu::TextureFormat::Rgba32Float, state_usage);
-        let surface = texture("water::sim surface", wgpu::TextureFormat::Rgba32Float, state_usage);
+        let surface = texture("water::sim surface", SURFACE_FORMAT, state_usage);
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let ground_depth = texture("water::sim ground depth", formats.depth, attachment);
@@ -339,13 +339,17 @@ struct Kernels {
     range_layout: wgpu::BindGroupLayout,
 }
 
-fn storage_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+/// The surface the drawing shaders read: half floats, so that one filtered
+/// lookup blends its four cells (32-bit floats cannot be filtered everywhere).
+const SURFACE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+fn storage_texture_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::StorageTexture {
             access: wgpu::StorageTextureAccess::WriteOnly,
-            format: wgpu::TextureFormat::Rgba32Float,
+            format,
             view_dimension: wgpu::TextureViewDimension::D2,
         },
         count: None,
@@ -398,7 +402,7 @@ impl Kernels {
             &[
                 compute_uniform_entry(),
                 float_texture_entry(1, wgpu::ShaderStages::COMPUTE),
-                storage_texture_entry(2),
+                storage_texture_entry(2, wgpu::TextureFormat::Rgba32Float),
                 float_texture_entry(3, wgpu::ShaderStages::COMPUTE),
                 storage_entry(4, false, false),
             ],
@@ -417,7 +421,7 @@ impl Kernels {
             &[
                 compute_uniform_entry(),
                 float_texture_entry(1, wgpu::ShaderStages::COMPUTE),
-                storage_texture_entry(2),
+                storage_texture_entry(2, SURFACE_FORMAT),
             ],
         );
         let ground_layout = layout(
@@ -434,7 +438,7 @@ impl Kernels {
                     },
                     count: None,
                 },
-                storage_texture_entry(2),
+                storage_texture_entry(2, wgpu::TextureFormat::Rgba32Float),
             ],
         );
         let pipeline = |label: &str, source: &str, entry: &str, layouts: &[&wgpu::BindGroupLayout]| {
@@ -497,6 +501,8 @@ pub struct WaterSimulation {
     convention: DepthConvention,
     /// The render bind group: the surface (or a 1x1 zero before the grid).
     render_layout: wgpu::BindGroupLayout,
+    /// Bilinear, clamped: one lookup blends the surface's four cells.
+    surface_sampler: wgpu::Sampler,
     render_group: wgpu::BindGroup,
     step_groups: Option<[wgpu::BindGroup; 2]>,
     /// `[i]` makes the surface from `state[i]`.
@@ -536,7 +542,7 @@ fn dummy_state(device: &wgpu::Device) -> wgpu::TextureView {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba32Float,
+            format: SURFACE_FORMAT,
             usage: wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         })
@@ -555,9 +561,22 @@ impl WaterSimulation {
         let render_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("water::simulation layout"),
             entries: &[
-                float_texture_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                wgpu::BindGroupLayoutEntry {
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ..texture_entry(0)
+                },
                 uniform_entry(1, std::mem::size_of::<GpuSim>()),
+                wgpu::BindGroupLayoutEntry {
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ..sampler_entry(2, true)
+                },
             ],
+        });
+        let surface_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("water::sim surface sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
         });
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("water::sim uniform"),
@@ -566,7 +585,7 @@ impl WaterSimulation {
             mapped_at_creation: false,
         });
         let dummy = dummy_state(device);
-        let render_group = render_group(device, &render_layout, &dummy, &uniform);
+        let render_group = render_group(device, &render_layout, &dummy, &uniform, &surface_sampler);
         let buffer = |label, size, usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -589,6 +608,7 @@ impl WaterSimulation {
             ranges: buffer("water::sim step ranges", STEP_SLOT * CHUNK as u64, storage),
             render_layout,
             render_group,
+            surface_sampler,
             step_groups: None,
             surface_groups: None,
             push_group: None,
@@ -839,7 +859,13 @@ impl WaterSimulation {
             layout: &k.ground_layout,
             entries: &entries(vec![uniform(), tex(&g.ground_depth_sample), tex(&g.speed_view)]),
         }));
-        self.render_group = render_group(device, &self.render_layout, &g.surface_view, &self.uniform);
+        self.render_group = render_group(
+            device,
+            &self.render_layout,
+            &g.surface_view,
+            &self.uniform,
+            &self.surface_sampler,
+        );
     }
 
     /// The top-down orthographic view the ground is read with (no clipping,
@@ -1131,6 +1157,7 @@ fn render_group(
     layout: &wgpu::BindGroupLayout,
     state: &wgpu::TextureView,
     uniform: &wgpu::Buffer,
+    sampler: &wgpu::Sampler,
 ) -> wgpu::BindGroup {
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("water::simulation"),
@@ -1143,6 +1170,10 @@ fn render_group(
             wgpu::BindGroupEntry {
                 binding: 1,
                 resource: buffer_binding(uniform, 0, std::mem::size_of::<GpuSim>()),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::Sampler(sampler),
             },
         ],
     })
