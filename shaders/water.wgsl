@@ -31,6 +31,15 @@ override REJECTION: bool = true;
 // surface and its slopes tilt the normal and the distortion (off: the
 // surface is exactly the unsimulated one).
 override SIMULATION: bool = false;
+// The surface is displaced (waves, or the simulation): drawn as the grid
+// projected from the screen, cut to the extent per pixel (off: one quad
+// over the extent).
+override GRID: bool = false;
+// Gerstner waves (wave_amplitude > 0): their normal is shaded per pixel.
+override GERSTNER: bool = false;
+// Open water fading into the sky at its far end (off: the sky is never
+// looked up, as over a bounded lake).
+override HORIZON_FADE: bool = true;
 
 // How much the simulated slope shifts the reflection and refraction lookups.
 const SIM_DISTORTION: f32 = 0.12;
@@ -54,7 +63,8 @@ struct Water {
     absorption: vec4<f32>,
     // rgb: deep colour, w: underwater fog per metre.
     deep_color: vec4<f32>,
-    // x: amplitude (m), y: wavelength (m), z: steepness, w: grid cells per side.
+    // x: amplitude (m), y: wavelength (m), z: steepness, w: how far (m) from
+    // the eye the grid's rows above the horizon are laid (past the extent).
     waves: vec4<f32>,
     // x: normal map strength.
     shading: vec4<f32>,
@@ -62,14 +72,18 @@ struct Water {
     // they turn those passes' depth into view depth under any projection.
     refraction_depth_row: vec4<f32>,
     reflection_depth_row: vec4<f32>,
+    // The displaced surface's grid on screen: x, y its cells across and down,
+    // z, w the half-width and half-height in NDC it spans (a little past
+    // the screen's edges, so that displaced vertices leave no gap there).
+    grid: vec4<f32>,
 };
 
 @group(1) @binding(0) var<uniform> water: Water;
 @group(1) @binding(1) var reflection_texture: texture_2d<f32>;
 @group(1) @binding(2) var refraction_texture: texture_2d<f32>;
 @group(1) @binding(3) var screen_sampler: sampler;
-@group(1) @binding(4) var dudv_map: texture_2d<f32>;
-@group(1) @binding(5) var normal_map: texture_2d<f32>;
+// RG: the DU/DV map; BA: the normal map's x and z (its up is rebuilt).
+@group(1) @binding(4) var ripple_map: texture_2d<f32>;
 @group(1) @binding(6) var map_sampler: sampler;
 // Bindings 7 and 8, `refraction_depth` and `reflection_depth` (of type
 // `WaterDepthTexture`), and `depth_texels` come from water_depth_gather.wgsl
@@ -82,7 +96,9 @@ struct WaterOut {
     @builtin(position) position: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) clip: vec4<f32>,
-    @location(2) wave_normal: vec3<f32>,
+    // The undisplaced point (x, z) of the plane: the grid is cut to the
+    // extent by it, and the waves' normal is taken there per pixel.
+    @location(2) plane: vec2<f32>,
 };
 
 // (direction x, direction z, wavelength factor, amplitude factor); twin of
@@ -121,40 +137,58 @@ fn gerstner(xz: vec2<f32>, t: f32) -> Displaced {
     return Displaced(p, normalize(n));
 }
 
-// Where grid coordinate `u` (0..1) falls between `lo` and `hi` along one
-// axis: cells grow with the distance from the eye's coordinate `eye` (held
-// inside), `(distance + d0)` apart, so with `d0` the eye's height above the
-// water they look about the same size on screen near and far (no crowd of
-// tiny far triangles). The ends are exact, so the grid covers the extent.
-fn grid_axis(u: f32, lo: f32, hi: f32, eye: f32, d0: f32) -> f32 {
-    let c = clamp(eye, lo, hi);
-    let a = log((c - lo + d0) / d0);
-    let b = log((hi - c + d0) / d0);
-    let s = u * (a + b);
-    let left = c - d0 * (exp(a - s) - 1.0);
-    let right = c + d0 * (exp(s - a) - 1.0);
-    let x = clamp(select(right, left, s < a), lo, hi);
-    return select(select(x, hi, u >= 1.0), lo, u <= 0.0);
+// Where the eye ray through `ndc` meets the water plane, in (x, z): the
+// projected grid (Johanson, "Real-time water rendering", 2004). Rays that
+// miss the plane (above the horizon), and hits farther away, end `waves.w`
+// metres from the eye along their own direction, past the extent, so the
+// grid reaches the extent's far edge and its rows above the horizon fold
+// there. (Not held inside the extent: a clamped vertex off screen could
+// land on screen and leave a gap; the fragment stage cuts to the extent.)
+fn grid_point(ndc: vec2<f32>) -> vec2<f32> {
+    // The line through the near plane and the middle of the depth range
+    // (finite under forward, reversed and infinite projections alike); it
+    // meets the plane in view where it does so ahead of the eye (a point of
+    // the near plane far off screen may already lie under the water).
+    let near_z = select(0.0, 1.0, water_view.flags.y > 0.5);
+    let a = water_view.world_from_clip * vec4<f32>(ndc, near_z, 1.0);
+    let b = water_view.world_from_clip * vec4<f32>(ndc, 0.5, 1.0);
+    let origin = a.xyz / a.w;
+    let dir = b.xyz / b.w - origin;
+    let t = (water.surface.x - origin.y) / dir.y;
+    let t_eye = dot(water_view.eye_time.xyz - origin, dir) / dot(dir, dir);
+    let hit = (abs(dir.y) > 1e-12) & (t > t_eye);
+    let eye = water_view.eye_time.xz;
+    let across = dir.xz / max(length(dir.xz), 1e-12);
+    let xz = select(eye + across * water.waves.w, origin.xz + dir.xz * t, hit);
+    let reach = length(xz - eye);
+    return select(xz, eye + (xz - eye) * (water.waves.w / reach), reach > water.waves.w);
 }
 
-// A grid of cells x cells quads spanning the water extent (one quad when
-// flat), finer near the eye and coarser away from it.
+// The surface: the extent's four corners (the flat quad), or with GRID the
+// corners of a grid of cells of a set size on screen, projected onto the
+// plane, both displaced by the waves and the simulation.
 @vertex
 fn vs_water(@builtin(vertex_index) vertex_index: u32) -> WaterOut {
-    // Indexed: vertex j * (cells + 1) + i is grid corner (i, j).
-    let cells = u32(water.waves.w);
-    let row = cells + 1u;
-    let c = vec2<f32>(f32(vertex_index % row), f32(vertex_index / row)) / f32(cells);
     let e = water.extent;
-    let eye = water_view.eye_time.xyz;
-    let d0 = max(abs(eye.y - water.surface.x), 1.0);
-    let xz = vec2<f32>(grid_axis(c.x, e.x, e.z, eye.x, d0), grid_axis(c.y, e.y, e.w, eye.z, d0));
+    var xz = vec2<f32>(select(e.x, e.z, (vertex_index & 1u) != 0u), select(e.y, e.w, (vertex_index & 2u) != 0u));
+    if (GRID) {
+        let cols = u32(water.grid.x);
+        let cell = vec2<f32>(f32(vertex_index % (cols + 1u)), f32(vertex_index / (cols + 1u))) / water.grid.xy;
+        // The waves move points sideways too (Gerstner): start from the point
+        // that they move onto the ray's hit (two fixed-point steps), so the
+        // grid stays as laid on screen, with no gap at its edges.
+        let hit = grid_point((cell * 2.0 - 1.0) * water.grid.zw);
+        xz = hit;
+        for (var i = 0; i < 2; i++) {
+            xz = hit - (gerstner(xz, water_view.eye_time.w).position.xz - xz);
+        }
+    }
     var d = gerstner(xz, water_view.eye_time.w);
     if (SIMULATION) {
         d.position.y += water_sim_height(d.position.xz);
     }
     let clip = water_view.clip_from_world * vec4<f32>(d.position, 1.0);
-    return WaterOut(clip, d.position, clip, d.normal);
+    return WaterOut(clip, d.position, clip, xz);
 }
 
 struct Ripples {
@@ -164,9 +198,12 @@ struct Ripples {
     normal: vec3<f32>,
 };
 
-fn map_normal(uv: vec2<f32>) -> vec3<f32> {
-    let m = textureSample(normal_map, map_sampler, uv).rgb * 2.0 - 1.0;
-    return vec3<f32>(m.r, m.b, m.g);
+// The normal map's x and z at `uv`, and its up component rebuilt from them
+// (tangent-space normals are unit length), as the map stored it (0.5..1).
+fn map_normal(m: vec2<f32>) -> vec3<f32> {
+    let xz = m * 2.0 - 1.0;
+    let up = sqrt(max(1.0 - dot(xz, xz), 0.0));
+    return vec3<f32>(xz.x, up * 0.5 + 0.5, xz.y);
 }
 
 fn ripples(world: vec3<f32>, wave_normal: vec3<f32>) -> Ripples {
@@ -174,18 +211,19 @@ fn ripples(world: vec3<f32>, wave_normal: vec3<f32>) -> Ripples {
     let tiling = water.surface.w;
     let tc = world.xz * tiling;
     // Sample the DU/DV map twice, the second lookup displaced by the first
-    // (so the pattern does not just slide).
-    let first = textureSample(dudv_map, map_sampler, vec2<f32>(tc.x + t, tc.y)).rg * 0.1;
+    // (so the pattern does not just slide); the second reads the normal too.
+    let first = textureSample(ripple_map, map_sampler, vec2<f32>(tc.x + t, tc.y)).rg * 0.1;
     let distorted = tc + vec2<f32>(first.x, first.y + t);
-    let dv = (textureSample(dudv_map, map_sampler, distorted).rg * 2.0 - 1.0) * water.surface.y;
-    let nm = textureSample(normal_map, map_sampler, distorted).rgb;
-    var n = normalize(vec3<f32>(nm.r * 2.0 - 1.0, nm.b * water.optics.w, nm.g * 2.0 - 1.0));
+    let both = textureSample(ripple_map, map_sampler, distorted);
+    let dv = (both.rg * 2.0 - 1.0) * water.surface.y;
+    let nm = map_normal(both.ba);
+    var n = normalize(vec3<f32>(nm.x, nm.y * water.optics.w, nm.z));
     // Two detail layers of the normal map scrolled in different directions.
     if (DETAIL_NORMALS) {
         let strength = water.shading.x;
-        let a = map_normal(tc * 2.3 + vec2<f32>(t * 1.7, -t * 0.9));
-        let b = map_normal(tc * 3.7 + vec2<f32>(-t * 1.1, t * 1.9));
-        n += vec3<f32>(a.x + b.x, 0.0, a.z + b.z) * strength;
+        let a = textureSample(ripple_map, map_sampler, tc * 2.3 + vec2<f32>(t * 1.7, -t * 0.9)).ba * 2.0 - 1.0;
+        let b = textureSample(ripple_map, map_sampler, tc * 3.7 + vec2<f32>(-t * 1.1, t * 1.9)).ba * 2.0 - 1.0;
+        n += vec3<f32>(a.x + b.x, 0.0, a.y + b.y) * strength;
     }
     // Tilt by the waves' normal.
     n = normalize(n + (wave_normal - vec3<f32>(0.0, 1.0, 0.0)) * 2.0 * water.optics.w);
@@ -245,12 +283,22 @@ fn nearest_depth(tex: WaterDepthTexture, row: vec4<f32>, uv: vec2<f32>) -> f32 {
 
 @fragment
 fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
+    if (GRID) {
+        if (any(in.plane < water.extent.xy) | any(in.plane > water.extent.zw)) {
+            discard;
+        }
+    }
     let uv = projective_uv(in.clip);
     let below = UNDERWATER;
     // The simulated surface: its slope tilts the wave normal (per pixel, so
     // ripples stay sharp on a coarse grid) and shifts the lookups.
     var sim = vec3<f32>(0.0);
-    var wave_normal = in.wave_normal;
+    // The waves' normal per pixel (the grid's cells are far larger than
+    // the shortest wave on screen).
+    var wave_normal = vec3<f32>(0.0, 1.0, 0.0);
+    if (GERSTNER) {
+        wave_normal = gerstner(in.plane, water_view.eye_time.w).normal;
+    }
     if (SIMULATION) {
         sim = water_sim_sample(in.world.xz);
         wave_normal = normalize(wave_normal + vec3<f32>(-sim.y, 0.0, -sim.z));
@@ -302,7 +350,10 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     // The offscreen targets have one mip level: no derivatives needed.
     let reflection = textureSampleLevel(reflection_texture, screen_sampler, uv_reflection, 0.0).rgb;
     var refraction = textureSampleLevel(refraction_texture, screen_sampler, uv_refraction, 0.0).rgb;
-    let undisturbed = textureSampleLevel(refraction_texture, screen_sampler, uv, 0.0).rgb;
+    // What the soft shore fades into. The distortion is damped to nothing
+    // there (`offset` scales with `shallow`), so the distorted lookup is the
+    // undistorted one where this counts: no third lookup.
+    let undisturbed = refraction;
 
     // Beer-Lambert: light from the bed is absorbed per channel, the deep
     // colour scattered in.
@@ -334,8 +385,10 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     // Open water to the horizon: its far end fades into the sky behind it
     // (no hard edge where the surface ends).
     let fade_end = max(water.mode.z, water.mode.y + 1e-3);
-    let horizon = smoothstep(water.mode.y, fade_end, eye_distance) * step(water.mode.y, water.mode.z - 1e-6);
-    from_above = mix(from_above, sky_color(-v), horizon);
+    if (HORIZON_FADE) {
+        let horizon = smoothstep(water.mode.y, fade_end, eye_distance) * step(water.mode.y, water.mode.z - 1e-6);
+        from_above = mix(from_above, sky_color(-v), horizon);
+    }
     var color = select(from_above, from_below, below);
 
     // Debug views (0 final, 1 Fresnel, 2 depth, 3 normals, 4 height).

@@ -89,7 +89,7 @@ pub use mesh::mesh_scene::{MeshScene, MeshTuning};
 pub use mesh::scene::{Chunk, Material, Scene, WrapMode};
 pub use mesh::terrain::{TerrainOptions, builtin_scene, terrain_scene};
 pub use readback::{create_target, read_texture_floats};
-pub use renderer::{OffscreenTarget, RenderTuning, WAVE_GRID_CELLS, WaterRenderer, WaterRendererDescriptor};
+pub use renderer::{OffscreenTarget, RenderTuning, WaterRenderer, WaterRendererDescriptor};
 pub use simulation::{Disturbance, WaterSimulation};
 pub use technique::blit::Blitter;
 pub use technique::bounds::Aabb;
@@ -102,6 +102,7 @@ pub use technique::stats::{FrameStats, PassStats};
 pub use technique::view::{
     ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, SceneInfo, ScenePass, TargetKey,
 };
+pub use technique::water_pass::WAVE_GRID_COLUMNS;
 
 /// What the crate's own tests, benchmarks and fuzz targets reach into: the
 /// GPU twins of the WGSL structs, pipeline helpers, limits. Not an API.

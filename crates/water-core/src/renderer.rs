@@ -27,7 +27,7 @@ use crate::technique::stats::{FrameStats, PassStats};
 use crate::technique::targets::{DEPTH_FORMAT, MainFormats, OffscreenFormats, Targets};
 use crate::technique::view::{ClipMethod, FrameViews, PassView, SceneDrawer, ScenePass, ViewUniforms};
 use crate::technique::water_pass::{WaterPass, WaterVariant};
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 
 /// What a renderer draws into: the app's main pass (colour format, depth
 /// format and convention, sample count) and its size. The offscreen passes
@@ -177,10 +177,6 @@ impl Default for RenderTuning {
     }
 }
 
-/// Cells per side of the water grid when the surface is displaced (Gerstner
-/// waves, or the simulation moving); they grow with the distance from the eye.
-pub const WAVE_GRID_CELLS: u32 = 128;
-
 /// The colour the offscreen targets are cleared to before the scene draws.
 const REFLECTION_CLEAR: wgpu::Color = wgpu::Color {
     r: 0.5,
@@ -216,7 +212,8 @@ pub struct WaterRenderer {
     water_uniform: GpuWater,
     water: WaterPass,
     water_variant: WaterVariant,
-    water_grid_cells: u32,
+    /// The surface is displaced this frame (waves, or the simulation moving): drawn as the grid.
+    water_displaced: bool,
     sky: Sky,
     blitter: Blitter,
     blit_reflection: wgpu::BindGroup,
@@ -234,6 +231,16 @@ pub struct WaterRenderer {
     pushes: Vec<Disturbance>,
     /// Steps the last `prepare` simulated (for tests and the readout).
     sim_steps_last: u64,
+}
+
+/// How far from the eye (m) the water grid lays the rows that do not meet the
+/// plane: past the extent's farthest corner by 5%, so that the chords
+/// between those vertices (cells up to 18 degrees wide around the eye) still
+/// pass beyond it and the grid reaches the extent's edge everywhere.
+fn grid_reach(extent: [f32; 4], eye: Vec3) -> f32 {
+    let [x0, z0, x1, z1] = extent;
+    let far = |a: f32, lo: f32, hi: f32| (a - lo).abs().max((a - hi).abs());
+    Vec2::new(far(eye.x, x0, x1), far(eye.z, z0, z1)).length() * 1.05 + 1.0
 }
 
 impl WaterRenderer {
@@ -259,16 +266,7 @@ impl WaterRenderer {
             main,
         );
         let sim = WaterSimulation::new(device, offscreen, convention);
-        let water = WaterPass::new(
-            device,
-            queue,
-            &views.layout,
-            sim.layout(),
-            main,
-            convention,
-            &targets,
-            WAVE_GRID_CELLS,
-        );
+        let water = WaterPass::new(device, queue, &views.layout, sim.layout(), main, convention, &targets);
         let sky = Sky::new(device, &views.layout, main, offscreen, convention);
         // Debug views of the offscreen targets, drawn inside the main pass.
         let blitter = Blitter::for_target(device, main.color, Some(main.depth), convention, main.sample_count);
@@ -300,7 +298,7 @@ impl WaterRenderer {
             water_uniform: GpuWater::default(),
             water,
             water_variant: WaterVariant::default(),
-            water_grid_cells: 1,
+            water_displaced: false,
             sky,
             blitter,
             blit_reflection,
@@ -639,13 +637,6 @@ impl WaterRenderer {
         if let Some(timer) = &mut self.timer {
             timer.set_ran(Pass::Simulation, self.sim_steps_last > 0);
         }
-        // Flat water is one quad; waves, and a moving simulation, need a grid.
-        self.water_grid_cells = if p.wave_amplitude > 0.0 || moving {
-            WAVE_GRID_CELLS
-        } else {
-            1
-        };
-        self.water_uniform.waves[3] = self.water_grid_cells as f32;
         self.water.write(queue, &self.water_uniform);
         self.choose_water_shader(device, p, eye_below, moving);
         Ok(())
@@ -748,6 +739,7 @@ impl WaterRenderer {
             crate::technique::oblique::view_depth_row(&self.view_data.views[pass.index()].world_from_clip).to_array()
         };
         let (fade_start, fade_end) = self.area.fade;
+        let eye = self.view_data.views[ScenePass::Main.index()].eye;
         self.water_uniform = GpuWater {
             tint: Vec3::from(p.water_tint).extend(p.tint_strength).to_array(),
             surface: [p.water_height, p.distortion_strength, p.wave_speed, p.dudv_tiling],
@@ -766,11 +758,12 @@ impl WaterRenderer {
                 p.wave_amplitude,
                 p.wave_length,
                 p.wave_steepness,
-                self.water_grid_cells as f32,
+                grid_reach(self.area.extent, eye),
             ],
             shading: Vec4::new(p.normal_map_strength, 0.0, 0.0, 0.0).to_array(),
             refraction_depth_row: depth_row(ScenePass::Refraction),
             reflection_depth_row: depth_row(ScenePass::Reflection),
+            grid: self.water.grid().uniform(self.targets.output_size),
         };
     }
 
@@ -778,7 +771,13 @@ impl WaterRenderer {
     /// out of it, and makes it if it was not made before.
     fn choose_water_shader(&mut self, device: &wgpu::Device, p: &WaterParams, eye_below: bool, moving: bool) {
         let generic = !self.tuning.specialize_shaders;
+        // Flat water is one quad; waves, and a moving simulation, need the grid.
+        self.water_displaced = p.wave_amplitude > 0.0 || moving;
+        let (fade_start, fade_end) = self.area.fade;
         self.water_variant = WaterVariant {
+            grid: self.water_displaced,
+            waves: p.wave_amplitude > 0.0,
+            horizon_fade: fade_end > fade_start || generic,
             simulation: moving,
             underwater: eye_below,
             blinn: p.specular_model == SpecularModel::Blinn,
@@ -853,7 +852,11 @@ impl WaterRenderer {
         let Passes {
             offscreen, main, water, ..
         } = self.passes;
-        let cells = u64::from(self.water_grid_cells);
+        let triangles = if self.water_displaced {
+            u64::from(self.water.grid().triangles())
+        } else {
+            2
+        };
         FrameStats {
             reflection: with_sky(ScenePass::Reflection, true, offscreen),
             refraction: with_sky(ScenePass::Refraction, self.view_data.eye_below_water, offscreen),
@@ -865,7 +868,7 @@ impl WaterRenderer {
                     simulation: true,
                     scene_buffers: false,
                     draws: 1,
-                    triangles: 2 * cells * cells,
+                    triangles,
                 }
             } else {
                 PassStats::default()
@@ -984,7 +987,7 @@ impl WaterRenderer {
                 self.views.bind_group(ScenePass::Main),
                 self.sim.bind_group(),
                 self.water_variant,
-                self.water_grid_cells,
+                self.water_displaced,
             ),
             None => {}
         }

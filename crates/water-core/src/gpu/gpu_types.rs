@@ -101,7 +101,8 @@ pub struct GpuWater {
     pub absorption: [f32; 4],
     /// rgb: deep colour; w: underwater fog per metre.
     pub deep_color: [f32; 4],
-    /// x: amplitude (m), y: wavelength (m), z: steepness, w: grid cells per side.
+    /// x: amplitude (m), y: wavelength (m), z: steepness, w: how far (m)
+    /// from the eye the grid's rows above the horizon are laid.
     pub waves: [f32; 4],
     /// x: normal map strength, yzw: unused.
     pub shading: [f32; 4],
@@ -110,6 +111,9 @@ pub struct GpuWater {
     pub refraction_depth_row: [f32; 4],
     /// The same for the reflection pass.
     pub reflection_depth_row: [f32; 4],
+    /// The displaced surface's grid on screen: x, y cells across and down,
+    /// z, w the half-width and half-height it spans in NDC.
+    pub grid: [f32; 4],
 }
 
 /// Twin of `MeshShading` in `scene.wgsl`: the mesh scene's lighting beyond the view.

@@ -117,6 +117,31 @@ pub fn procedural_normal(size: u32, seed: u32) -> RgbaImage {
     })
 }
 
+/// The water's two maps in one texture, so that each lookup of the ripples
+/// reads both: RG the DU/DV map's RG, BA the normal map's x and z (RG);
+/// the shader rebuilds the normal's up component from them. The smaller map
+/// (by area) is resized to the larger's size.
+pub fn pack_ripple_map(dudv: &RgbaImage, normal: &RgbaImage) -> RgbaImage {
+    let area = |i: &RgbaImage| u64::from(i.width()) * u64::from(i.height());
+    let (w, h) = if area(normal) > area(dudv) {
+        normal.dimensions()
+    } else {
+        dudv.dimensions()
+    };
+    fn fit(i: &RgbaImage, (w, h): (u32, u32)) -> std::borrow::Cow<'_, RgbaImage> {
+        if i.dimensions() == (w, h) {
+            std::borrow::Cow::Borrowed(i)
+        } else {
+            std::borrow::Cow::Owned(image::imageops::resize(i, w, h, image::imageops::FilterType::Triangle))
+        }
+    }
+    let (d, n) = (fit(dudv, (w, h)), fit(normal, (w, h)));
+    RgbaImage::from_fn(w, h, |x, y| {
+        let (a, b) = (d.get_pixel(x, y), n.get_pixel(x, y));
+        image::Rgba([a[0], a[1], b[0], b[1]])
+    })
+}
+
 /// Box-filtered mip chain (level 0 first), for maps sampled with mipmaps.
 pub fn mip_chain(base: &RgbaImage) -> Vec<RgbaImage> {
     let mut levels = vec![base.clone()];
@@ -188,5 +213,24 @@ mod tests {
         assert!(e.starts_with("x.png: "), "{e}");
         let e = load_image(Path::new("/no/such/file.png")).unwrap_err().to_string();
         assert!(e.contains("/no/such/file.png"), "{e}");
+    }
+
+    #[test]
+    fn the_packed_map_holds_both_maps_and_rebuilds_the_normal() {
+        let (dudv, normal) = (procedural_dudv(32, 3), procedural_normal(32, 3));
+        let packed = pack_ripple_map(&dudv, &normal);
+        assert_eq!(packed.dimensions(), (32, 32));
+        for (x, y, p) in packed.enumerate_pixels() {
+            let (d, n) = (dudv.get_pixel(x, y), normal.get_pixel(x, y));
+            assert_eq!([p[0], p[1], p[2], p[3]], [d[0], d[1], n[0], n[1]]);
+            // The up component as the shader rebuilds it, within 8-bit rounding.
+            let c = |v: u8| f32::from(v) / 255.0 * 2.0 - 1.0;
+            let up = (1.0 - c(p[2]).powi(2) - c(p[3]).powi(2)).max(0.0).sqrt();
+            assert!((up - c(n[2])).abs() < 0.02, "{up} vs {}", c(n[2]));
+        }
+        // Maps of different sizes: the smaller follows the larger.
+        let wide = image::RgbaImage::from_pixel(64, 2, image::Rgba([128, 128, 255, 255]));
+        assert_eq!(pack_ripple_map(&dudv, &wide).dimensions(), (32, 32));
+        assert_eq!(pack_ripple_map(&wide, &procedural_normal(8, 1)).dimensions(), (64, 2));
     }
 }

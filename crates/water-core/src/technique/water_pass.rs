@@ -71,9 +71,16 @@ pub(crate) struct WaterVariant {
     pub depth_effects: bool,
     /// Foreground rejection of the distorted lookups.
     pub rejection: bool,
+    /// The surface is displaced: drawn as the projected grid, cut to the extent.
+    pub grid: bool,
+    /// Open water whose far end fades into the sky.
+    pub horizon_fade: bool,
+    /// Gerstner waves: their normal per pixel.
+    pub waves: bool,
 }
 
-const WATER_VARIANTS: usize = 128;
+#[cfg(test)]
+const WATER_VARIANTS: usize = 1024;
 
 impl WaterVariant {
     fn index(self) -> usize {
@@ -85,6 +92,9 @@ impl WaterVariant {
             self.depth_effects,
             self.rejection,
             self.simulation,
+            self.grid,
+            self.horizon_fade,
+            self.waves,
         ]
         .iter()
         .enumerate()
@@ -92,9 +102,12 @@ impl WaterVariant {
         .sum()
     }
 
-    fn constants(self) -> [(&'static str, f64); 7] {
+    fn constants(self) -> [(&'static str, f64); 10] {
         let f = |on: bool| f64::from(u8::from(on));
         [
+            ("GERSTNER", f(self.waves)),
+            ("GRID", f(self.grid)),
+            ("HORIZON_FADE", f(self.horizon_fade)),
             ("SIMULATION", f(self.simulation)),
             ("UNDERWATER", f(self.underwater)),
             ("BLINN", f(self.blinn)),
@@ -153,30 +166,110 @@ pub(crate) struct WaterPass {
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    pipelines: [Option<wgpu::RenderPipeline>; WATER_VARIANTS],
+    /// The variants made so far, by `WaterVariant::index` (a few a session).
+    pipelines: Vec<(usize, wgpu::RenderPipeline)>,
     uniform: wgpu::Buffer,
     samplers: Samplers,
-    dudv: wgpu::TextureView,
-    normal: wgpu::TextureView,
+    /// The maps as given, to pack again when one of them changes.
+    dudv_image: image::RgbaImage,
+    normal_image: image::RgbaImage,
+    /// Both packed into one texture (`maps::pack_ripple_map`).
+    ripple: wgpu::TextureView,
     bind_group: wgpu::BindGroup,
     /// The flat quad's 6 indices, then the grid's (shared vertices, so each
     /// is shaded once, not six times).
     indices: wgpu::Buffer,
-    grid_cells: u32,
+    grid: ScreenGrid,
 }
 
-/// Indices of a `cells` x `cells` grid of quads whose vertex `j * (cells + 1) + i`
-/// is corner `(i, j)`, each quad split along the same diagonal as the flat quad.
-pub(crate) fn grid_indices(cells: u32) -> Vec<u32> {
-    let row = cells + 1;
-    let mut out = Vec::with_capacity(6 * (cells * cells) as usize);
-    for j in 0..cells {
-        for i in 0..cells {
-            let (a, b, c, d) = (j * row + i, j * row + i + 1, (j + 1) * row + i, (j + 1) * row + i + 1);
+/// The displaced surface's grid: square cells on screen,
+/// [`WAVE_GRID_COLUMNS`] across the target, and a cell more past each edge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ScreenGrid {
+    pub cols: u32,
+    pub rows: u32,
+    /// Side of a cell in pixels.
+    pub cell: f32,
+}
+
+impl ScreenGrid {
+    pub fn for_size((w, h): (u32, u32)) -> Self {
+        let cell = w.max(1) as f32 / WAVE_GRID_COLUMNS as f32;
+        Self {
+            cols: WAVE_GRID_COLUMNS + 2,
+            rows: (h.max(1) as f32 / cell).ceil() as u32 + 2,
+            cell,
+        }
+    }
+
+    /// `GpuWater::grid` for a target of `size`: the cells, and the half-spans
+    /// in NDC that make each cell `self.cell` pixels wide and high.
+    pub fn uniform(self, (w, h): (u32, u32)) -> [f32; 4] {
+        let span = |cells: u32, px: u32| cells as f32 * self.cell / px.max(1) as f32;
+        [
+            self.cols as f32,
+            self.rows as f32,
+            span(self.cols, w),
+            span(self.rows, h),
+        ]
+    }
+
+    pub fn triangles(self) -> u32 {
+        2 * self.cols * self.rows
+    }
+}
+
+/// Cells across the screen of the displaced surface's grid. The grid is
+/// projected from the screen onto the water plane (Johanson 2004), so its
+/// square cells keep their size on screen near and far: 53 pixels at
+/// 1280x720. (Smaller cells cost more than their triangles on a GPU that
+/// shades 2x2 quads, or 4x4 blocks as lavapipe does, along every edge; the
+/// ripples and the simulation's slopes are shaded per pixel either way.)
+pub const WAVE_GRID_COLUMNS: u32 = 24;
+
+/// Indices of the flat quad (vertices 0..3, the extent's corners) followed by
+/// a `cols` x `rows` grid of quads whose vertex `j * (cols + 1) + i` is
+/// corner `(i, j)`, each quad split along the same diagonal as the flat quad.
+pub(crate) fn grid_indices(cols: u32, rows: u32) -> Vec<u32> {
+    let row = cols + 1;
+    let mut out = Vec::with_capacity(6 + 6 * (cols * rows) as usize);
+    out.extend_from_slice(&[0, 1, 3, 0, 3, 2]);
+    for j in 0..rows {
+        for i in 0..cols {
+            let v = |i: u32, j: u32| j * row + i;
+            let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i, j + 1), v(i + 1, j + 1));
             out.extend_from_slice(&[a, b, d, a, d, c]);
         }
     }
     out
+}
+
+fn ripple_map(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    dudv: &image::RgbaImage,
+    normal: &image::RgbaImage,
+) -> wgpu::TextureView {
+    let packed = maps::pack_ripple_map(dudv, normal);
+    texture_from_image(
+        device,
+        queue,
+        "water::ripple map",
+        &packed,
+        wgpu::TextureFormat::Rgba8Unorm,
+    )
+    .create_view(&Default::default())
+}
+
+fn grid_index_buffer(device: &wgpu::Device, grid: ScreenGrid) -> wgpu::Buffer {
+    wgpu::util::DeviceExt::create_buffer_init(
+        device,
+        &wgpu::util::BufferInitDescriptor {
+            label: Some("water::water grid indices"),
+            contents: bytemuck::cast_slice(&grid_indices(grid.cols, grid.rows)),
+            usage: wgpu::BufferUsages::INDEX,
+        },
+    )
 }
 
 impl WaterPass {
@@ -189,7 +282,6 @@ impl WaterPass {
         main: MainFormats,
         convention: DepthConvention,
         targets: &Targets,
-        grid_cells: u32,
     ) -> Self {
         let depth_reads = DepthReads::for_device(device);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -200,7 +292,6 @@ impl WaterPass {
                 texture_entry(2),
                 sampler_entry(3, true),
                 texture_entry(4),
-                texture_entry(5),
                 sampler_entry(6, true),
                 depth_reads.entry(7),
                 depth_reads.entry(8),
@@ -218,37 +309,25 @@ impl WaterPass {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let map = |label, image: &image::RgbaImage| {
-            texture_from_image(device, queue, label, image, wgpu::TextureFormat::Rgba8Unorm)
-                .create_view(&Default::default())
-        };
-        let dudv = map("water::dudv map", &maps::procedural_dudv(256, 11));
-        let normal = map("water::normal map", &maps::procedural_normal(256, 11));
+        let (dudv_image, normal_image) = (maps::procedural_dudv(256, 11), maps::procedural_normal(256, 11));
+        let ripple = ripple_map(device, queue, &dudv_image, &normal_image);
         let samplers = Samplers::new(device);
-        let bind_group = Self::make_bind_group(device, &layout, &uniform, &samplers, &dudv, &normal, targets);
-        let mut indices = grid_indices(1);
-        indices.extend(grid_indices(grid_cells));
-        let indices = wgpu::util::DeviceExt::create_buffer_init(
-            device,
-            &wgpu::util::BufferInitDescriptor {
-                label: Some("water::water grid indices"),
-                contents: bytemuck::cast_slice(&indices),
-                usage: wgpu::BufferUsages::INDEX,
-            },
-        );
+        let bind_group = Self::make_bind_group(device, &layout, &uniform, &samplers, &ripple, targets);
+        let grid = ScreenGrid::for_size(targets.output_size);
         Self {
-            indices,
-            grid_cells,
+            indices: grid_index_buffer(device, grid),
+            grid,
             main,
             convention,
             module: shader_module(device, "water::water shader", depth_reads.shader()),
-            pipelines: std::array::from_fn(|_| None),
+            pipelines: Vec::new(),
             layout,
             pipeline_layout,
             uniform,
             samplers,
-            dudv,
-            normal,
+            dudv_image,
+            normal_image,
+            ripple,
             bind_group,
         }
     }
@@ -258,8 +337,7 @@ impl WaterPass {
         layout: &wgpu::BindGroupLayout,
         uniform: &wgpu::Buffer,
         samplers: &Samplers,
-        dudv: &wgpu::TextureView,
-        normal: &wgpu::TextureView,
+        ripple: &wgpu::TextureView,
         targets: &Targets,
     ) -> wgpu::BindGroup {
         let view = wgpu::BindingResource::TextureView;
@@ -269,21 +347,18 @@ impl WaterPass {
             view(&targets.reflection.color_view),
             view(&targets.refraction.color_view),
             sampler(&samplers.screen),
-            view(dudv),
-            view(normal),
+            view(ripple),
             sampler(&samplers.map),
             // The offscreen passes' own depths, never attachments of the water pass.
             view(&targets.refraction.depth_sample_view),
             view(&targets.reflection.depth_sample_view),
             sampler(&samplers.depth),
         ];
-        let entries: Vec<wgpu::BindGroupEntry> = resources
+        // (Binding 5, once the normal map's own, is no longer used.)
+        let entries: Vec<wgpu::BindGroupEntry> = [0, 1, 2, 3, 4, 6, 7, 8, 9]
             .into_iter()
-            .enumerate()
-            .map(|(i, resource)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource,
-            })
+            .zip(resources)
+            .map(|(binding, resource)| wgpu::BindGroupEntry { binding, resource })
             .collect();
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("water::water bind group"),
@@ -292,15 +367,25 @@ impl WaterPass {
         })
     }
 
-    /// Points the bind group at new targets or maps (after a resize or a map change).
+    /// The grid for the output size (after a resize).
+    pub fn grid(&self) -> ScreenGrid {
+        self.grid
+    }
+
+    /// Points the bind group at new targets or maps (after a resize or a map
+    /// change), and remakes the grid's indices for a new output size.
     pub fn rebuild_bind_group(&mut self, device: &wgpu::Device, targets: &Targets) {
+        let grid = ScreenGrid::for_size(targets.output_size);
+        if grid != self.grid {
+            self.grid = grid;
+            self.indices = grid_index_buffer(device, grid);
+        }
         self.bind_group = Self::make_bind_group(
             device,
             &self.layout,
             &self.uniform,
             &self.samplers,
-            &self.dudv,
-            &self.normal,
+            &self.ripple,
             targets,
         );
     }
@@ -312,8 +397,8 @@ impl WaterPass {
         image: &image::RgbaImage,
         targets: &Targets,
     ) {
-        let t = texture_from_image(device, queue, "water::dudv map", image, wgpu::TextureFormat::Rgba8Unorm);
-        self.dudv = t.create_view(&Default::default());
+        self.dudv_image = image.clone();
+        self.ripple = ripple_map(device, queue, &self.dudv_image, &self.normal_image);
         self.rebuild_bind_group(device, targets);
     }
 
@@ -324,14 +409,8 @@ impl WaterPass {
         image: &image::RgbaImage,
         targets: &Targets,
     ) {
-        let t = texture_from_image(
-            device,
-            queue,
-            "water::normal map",
-            image,
-            wgpu::TextureFormat::Rgba8Unorm,
-        );
-        self.normal = t.create_view(&Default::default());
+        self.normal_image = image.clone();
+        self.ripple = ripple_map(device, queue, &self.dudv_image, &self.normal_image);
         self.rebuild_bind_group(device, targets);
     }
 
@@ -341,7 +420,7 @@ impl WaterPass {
 
     /// Makes the pipeline of this variant if it does not exist yet.
     pub fn ensure(&mut self, device: &wgpu::Device, v: WaterVariant) {
-        if self.pipelines[v.index()].is_some() {
+        if self.pipeline(v).is_some() {
             return;
         }
         let pipeline = create_pipeline(
@@ -361,21 +440,26 @@ impl WaterPass {
                 constants: &v.constants(),
             },
         );
-        self.pipelines[v.index()] = Some(pipeline);
+        self.pipelines.push((v.index(), pipeline));
     }
 
-    /// Records the surface (`cells` x `cells` quads: 1, or the grid's) into a
-    /// pass with the main view and the simulation's heights. Nothing if the
-    /// variant was never made.
+    fn pipeline(&self, v: WaterVariant) -> Option<&wgpu::RenderPipeline> {
+        let i = v.index();
+        self.pipelines.iter().find(|(k, _)| *k == i).map(|(_, p)| p)
+    }
+
+    /// Records the surface (the flat quad, or the displaced surface's grid)
+    /// into a pass with the main view and the simulation's heights. Nothing if
+    /// the variant was never made.
     pub fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         main_view: &wgpu::BindGroup,
         simulation: &wgpu::BindGroup,
         v: WaterVariant,
-        cells: u32,
+        displaced: bool,
     ) {
-        let Some(pipeline) = &self.pipelines[v.index()] else {
+        let Some(pipeline) = self.pipeline(v) else {
             return;
         };
         pass.set_pipeline(pipeline);
@@ -383,17 +467,16 @@ impl WaterPass {
         pass.set_bind_group(1, &self.bind_group, &[]);
         pass.set_bind_group(2, simulation, &[]);
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-        if cells == 1 {
-            pass.draw_indexed(0..6, 0, 0..1);
+        if displaced {
+            pass.draw_indexed(6..6 + 3 * self.grid.triangles(), 0, 0..1);
         } else {
-            debug_assert_eq!(cells, self.grid_cells);
-            pass.draw_indexed(6..6 + 6 * self.grid_cells * self.grid_cells, 0, 0..1);
+            pass.draw_indexed(0..6, 0, 0..1);
         }
     }
 
     /// How many variants exist (for tests).
     pub fn variant_count(&self) -> usize {
-        self.pipelines.iter().flatten().count()
+        self.pipelines.len()
     }
 }
 
@@ -414,6 +497,9 @@ mod tests {
                 depth_effects: on(4),
                 rejection: on(5),
                 simulation: on(6),
+                grid: on(7),
+                horizon_fade: on(8),
+                waves: on(9),
             };
             assert!(seen.insert(v.index()) && v.index() < WATER_VARIANTS);
         }
@@ -421,23 +507,46 @@ mod tests {
 
     #[test]
     fn the_grid_indices_cover_every_cell_once_with_shared_corners() {
+        let (cols, rows) = (5, 3);
+        let idx = grid_indices(cols, rows);
         // The flat quad: corners (0,0) (1,0) (0,1) (1,1), split along (0,0)-(1,1).
-        assert_eq!(grid_indices(1), vec![0, 1, 3, 0, 3, 2]);
-        let n = 5;
-        let idx = grid_indices(n);
-        assert_eq!(idx.len(), 6 * (n * n) as usize);
-        let corner = |v: u32| glam::Vec2::new((v % (n + 1)) as f32, (v / (n + 1)) as f32);
+        assert_eq!(idx[..6], [0, 1, 3, 0, 3, 2]);
+        let grid = &idx[6..];
+        assert_eq!(grid.len(), 6 * (cols * rows) as usize);
+        let corner = |v: u32| glam::Vec2::new((v % (cols + 1)) as f32, (v / (cols + 1)) as f32);
         let mut area = 0.0;
-        for t in idx.chunks(3) {
+        for t in grid.chunks(3) {
             let [a, b, c] = [corner(t[0]), corner(t[1]), corner(t[2])];
-            // Counter-clockwise in (x, z), each half a cell.
+            // Counter-clockwise in grid coordinates, each half a cell.
             let twice = (b - a).perp_dot(c - a);
             assert_eq!(twice, 1.0, "{t:?}");
             area += twice / 2.0;
         }
-        assert_eq!(area, (n * n) as f32);
-        // Every vertex of the (n + 1)^2 is used: shared, not repeated.
-        let used: std::collections::HashSet<u32> = idx.iter().copied().collect();
-        assert_eq!(used.len(), ((n + 1) * (n + 1)) as usize);
+        assert_eq!(area, (cols * rows) as f32);
+        // Every grid vertex is used, shared rather than repeated.
+        let used: std::collections::HashSet<u32> = grid.iter().copied().collect();
+        assert_eq!(used.len(), ((cols + 1) * (rows + 1)) as usize);
+    }
+
+    #[test]
+    fn the_screen_grid_has_square_cells_past_every_edge() {
+        for size in [(1280, 720), (641, 359), (192, 128), (1, 1), (100, 3000)] {
+            let g = ScreenGrid::for_size(size);
+            let [cols, rows, hx, hy] = g.uniform(size);
+            assert_eq!((cols, rows), (g.cols as f32, g.rows as f32));
+            // Cells as wide as high in pixels: 2 * half-span NDC over the cells.
+            let px = |half: f32, cells: f32, n: u32| half * n as f32 / cells;
+            assert!((px(hx, cols, size.0) - px(hy, rows, size.1)).abs() < 1e-3, "{size:?}");
+            assert!((px(hx, cols, size.0) - g.cell).abs() < 1e-3);
+            // The span reaches at least a cell past each edge of the screen.
+            let cell_x = 2.0 * g.cell / size.0 as f32;
+            let cell_y = 2.0 * g.cell / size.1 as f32;
+            assert!(
+                hx >= 1.0 + cell_x - 1e-5 && hy >= 1.0 + cell_y - 1e-5,
+                "{size:?}: {hx} {hy}"
+            );
+        }
+        let g = ScreenGrid::for_size((1280, 720));
+        assert_eq!((g.cols, g.rows, g.triangles()), (26, 16, 2 * 26 * 16));
     }
 }
