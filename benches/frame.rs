@@ -107,6 +107,16 @@ fn variants() -> Vec<Variant> {
                 ..mesh
             },
         ),
+        v(
+            "  Gerstner waves 0.4 m (the projected grid)",
+            DebugView::Final,
+            WaterParams {
+                wave_amplitude: 0.4,
+                ..p
+            },
+            on,
+            mesh,
+        ),
         v("  paper's look", DebugView::Final, WaterParams::paper(), on, mesh),
         v(
             "  paper's look, every feature compiled in",

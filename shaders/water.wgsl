@@ -297,7 +297,12 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     // the shortest wave on screen).
     var wave_normal = vec3<f32>(0.0, 1.0, 0.0);
     if (GERSTNER) {
-        wave_normal = gerstner(in.plane, water_view.eye_time.w).normal;
+        // The plane point whose waves move onto this pixel's: the blend of
+        // the grid's corners, corrected by one fixed-point step at the pixel
+        // (the sideways motion varies faster than the cells).
+        let t = water_view.eye_time.w;
+        let plane = in.plane + (in.world.xz - gerstner(in.plane, t).position.xz);
+        wave_normal = gerstner(plane, t).normal;
     }
     if (SIMULATION) {
         sim = water_sim_sample(in.world.xz);

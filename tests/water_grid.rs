@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use glam::Vec3;
+use glam::{Vec3, Vec3Swizzles};
 use water_core::wgpu::TextureFormat;
 use water_core::{
     Camera, DebugView, DepthConvention, Frame, HeadlessRenderer, Scene, WAVE_GRID_COLUMNS, WaterExtent, WaterParams,
@@ -123,4 +123,102 @@ fn the_grid_covers_what_the_flat_surface_covers() {
             off * 100.0
         );
     }
+}
+
+/// The sum of Gerstner waves at the plane point `xz` (GPU Gems 1, ch. 1), as
+/// `water.wgsl` computes it: the displaced point and the unit normal.
+fn gerstner(p: &WaterParams, xz: glam::Vec2, t: f32) -> (Vec3, Vec3) {
+    let mut pos = Vec3::new(xz.x, p.water_height, xz.y);
+    let mut n = Vec3::Y;
+    for w in water_core::params::WAVES {
+        let d = glam::Vec2::new(w[0], w[1]).normalize();
+        let k = std::f32::consts::TAU / (p.wave_length * w[2]);
+        let a = p.wave_amplitude * w[3];
+        let omega = (9.81 * k).sqrt();
+        let phase = k * d.dot(xz) - omega * t;
+        let q = p.wave_steepness / (k * a * 4.0).max(1e-6);
+        let (s, c) = phase.sin_cos();
+        pos += Vec3::new(q * a * d.x * c, a * s, q * a * d.y * c);
+        n -= Vec3::new(d.x * k * a * c, q * k * a * s, d.y * k * a * c);
+    }
+    (pos, n.normalize())
+}
+
+/// The waves' normal is shaded per pixel: over a flat normal map, the
+/// normals view matches the Gerstner normal computed here at the point each
+/// pixel sees, for waves far shorter than the grid's cells on screen (a
+/// normal blended from the cells' corners misses them).
+#[test]
+fn the_waves_are_shaded_per_pixel_not_per_cell() {
+    let Some(ctx) = gpu() else { return };
+    let scene = box_scene(&[], true);
+    let p = WaterParams {
+        wave_amplitude: 0.03,
+        // Waves of 2.5 m down to 0.58 m: 8 to 35 pixels on screen, where a cell is 13.
+        wave_length: 2.5,
+        normal_map_strength: 0.0,
+        water_height: 0.0,
+        ..WaterParams::default()
+    };
+    let camera = camera(Vec3::new(0.0, 12.0, 0.5), Vec3::ZERO);
+    let t = 0.5;
+    let mut r = HeadlessRenderer::new(&ctx, &scene, W, H).expect("renderer");
+    let flat = image::RgbaImage::from_pixel(8, 8, image::Rgba([128, 128, 255, 255]));
+    r.renderer.set_normal_map(&ctx.device, &ctx.queue, &flat);
+    r.render(
+        &ctx,
+        &Frame {
+            camera,
+            params: p,
+            time_seconds: t,
+            view: DebugView::Normals,
+        },
+    )
+    .expect("frame");
+    let img = r.read_image(&ctx).expect("readback");
+    img.save(out_dir().join("grid_wave_normals.png")).ok();
+    let world_from_clip = camera.clip_from_world(W as f32 / H as f32).inverse();
+    let srgb = |c: f32| {
+        let c = c.clamp(0.0, 1.0);
+        let e = if c <= 0.0031308 {
+            c * 12.92
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        };
+        e * 255.0
+    };
+    let (mut worst, mut spread) = (0.0f32, 0.0f32);
+    for py in (20..H - 20).step_by(7) {
+        for px in (20..W - 20).step_by(7) {
+            let ndc = glam::Vec2::new(
+                (px as f32 + 0.5) / W as f32 * 2.0 - 1.0,
+                1.0 - (py as f32 + 0.5) / H as f32 * 2.0,
+            );
+            let a = world_from_clip.project_point3(ndc.extend(0.0));
+            let b = world_from_clip.project_point3(ndc.extend(0.5));
+            let hit = a + (b - a) * ((p.water_height - a.y) / (b - a).y);
+            // The plane point the waves move onto this one (as the grid inverts them).
+            let mut xz = hit.xz();
+            for _ in 0..4 {
+                xz = hit.xz() - (gerstner(&p, xz, t).0.xz() - xz);
+            }
+            let g = gerstner(&p, xz, t).1;
+            // The normals view: the map's normal (flat: up) tilted by the waves'.
+            let m = 128.0 / 255.0 * 2.0 - 1.0;
+            let map = Vec3::new(m, (0.5 + 0.5 * (1.0 - 2.0 * m * m).sqrt()) * p.normal_flatness, m).normalize();
+            let n = (map + (g - Vec3::Y) * 2.0 * p.normal_flatness).normalize();
+            let want = (n * 0.5 + 0.5).to_array().map(srgb);
+            let got = img.get_pixel(px, py);
+            for c in [0, 2] {
+                worst = worst.max((f32::from(got[c]) - want[c]).abs());
+                spread = spread.max((want[c] - 188.0).abs());
+            }
+        }
+    }
+    eprintln!("per-pixel wave normals: worst channel difference {worst:.1}, the normals' own spread {spread:.1}");
+    assert!(spread > 40.0, "the waves tilt the normal visibly: {spread}");
+    assert!(
+        worst < 16.0,
+        "the normals view differs from the Gerstner normal by {worst} (grid_wave_normals.png)"
+    );
 }
