@@ -108,6 +108,20 @@ fn variants() -> Vec<Variant> {
             },
         ),
         v(
+            "  main pass detail 1 px",
+            DebugView::Final,
+            WaterParams { main_detail: 1.0, ..p },
+            on,
+            mesh,
+        ),
+        v(
+            "  main pass full mesh (main_detail 0)",
+            DebugView::Final,
+            WaterParams { main_detail: 0.0, ..p },
+            on,
+            mesh,
+        ),
+        v(
             "  Gerstner waves 0.4 m (the projected grid)",
             DebugView::Final,
             WaterParams {

@@ -1,7 +1,8 @@
 //! The offscreen level of detail on scenes it was not designed around: a
 //! large floor with small props above and below the water, a thin pole, a
 //! low-poly model, an open mesh, loaded from OBJ files as a user's would be.
-//! At every `offscreen_detail`, every object visible at full detail stays
+//! At every `offscreen_detail` (and the same `main_detail` in the main
+//! pass), every object visible at full detail stays
 //! visible in the reflection and the refraction, and no pixel differs from
 //! full detail by more than a stated bound once edges may move by the
 //! budget (a level's error is at most that many texels, so an edge may
@@ -287,12 +288,25 @@ fn keeps_every_object(name: &str, scene: &Scene, camera: Camera, bound: u8) {
     let d = out_dir().join("lod").join(name);
     std::fs::create_dir_all(&d).unwrap();
     let mut r = HeadlessRenderer::new(&ctx, scene, w, h).unwrap();
+    // The offscreen views at each offscreen detail; the main pass (the scene
+    // view) at the same budget in pixels.
     let mut image = |detail: OffscreenDetail, view: DebugView| {
-        r.render(&ctx, &frame(camera, params(detail), view)).unwrap();
+        let p = if view == DebugView::Scene {
+            WaterParams {
+                main_detail: detail.error_texels,
+                ..params(OffscreenDetail::FULL)
+            }
+        } else {
+            WaterParams {
+                main_detail: 0.0,
+                ..params(detail)
+            }
+        };
+        r.render(&ctx, &frame(camera, p, view)).unwrap();
         r.read_image(&ctx).unwrap()
     };
     let mut seen_somewhere = vec![false; OBJECTS.len()];
-    for view in [DebugView::Reflection, DebugView::Refraction] {
+    for view in [DebugView::Reflection, DebugView::Refraction, DebugView::Scene] {
         let full = image(OffscreenDetail::FULL, view);
         full.save(d.join(format!("{}-full.png", view.name()))).unwrap();
         let counts = |img: &RgbaImage| OBJECTS.map(|o| count(img, |p| o.matches(p)));
@@ -397,4 +411,26 @@ fn the_built_in_terrain_stays_close_and_draws_fewer_triangles() {
             "the default detail draws at least a fifth fewer offscreen triangles"
         );
     }
+    // The main pass at a budget of one pixel against the full mesh.
+    let mut run = |main_detail| {
+        let p = WaterParams {
+            main_detail,
+            ..params(OffscreenDetail::FULL)
+        };
+        r.render(&ctx, &frame(cam, p, DebugView::Scene)).unwrap();
+        (r.read_image(&ctx).unwrap(), r.frame_stats().scene.triangles)
+    };
+    let (full, full_triangles) = run(0.0);
+    let (coarse, coarse_triangles) = run(1.0);
+    let diff = tolerant_max_diff(&full, &coarse, 2);
+    let mean = mean_diff(&full, &coarse, 0, 0, w, h);
+    println!(
+        "built-in main pass: worst pixel beyond 2 px {diff}, mean {mean:.3}; {coarse_triangles} triangles against {full_triangles}"
+    );
+    assert!(mean > 0.0 && mean <= 1.0, "main pass: mean difference {mean}");
+    assert!(diff <= 64, "main pass: worst pixel {diff}");
+    assert!(
+        coarse_triangles * 10 < full_triangles * 8,
+        "one pixel of main detail draws at least a fifth fewer triangles: {coarse_triangles} of {full_triangles}"
+    );
 }

@@ -653,6 +653,7 @@ impl WaterApp {
                     "Offscreen LOD error",
                     " texels",
                 );
+                Self::slider(ui, &mut p.main_detail, "main_detail", "Main pass LOD error", " px");
                 let extent_label = |e: WaterExtent| match e {
                     WaterExtent::Auto => "auto (the scene's choice)".to_string(),
                     WaterExtent::Scene => "the scene's bounds".to_string(),

@@ -16,7 +16,7 @@ use crate::technique::frame::RenderError;
 use crate::technique::params::WaterExtent;
 use crate::technique::stats::PassStats;
 use crate::technique::view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, ScenePass};
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 use wgpu::util::DeviceExt;
 
 /// Switches for the mesh scene's optimisations, so benchmarks and tests can
@@ -276,7 +276,9 @@ impl MeshScene {
     }
 
     /// Culls and picks levels for one pass into its reused list.
-    fn choose_chunks(&mut self, view: &PassView<'_>, budget_px: f32) {
+    /// The chunks `view` sees, each at the coarsest level within `budget_px`
+    /// (half of it where the plane `shore` cuts the chunk).
+    fn choose_chunks(&mut self, view: &PassView<'_>, budget_px: f32, shore: Vec4) {
         let i = view.pass.index();
         let mut list = std::mem::take(&mut self.visible[i]);
         list.clear();
@@ -287,7 +289,7 @@ impl MeshScene {
                 continue;
             }
             let distance = chunk.bounds.distance_to(view.eye);
-            let budget = if crosses_plane(view.clip_plane, &chunk.bounds) {
+            let budget = if crosses_plane(shore, &chunk.bounds) {
                 budget_px * SHORE_BUDGET
             } else {
                 budget_px
@@ -419,12 +421,19 @@ impl SceneDrawer for MeshScene {
                     variant,
                 },
             );
-            let budget = if view.pass.is_clipped() {
-                p.offscreen_detail.error_texels
-            } else {
-                0.0
+            // The ground pass (the simulation's walls) always reads the full mesh.
+            let budget = match view.pass {
+                ScenePass::Main => p.main_detail,
+                pass if pass.is_clipped() => p.offscreen_detail.error_texels,
+                _ => 0.0,
             };
-            self.choose_chunks(view, budget);
+            // The waterline is where the water plane cuts the terrain: in the
+            // offscreen passes their clip plane, in the main pass the plane itself.
+            let shore = match view.pass {
+                ScenePass::Main => Vec4::new(0.0, 1.0, 0.0, -p.water_height),
+                _ => view.clip_plane,
+            };
+            self.choose_chunks(view, budget, shore);
         }
     }
 
