@@ -284,18 +284,22 @@ pub fn mean_color(img: &RgbaImage, x0: u32, y0: u32, x1: u32, y1: u32) -> [f32; 
     s.map(|v| v / n)
 }
 
+/// A linear value as an sRGB target stores it, on the 0..255 scale
+/// (clamped, not rounded).
+pub fn srgb_encode_255(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    let e = if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    e * 255.0
+}
+
 /// Linear float pixels (an HDR frame) as 8-bit sRGB, clamped: what the same
 /// frame on an sRGB target holds.
 pub fn encode_srgb8(px: &[[f32; 4]], w: u32, h: u32) -> RgbaImage {
-    let encode = |c: f32| {
-        let c = c.clamp(0.0, 1.0);
-        let e = if c <= 0.0031308 {
-            c * 12.92
-        } else {
-            1.055 * c.powf(1.0 / 2.4) - 0.055
-        };
-        (e * 255.0).round() as u8
-    };
+    let encode = |c: f32| srgb_encode_255(c).round() as u8;
     RgbaImage::from_fn(w, h, |x, y| {
         let p = px[(y * w + x) as usize];
         image::Rgba([encode(p[0]), encode(p[1]), encode(p[2]), 255])

@@ -178,15 +178,6 @@ fn the_waves_are_shaded_per_pixel_not_per_cell() {
     let img = r.read_image(&ctx).expect("readback");
     img.save(out_dir().join("grid_wave_normals.png")).ok();
     let world_from_clip = camera.clip_from_world(W as f32 / H as f32).inverse();
-    let srgb = |c: f32| {
-        let c = c.clamp(0.0, 1.0);
-        let e = if c <= 0.0031308 {
-            c * 12.92
-        } else {
-            1.055 * c.powf(1.0 / 2.4) - 0.055
-        };
-        e * 255.0
-    };
     let (mut worst, mut spread) = (0.0f32, 0.0f32);
     for py in (20..H - 20).step_by(7) {
         for px in (20..W - 20).step_by(7) {
@@ -207,7 +198,7 @@ fn the_waves_are_shaded_per_pixel_not_per_cell() {
             let m = 128.0 / 255.0 * 2.0 - 1.0;
             let map = Vec3::new(m, (0.5 + 0.5 * (1.0 - 2.0 * m * m).sqrt()) * p.normal_flatness, m).normalize();
             let n = (map + (g - Vec3::Y) * 2.0 * p.normal_flatness).normalize();
-            let want = (n * 0.5 + 0.5).to_array().map(srgb);
+            let want = (n * 0.5 + 0.5).to_array().map(srgb_encode_255);
             let got = img.get_pixel(px, py);
             for c in [0, 2] {
                 worst = worst.max((f32::from(got[c]) - want[c]).abs());
