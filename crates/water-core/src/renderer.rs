@@ -212,8 +212,6 @@ pub struct WaterRenderer {
     water_uniform: GpuWater,
     water: WaterPass,
     water_variant: WaterVariant,
-    /// The surface is displaced this frame (waves, or the simulation moving): drawn as the grid.
-    water_displaced: bool,
     sky: Sky,
     blitter: Blitter,
     blit_reflection: wgpu::BindGroup,
@@ -298,7 +296,6 @@ impl WaterRenderer {
             water_uniform: GpuWater::default(),
             water,
             water_variant: WaterVariant::default(),
-            water_displaced: false,
             sky,
             blitter,
             blit_reflection,
@@ -771,11 +768,10 @@ impl WaterRenderer {
     /// out of it, and makes it if it was not made before.
     fn choose_water_shader(&mut self, device: &wgpu::Device, p: &WaterParams, eye_below: bool, moving: bool) {
         let generic = !self.tuning.specialize_shaders;
-        // Flat water is one quad; waves, and a moving simulation, need the grid.
-        self.water_displaced = p.wave_amplitude > 0.0 || moving;
         let (fade_start, fade_end) = self.area.fade;
         self.water_variant = WaterVariant {
-            grid: self.water_displaced,
+            // Flat water is one quad; waves, and a moving simulation, need the grid.
+            grid: p.wave_amplitude > 0.0 || moving,
             waves: p.wave_amplitude > 0.0,
             horizon_fade: fade_end > fade_start || generic,
             simulation: moving,
@@ -852,7 +848,7 @@ impl WaterRenderer {
         let Passes {
             offscreen, main, water, ..
         } = self.passes;
-        let triangles = if self.water_displaced {
+        let triangles = if self.water_variant.grid {
             u64::from(self.water.grid().triangles())
         } else {
             2
@@ -987,7 +983,6 @@ impl WaterRenderer {
                 self.views.bind_group(ScenePass::Main),
                 self.sim.bind_group(),
                 self.water_variant,
-                self.water_displaced,
             ),
             None => {}
         }

@@ -457,7 +457,6 @@ impl WaterPass {
         main_view: &wgpu::BindGroup,
         simulation: &wgpu::BindGroup,
         v: WaterVariant,
-        displaced: bool,
     ) {
         let Some(pipeline) = self.pipeline(v) else {
             return;
@@ -467,7 +466,7 @@ impl WaterPass {
         pass.set_bind_group(1, &self.bind_group, &[]);
         pass.set_bind_group(2, simulation, &[]);
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-        if displaced {
+        if v.grid {
             pass.draw_indexed(6..6 + 3 * self.grid.triangles(), 0, 0..1);
         } else {
             pass.draw_indexed(0..6, 0, 0..1);
