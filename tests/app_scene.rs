@@ -10,8 +10,8 @@ use glam::{Vec3, Vec4};
 use image::RgbaImage;
 use water_core::internals::{pipeline_layout, shader_module};
 use water_core::{
-    Camera, ClipMethod, ClipMode, ClipSupport, DebugView, Frame, FrameViews, GpuContext, PassView, RenderError,
-    SceneDrawer, ScenePass, TargetKey, WaterParams, WaterRenderer, WaterRendererDescriptor,
+    Camera, ClipMethod, ClipMode, ClipSupport, DebugView, DepthConvention, Frame, FrameViews, GpuContext, PassView,
+    RenderError, SceneDrawer, ScenePass, TargetKey, WaterParams, WaterRenderer, WaterRendererDescriptor,
 };
 use water_core::{create_target, read_texture};
 
@@ -1032,4 +1032,117 @@ fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
         count(&own, is(GREEN)) > 100,
         "the engine's box is in the frame and the mirror"
     );
+}
+
+/// What an engine's main world computes before any renderer exists
+/// (`WaterRendererDescriptor::pass_views`: water-bevy places its Bevy
+/// cameras with it) is what the renderer itself computes: above and below
+/// the water, forward and reversed depth, a finite and an infinite far
+/// plane (Bevy's perspective), with water to the horizon and in a rectangle.
+#[test]
+fn the_descriptors_views_are_the_renderers() {
+    let Some(ctx) = gpu() else { return };
+    let max = ctx.device.limits().max_texture_dimension_2d;
+    let mut compared = 0;
+    for (depth, format, samples) in [
+        (DepthConvention::Forward, wgpu::TextureFormat::Rgba8UnormSrgb, 1),
+        (DepthConvention::Reversed, wgpu::TextureFormat::Rgba16Float, 4),
+    ] {
+        let descriptor = WaterRendererDescriptor::new(format, (W, H))
+            .with_depth(wgpu::TextureFormat::Depth32Float, depth)
+            .with_sample_count(samples);
+        let mut renderer = WaterRenderer::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
+        for (eye_y, far, extent) in [
+            (6.0, 200.0, water_core::WaterExtent::Horizon),
+            (
+                6.0,
+                f32::INFINITY,
+                water_core::WaterExtent::Rect([-8.0, -8.0, 8.0, 8.0]),
+            ),
+            (-2.0, f32::INFINITY, water_core::WaterExtent::Horizon),
+        ] {
+            let mut f = frame(
+                Camera {
+                    eye: Vec3::new(0.0, eye_y, 12.0),
+                    far,
+                    ..camera()
+                },
+                params(ClipMode::Oblique),
+                DebugView::Final,
+            );
+            f.params.water_extent = extent;
+            f.params.reflection_scale = 0.5;
+            let mut info = water_core::SceneInfo {
+                clip_support: ClipSupport::OBLIQUE_ONLY,
+                ..Default::default()
+            };
+            renderer.prepare(&ctx.device, &ctx.queue, &f, &mut info).unwrap();
+            let views = descriptor.pass_views(&f, ClipMethod::Oblique, max).unwrap();
+            for pass in [ScenePass::Reflection, ScenePass::Refraction, ScenePass::Main] {
+                let (a, b) = (&views[pass.index()], renderer.pass_view(pass));
+                let close = |x: glam::Mat4, y: glam::Mat4| {
+                    let scale = y.to_cols_array().iter().fold(1.0f32, |m, v| m.max(v.abs()));
+                    x.abs_diff_eq(y, 1e-5 * scale)
+                };
+                let what = format!("{pass:?}, eye at {eye_y} m, far {far}, {depth:?}");
+                assert!(close(a.clip_from_world, b.clip_from_world), "{what}: clip_from_world");
+                assert!(close(a.view_from_world, b.view_from_world), "{what}: view_from_world");
+                assert!(close(a.clip_from_view, b.clip_from_view), "{what}: clip_from_view");
+                assert_eq!(
+                    (
+                        a.size,
+                        a.color_format,
+                        a.depth_format,
+                        a.sample_count,
+                        a.mirrored,
+                        a.clip
+                    ),
+                    (
+                        b.size,
+                        b.color_format,
+                        b.depth_format,
+                        b.sample_count,
+                        b.mirrored,
+                        b.clip
+                    ),
+                    "{what}"
+                );
+                compared += 1;
+            }
+            assert_eq!(views[ScenePass::Reflection.index()].size, (W / 2, H / 2));
+        }
+    }
+    assert_eq!(compared, 18);
+}
+
+/// An infinite far plane (Bevy's perspective) renders the same water as a
+/// far plane beyond everything in view.
+#[test]
+fn an_infinite_far_plane_renders_the_same_water() {
+    let Some(ctx) = gpu() else { return };
+    let shot = |far: f32| {
+        let mut f = frame(Camera { far, ..camera() }, params(ClipMode::Oblique), DebugView::Final);
+        f.params.water_extent = water_core::WaterExtent::Rect([-20.0, -30.0, 20.0, 10.0]);
+        let mut renderer = WaterRenderer::new(
+            &ctx.device,
+            &ctx.queue,
+            &WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (W, H))
+                .with_depth(wgpu::TextureFormat::Depth32Float, DepthConvention::Reversed),
+        )
+        .unwrap();
+        let target = create_target(&ctx.device, wgpu::TextureFormat::Rgba8UnormSrgb, (W, H));
+        let view = target.create_view(&Default::default());
+        water_core::render_scene(&ctx, &mut renderer, &mut water_core::SceneInfo::default(), &f, &view).unwrap();
+        read_texture(&ctx.device, &ctx.queue, &target).unwrap()
+    };
+    let (finite, infinite) = (shot(1e5), shot(f32::INFINITY));
+    let water = |img: &RgbaImage| img.pixels().filter(|p| p[2] as i32 > p[0] as i32 + 20).count();
+    let (mean, off) = difference(&finite, &infinite);
+    println!(
+        "infinite against a far plane at 100 km: mean {mean:.4}, {:.3}% off by > 24; {} water pixels",
+        off * 100.0,
+        water(&infinite)
+    );
+    assert!(water(&infinite) > (W * H / 4) as usize, "the water is drawn");
+    assert!(mean < 0.2 && off < 0.002, "mean {mean}, {off}");
 }

@@ -79,6 +79,49 @@ impl WaterRendererDescriptor {
         Self { sample_count, ..self }
     }
 
+    /// The reflection, refraction and main views (by [`ScenePass::index`])
+    /// that [`WaterRenderer::prepare`] computes for `frame`, on the CPU
+    /// alone: for an engine that must place its offscreen cameras before a
+    /// renderer exists where it runs (Bevy's main world, while its render
+    /// world draws the previous frame). `clip` is how the offscreen passes
+    /// are clipped (`Oblique` for shaders that know no clip plane), and
+    /// `max_texture_size` the device's `max_texture_dimension_2d` (the
+    /// offscreen sizes are clamped to it, as the renderer's are). The views
+    /// carry no bind group, the water is taken to reach the horizon unless
+    /// `water_extent` says otherwise, and the clip planes leave out the
+    /// wave simulation's crest (the renderer's own views add it: take them
+    /// from [`WaterRenderer::pass_view`] where they must match exactly).
+    pub fn pass_views(
+        &self,
+        frame: &Frame,
+        clip: ClipMethod,
+        max_texture_size: u32,
+    ) -> Result<[PassView<'static>; 3], RenderError> {
+        let p = &frame.params;
+        p.validate()?;
+        frame.camera.validate()?;
+        let area = water_area(p, crate::WaterExtent::Horizon, None, &frame.camera);
+        let scaled = |scale| crate::technique::targets::scaled_size(self.size, scale, max_texture_size);
+        let offscreen = self.offscreen();
+        Ok(compute_views(&ViewSetup {
+            camera: &frame.camera,
+            params: p,
+            time_seconds: frame.time_seconds,
+            output_size: self.size,
+            reflection_size: scaled(p.reflection_scale),
+            refraction_size: scaled(p.refraction_scale),
+            output_format: self.color_format,
+            offscreen_format: offscreen.color,
+            depth_format: offscreen.depth,
+            depth: self.depth,
+            sample_count: self.sample_count,
+            clip,
+            open_water: area.open_water,
+            crest: 0.0,
+        })
+        .views)
+    }
+
     /// The offscreen passes' formats for this output.
     fn offscreen(&self) -> OffscreenFormats {
         OffscreenFormats {
@@ -142,6 +185,11 @@ pub struct OffscreenTarget<'a> {
     pub color: &'a wgpu::TextureView,
     /// The depth attachment (format [`PassView::depth_format`]).
     pub depth: &'a wgpu::TextureView,
+    /// The colour texture behind `color`.
+    pub color_texture: &'a wgpu::Texture,
+    /// The depth texture behind `depth` (`COPY_DST`: an engine whose camera
+    /// renders into its own depth texture copies it here; `water-bevy` does).
+    pub depth_texture: &'a wgpu::Texture,
     /// What the colour is cleared to (the sky's colour at the horizon, or
     /// the deep water's), before the scene and the sky.
     pub clear_color: wgpu::Color,
@@ -889,6 +937,8 @@ impl WaterRenderer {
         Some(OffscreenTarget {
             color: &target.color_view,
             depth: &target.depth_view,
+            color_texture: &target.color,
+            depth_texture: &target.depth,
             clear_color,
             clear_depth: self.convention.far(),
         })

@@ -14,7 +14,9 @@ pub struct Camera {
     pub fov_y_degrees: f32,
     /// Distance to the near clip plane in metres, `0 < near < far`.
     pub near: f32,
-    /// Distance to the far clip plane in metres, finite.
+    /// Distance to the far clip plane in metres; `f32::INFINITY` makes an
+    /// infinite perspective (Bevy's cameras: reversed depth then reaches 0
+    /// only at infinity). Water to the horizon reaches [`Camera::reach`].
     pub far: f32,
 }
 
@@ -31,7 +33,7 @@ pub enum CameraError {
     #[error("field of view must be in 1..=170 degrees, got {0}")]
     FieldOfView(f32),
     #[error("camera near ({near}) and far ({far}) must satisfy 0 < near < far")]
-    /// `near` and `far` break `0 < near < far` or `far` is not finite.
+    /// `near` and `far` break `0 < near < far` (`far` may be infinite).
     DepthRange {
         /// The camera's `near`.
         near: f32,
@@ -73,7 +75,8 @@ impl Camera {
     }
 
     /// Checks that the camera can make a projection: finite, distinct eye
-    /// and target, field of view 1..=170 degrees, `0 < near < far`.
+    /// and target, field of view 1..=170 degrees, `0 < near < far`, `near`
+    /// finite (`far` may be infinite).
     pub fn validate(&self) -> Result<(), CameraError> {
         if !self.eye.is_finite() {
             return Err(CameraError::NotFinite("eye"));
@@ -87,7 +90,7 @@ impl Camera {
         if !(1.0..=170.0).contains(&self.fov_y_degrees) {
             return Err(CameraError::FieldOfView(self.fov_y_degrees));
         }
-        if !(self.near > 0.0 && self.far > self.near && self.far.is_finite()) {
+        if !(self.near > 0.0 && self.near.is_finite() && self.far > self.near) {
             return Err(CameraError::DepthRange {
                 near: self.near,
                 far: self.far,
@@ -113,14 +116,26 @@ impl Camera {
         glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up())
     }
 
-    /// WebGPU convention: right-handed, depth 0..1, y up in NDC.
+    /// How far the camera sees, metres: `far`, or for an infinite
+    /// perspective 10,000 times `near` (1 km at Bevy's default near of
+    /// 0.1 m, its default `far`). Water to the horizon reaches this far.
+    pub fn reach(&self) -> f32 {
+        if self.far.is_finite() {
+            self.far
+        } else {
+            self.near * 1e4
+        }
+    }
+
+    /// WebGPU convention: right-handed, depth 0..1, y up in NDC; infinite
+    /// when `far` is.
     pub fn clip_from_view(&self, aspect: f32) -> Mat4 {
-        glam::camera::rh::proj::directx::perspective(
-            self.fov_y_degrees.to_radians(),
-            aspect.max(1e-6),
-            self.near,
-            self.far,
-        )
+        let (fov, aspect) = (self.fov_y_degrees.to_radians(), aspect.max(1e-6));
+        if self.far.is_finite() {
+            glam::camera::rh::proj::directx::perspective(fov, aspect, self.near, self.far)
+        } else {
+            glam::camera::rh::proj::directx::perspective_infinite(fov, aspect, self.near)
+        }
     }
 
     /// World to clip space: [`Camera::clip_from_view`] after
@@ -192,5 +207,33 @@ mod tests {
         assert_eq!(same.validate(), Err(CameraError::EyeEqualsTarget));
         let nan = Camera { eye: Vec3::NAN, ..ok };
         assert_eq!(nan.validate(), Err(CameraError::NotFinite("eye")));
+        let behind = Camera {
+            far: ok.near * 0.5,
+            ..ok
+        };
+        assert!(matches!(behind.validate(), Err(CameraError::DepthRange { .. })));
+        let nan_far = Camera { far: f32::NAN, ..ok };
+        assert!(matches!(nan_far.validate(), Err(CameraError::DepthRange { .. })));
+    }
+
+    #[test]
+    fn an_infinite_far_plane_is_bevys_perspective() {
+        let c = Camera {
+            eye: Vec3::new(0.0, 2.0, 5.0),
+            target: Vec3::ZERO,
+            fov_y_degrees: 45.0,
+            near: 0.1,
+            far: f32::INFINITY,
+        };
+        assert_eq!(c.validate(), Ok(()));
+        assert_eq!(c.reach(), 1000.0);
+        let m = crate::DepthConvention::Reversed.clip_from_forward() * c.clip_from_view(16.0 / 9.0);
+        // Bevy's `perspective_infinite_reverse_rh`: near at depth 1, depth = near / z.
+        let bevy = glam::camera::rh::proj::directx::perspective_infinite_reverse(45f32.to_radians(), 16.0 / 9.0, 0.1);
+        assert!(m.abs_diff_eq(bevy, 1e-6), "{m:?} vs {bevy:?}");
+        for z in [0.1f32, 1.0, 100.0, 1e6] {
+            let d = m.project_point3(Vec3::new(0.0, 0.0, -z)).z;
+            assert!((d - 0.1 / z).abs() < 1e-6, "depth at {z} m: {d}");
+        }
     }
 }

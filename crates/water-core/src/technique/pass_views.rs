@@ -207,7 +207,7 @@ pub fn water_area(params: &WaterParams, auto: WaterExtent, bounds: Option<Aabb>,
     };
     let horizon = || {
         // A square reaching the far plane, fading out before the far plane cuts it.
-        let r = camera.far;
+        let r = camera.reach();
         let (x, z) = (camera.eye.x, camera.eye.z);
         WaterArea {
             extent: [x - r, z - r, x + r, z + r],

@@ -18,6 +18,8 @@ pub struct OffscreenFormats {
 pub struct ColorDepth {
     pub color: wgpu::Texture,
     pub color_view: wgpu::TextureView,
+    /// The depth texture (an engine may copy its own depth into it).
+    pub depth: wgpu::Texture,
     /// The depth attachment (every aspect).
     pub depth_view: wgpu::TextureView,
     /// The depth aspect alone, for binding as a texture.
@@ -48,7 +50,11 @@ impl ColorDepth {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: formats.depth,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            // COPY_DST: an engine whose cameras render into their own depth
+            // textures copies them here (water-bevy does).
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         });
         Self {
@@ -56,6 +62,7 @@ impl ColorDepth {
             depth_view: depth.create_view(&Default::default()),
             depth_sample_view: depth_only_view(&depth),
             color,
+            depth,
         }
     }
 }
