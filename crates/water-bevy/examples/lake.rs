@@ -7,7 +7,12 @@
 //! cargo run --example lake --ignore-rust-version                        # a window
 //! cargo run --example lake --ignore-rust-version -- --frames 120        # ... closing after 120 frames
 //! cargo run --example lake --ignore-rust-version -- --screenshot lake.png [--size 800x450]   # headless, a PNG
+//! cargo run --example lake --ignore-rust-version -- --measure 60   # the water's cost, headless (dependencies are optimised in dev builds)
 //! ```
+//!
+//! `--measure N` renders the lake headless without water, with calm water
+//! and with the stones' rings, N frames each in turns (each frame waited on
+//! until the GPU finished it), and prints the median frame times.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -18,6 +23,7 @@ use water_bevy::{PushWater, Water, WaterPlugin};
 
 struct Args {
     screenshot: Option<std::path::PathBuf>,
+    measure: Option<usize>,
     size: UVec2,
     frames: Option<u32>,
 }
@@ -25,6 +31,7 @@ struct Args {
 fn args() -> Result<Args, String> {
     let mut args = Args {
         screenshot: None,
+        measure: None,
         size: UVec2::new(1280, 720),
         frames: None,
     };
@@ -33,6 +40,7 @@ fn args() -> Result<Args, String> {
         let mut value = || it.next().ok_or(format!("{a} needs a value"));
         match a.as_str() {
             "--screenshot" => args.screenshot = Some(value()?.into()),
+            "--measure" => args.measure = Some(value()?.parse().map_err(|e| format!("--measure: {e}"))?),
             "--frames" => args.frames = Some(value()?.parse().map_err(|e| format!("--frames: {e}"))?),
             "--size" => {
                 let v = value()?;
@@ -45,7 +53,7 @@ fn args() -> Result<Args, String> {
             }
             other => {
                 return Err(format!(
-                    "unknown argument {other} (--screenshot PATH, --size WxH, --frames N)"
+                    "unknown argument {other} (--screenshot PATH, --size WxH, --frames N, --measure N)"
                 ));
             }
         }
@@ -61,9 +69,10 @@ fn main() {
             std::process::exit(2);
         }
     };
-    match &args.screenshot {
-        Some(path) => headless(path, args.size),
-        None => windowed(&args),
+    match (&args.screenshot, args.measure) {
+        (_, Some(frames)) => measure(frames.max(5), args.size),
+        (Some(path), None) => headless(path, args.size),
+        (None, None) => windowed(&args),
     }
 }
 
@@ -74,6 +83,7 @@ fn lake(
     meshes: &mut Assets<Mesh>,
     materials: &mut Assets<StandardMaterial>,
     target: Option<bevy::camera::RenderTarget>,
+    with_water: bool,
 ) {
     let mut pbr = |color: Color, roughness: f32| {
         materials.add(StandardMaterial {
@@ -92,7 +102,7 @@ fn lake(
     // The camera: Bevy's defaults (MSAA 4x, TonyMcMapface, reversed depth).
     let mut camera = commands.spawn((
         Camera3d::default(),
-        Transform::from_xyz(-9.0, 3.2, 15.0).looking_at(Vec3::new(1.5, 0.2, 1.0), Vec3::Y),
+        Transform::from_xyz(-9.0, 4.5, 15.0).looking_at(Vec3::new(1.5, 0.0, 1.5), Vec3::Y),
     ));
     if let Some(target) = target {
         camera.insert(target);
@@ -174,7 +184,9 @@ fn lake(
     }
 
     // The water: an 80 m square lake at y = 0.
-    commands.spawn((Water::sized(80.0, 80.0), Transform::from_xyz(0.0, 0.0, 0.0)));
+    if with_water {
+        commands.spawn((Water::sized(80.0, 80.0), Transform::from_xyz(0.0, 0.0, 0.0)));
+    }
 }
 
 /// A stone every 3 s beside the boat, the first at once (the rings are
@@ -183,8 +195,8 @@ fn drop_stones(time: Res<Time>, mut last: Local<Option<f32>>, mut pushes: Messag
     if last.is_none_or(|t| time.elapsed_secs() - t >= 3.0) {
         *last = Some(time.elapsed_secs());
         pushes.write(PushWater {
-            position: Vec3::new(1.0, 0.0, 1.0),
-            radius: 0.8,
+            position: Vec3::new(-3.0, 0.0, 8.0),
+            radius: 2.0,
             strength: 0.3,
         });
     }
@@ -210,7 +222,7 @@ fn windowed(args: &Args) {
             |mut commands: Commands,
              mut meshes: ResMut<Assets<Mesh>>,
              mut materials: ResMut<Assets<StandardMaterial>>| {
-                lake(&mut commands, &mut meshes, &mut materials, None);
+                lake(&mut commands, &mut meshes, &mut materials, None, true);
             },
         )
         .add_systems(Update, drop_stones)
@@ -227,24 +239,32 @@ fn windowed(args: &Args) {
         .run();
 }
 
+/// The lake in a headless app (with or without its water and stones).
+fn headless_lake(size: UVec2, with_water: bool, stones: bool) -> common::Headless {
+    let mut h = common::Headless::new(size);
+    let target = h.camera_target();
+    if stones {
+        h.app.add_systems(Update, drop_stones);
+    }
+    let world = h.app.world_mut();
+    world.resource_scope(|world, mut meshes: Mut<Assets<Mesh>>| {
+        world.resource_scope(|world, mut materials: Mut<Assets<StandardMaterial>>| {
+            let mut commands = world.commands();
+            lake(&mut commands, &mut meshes, &mut materials, Some(target), with_water);
+        });
+    });
+    world.flush();
+    h
+}
+
 fn headless(path: &std::path::Path, size: UVec2) {
     if !common::gpu_or_skip("lake") {
         std::process::exit(1);
     }
     let started = std::time::Instant::now();
-    let mut h = common::Headless::new(size);
-    let target = h.camera_target();
-    h.app.add_systems(Update, drop_stones);
-    let world = h.app.world_mut();
-    world.resource_scope(|world, mut meshes: Mut<Assets<Mesh>>| {
-        world.resource_scope(|world, mut materials: Mut<Assets<StandardMaterial>>| {
-            let mut commands = world.commands();
-            lake(&mut commands, &mut meshes, &mut materials, Some(target));
-        });
-    });
-    world.flush();
-    // A second and a half: the first stone's rings spreading.
-    h.run(90);
+    let mut h = headless_lake(size, true, true);
+    // A third of a second: the first stone's ring spreading.
+    h.run(20);
     let image = h.capture_final();
     if let Err(e) = image.save(path) {
         eprintln!("lake: {}: {e}", path.display());
@@ -257,4 +277,43 @@ fn headless(path: &std::path::Path, size: UVec2) {
         size.y,
         started.elapsed().as_secs_f64()
     );
+}
+
+fn measure(frames: usize, size: UVec2) {
+    if !common::gpu_or_skip("lake") {
+        std::process::exit(1);
+    }
+    let names = ["no water", "calm water", "water with rings"];
+    let mut apps = [
+        headless_lake(size, false, false),
+        headless_lake(size, true, false),
+        headless_lake(size, true, true),
+    ];
+    // Pipelines compiled, shadows and the first rings settled.
+    for app in &mut apps {
+        app.run(30);
+    }
+    let rounds = 5;
+    let mut times: [Vec<f64>; 3] = Default::default();
+    for round in 0..rounds {
+        for k in 0..apps.len() {
+            // Alternate the order, so no app always follows the same one.
+            let i = if round % 2 == 0 { k } else { apps.len() - 1 - k };
+            times[i].extend(apps[i].frame_ms(frames.div_ceil(rounds)));
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let medians: Vec<f64> = times.iter_mut().map(median).collect();
+    println!(
+        "lake, {}x{}, {} frames each in {rounds} turns (median frame, GPU finished):",
+        size.x,
+        size.y,
+        times[0].len()
+    );
+    for (name, ms) in names.iter().zip(&medians) {
+        println!("  {name:>16}: {ms:7.2} ms ({:.2}x no water)", ms / medians[0]);
+    }
 }

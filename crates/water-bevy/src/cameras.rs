@@ -181,6 +181,28 @@ pub(crate) fn attach_water_cameras(
     }
 }
 
+/// Despawns the water cameras of a main camera that is gone (or lost its
+/// `Camera3d`, or was marked [`NoWater`]), and forgets their texture views.
+pub(crate) fn remove_orphaned_cameras(
+    mut commands: Commands,
+    cameras: Query<(Entity, &WaterViewCamera, &RenderTarget)>,
+    mains: Query<(), (With<Camera3d>, With<WaterViews>, Without<NoWater>)>,
+    mut manual_views: ResMut<ManualTextureViews>,
+) {
+    for (entity, camera, target) in &cameras {
+        if mains.contains(camera.main) {
+            continue;
+        }
+        commands.entity(entity).despawn();
+        if let RenderTarget::TextureView(handle) = target {
+            manual_views.remove(handle);
+        }
+        if let Ok(mut main) = commands.get_entity(camera.main) {
+            main.remove::<WaterViews>();
+        }
+    }
+}
+
 /// A 1x1 texture standing in for water-core's offscreen textures in the
 /// main world, where only a manual view's size and format are read (the
 /// render world puts the real views in its copy before Bevy reads them).

@@ -12,7 +12,7 @@ use bevy::math::Vec3;
 use bevy::transform::TransformSystems;
 use bevy::transform::components::Transform;
 
-pub use water_core::{self, Disturbance, WaterExtent, WaterParams};
+pub use water_core::{self, Disturbance, SimArea, WaterExtent, WaterParams};
 
 /// The plugin: the water's cameras, its render passes and its simulation.
 pub struct WaterPlugin;
@@ -24,6 +24,7 @@ impl Plugin for WaterPlugin {
             .add_systems(
                 PostUpdate,
                 (
+                    cameras::remove_orphaned_cameras,
                     cameras::attach_water_cameras,
                     cameras::place_water_cameras,
                     cameras::collect_pushes,
@@ -64,18 +65,28 @@ impl Water {
         }
     }
 
-    /// The params a frame uses: the level and the extent from the entity.
+    /// The params a frame uses: the level and the extent from the entity,
+    /// and (with `sim_area: Auto`) the wave simulation over the water's
+    /// rectangle, or 64 m around the entity for water to the horizon.
     pub fn frame_params(&self, translation: Vec3) -> WaterParams {
         let mut p = self.params;
         p.water_height = translation.y;
-        if let Some(size) = self.size {
-            let half = size.abs() * 0.5;
-            p.water_extent = WaterExtent::Rect([
+        let around = |half: bevy::math::Vec2| {
+            [
                 translation.x - half.x,
                 translation.z - half.y,
                 translation.x + half.x,
                 translation.z + half.y,
-            ]);
+            ]
+        };
+        if let Some(size) = self.size {
+            p.water_extent = WaterExtent::Rect(around(size.abs() * 0.5));
+        }
+        if p.sim_area == SimArea::Auto {
+            p.sim_area = SimArea::Rect(match p.water_extent {
+                WaterExtent::Rect(r) => r,
+                _ => around(bevy::math::Vec2::splat(32.0)),
+            });
         }
         p
     }
@@ -119,4 +130,25 @@ pub struct PushWater {
     pub radius: f32,
     /// Metres of depression at its centre (negative: a bump).
     pub strength: f32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_water_lies_and_simulates_where_its_entity_is() {
+        let at = Vec3::new(60.0, 2.5, -40.0);
+        let p = Water::sized(20.0, 10.0).frame_params(at);
+        assert_eq!(p.water_height, 2.5);
+        assert_eq!(p.water_extent, WaterExtent::Rect([50.0, -45.0, 70.0, -35.0]));
+        assert_eq!(p.sim_area, SimArea::Rect([50.0, -45.0, 70.0, -35.0]));
+        let open = Water::default().frame_params(at);
+        assert_eq!(open.water_extent, WaterExtent::Auto);
+        assert_eq!(open.sim_area, SimArea::Rect([28.0, -72.0, 92.0, -8.0]));
+        // An area the app chose stays.
+        let mut own = Water::sized(20.0, 10.0);
+        own.params.sim_area = SimArea::Rect([0.0, 0.0, 1.0, 1.0]);
+        assert_eq!(own.frame_params(at).sim_area, SimArea::Rect([0.0, 0.0, 1.0, 1.0]));
+    }
 }

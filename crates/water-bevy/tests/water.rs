@@ -114,6 +114,7 @@ fn bevys_scene_is_mirrored_and_seen_through_the_water() {
     if !gpu_or_skip("bevys_scene_is_mirrored_and_seen_through_the_water") {
         return;
     }
+    let _serial = serial();
     let mut h = Headless::new(SIZE);
     let s = scene(&mut h, false);
     h.run(3);
@@ -196,6 +197,7 @@ fn an_hdr_camera_gets_the_same_water() {
     if !gpu_or_skip("an_hdr_camera_gets_the_same_water") {
         return;
     }
+    let _serial = serial();
     let mut h = Headless::new(SIZE);
     let s = scene(&mut h, true);
     h.run(3);
@@ -216,28 +218,43 @@ fn a_push_makes_rings() {
     if !gpu_or_skip("a_push_makes_rings") {
         return;
     }
+    let _serial = serial();
     let mut h = Headless::new(SIZE);
     let target = h.camera_target();
     let world = h.app.world_mut();
+    // Away from the origin: the simulation follows the water.
+    let lake = Vec3::new(60.0, 1.0, -40.0);
     world.spawn((
         Camera3d::default(),
         target,
-        Transform::from_xyz(0.0, 10.0, 12.0).looking_at(Vec3::ZERO, Vec3::Y),
+        Transform::from_translation(lake + Vec3::new(0.0, 10.0, 12.0)).looking_at(lake, Vec3::Y),
     ));
     let mut water = Water::sized(30.0, 30.0);
     // Still maps: between two frames only the simulation may move.
     water.params.wave_speed = 0.0;
-    world.spawn((water, Transform::default()));
+    world.spawn((water, Transform::from_translation(lake)));
     h.run(20);
     let before = h.capture_final();
     let still = h.capture_final();
+    let (placed, drawn) = h.pass_projections(WaterPass::Refraction);
+    assert!(
+        placed.abs_diff_eq(drawn, 1e-6),
+        "calm: the main world's view is the renderer's"
+    );
     h.app.world_mut().write_message(PushWater {
-        position: Vec3::ZERO,
+        position: lake,
         radius: 1.5,
         strength: 0.5,
     });
     h.run(40);
     let after = h.capture_final();
+    // The simulation's crest lowers the refraction's clip plane (waves must
+    // not be cut): the renderer's own view replaces the main world's.
+    let (placed, drawn) = h.pass_projections(WaterPass::Refraction);
+    assert!(
+        !placed.abs_diff_eq(drawn, 1e-3),
+        "moving: the renderer's view, with the crest"
+    );
     save(&after, "rings");
     let changed =
         |a: &water_core::image::RgbaImage, b: &water_core::image::RgbaImage, near: Option<((u32, u32), u32)>| {
@@ -253,7 +270,7 @@ fn a_push_makes_rings() {
                 })
                 .count()
         };
-    let centre = h.project(Vec3::ZERO).unwrap();
+    let centre = h.project(lake).unwrap();
     let still_changed = changed(&before, &still, None);
     let near = changed(&before, &after, Some((centre, 130)));
     let all = changed(&before, &after, None);
@@ -261,4 +278,18 @@ fn a_push_makes_rings() {
     assert!(still_changed < 20, "calm water stays still");
     assert!(near > 300, "the push makes rings");
     assert!(near * 10 >= all * 8, "around the push");
+
+    // A camera marked NoWater (or despawned) loses its water cameras.
+    let world = h.app.world_mut();
+    let main = world
+        .query_filtered::<Entity, (With<Camera3d>, Without<water_bevy::WaterViewCamera>)>()
+        .single(world)
+        .unwrap();
+    world.entity_mut(main).insert(water_bevy::NoWater);
+    h.run(2);
+    let world = h.app.world_mut();
+    let left = world.query::<&water_bevy::WaterViewCamera>().iter(world).count();
+    assert_eq!(left, 0, "no water cameras for a camera without water");
+    let image = h.capture_final();
+    assert!(changed(&before, &image, None) > 1000, "and no water drawn");
 }

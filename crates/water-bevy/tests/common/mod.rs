@@ -35,15 +35,18 @@ pub fn gpu_or_skip(test: &str) -> bool {
 /// One test's app at a time: each makes its own device and pipelines.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
+/// Held by a test while its app runs.
+pub fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 pub struct Headless {
     pub app: App,
     pub target: Handle<Image>,
-    _lock: std::sync::MutexGuard<'static, ()>,
 }
 
 impl Headless {
     pub fn new(size: UVec2) -> Self {
-        let lock = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
         let mut app = App::new();
         app.add_plugins(
             DefaultPlugins
@@ -71,11 +74,7 @@ impl Headless {
         app.cleanup();
         let image = Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
         let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
-        Headless {
-            app,
-            target,
-            _lock: lock,
-        }
+        Headless { app, target }
     }
 
     /// The render target a main camera should have.
@@ -87,6 +86,22 @@ impl Headless {
         for _ in 0..updates {
             self.app.update();
         }
+    }
+
+    /// Milliseconds of each of `frames` updates, each waited on until the
+    /// GPU finished it.
+    pub fn frame_ms(&mut self, frames: usize) -> Vec<f64> {
+        (0..frames)
+            .map(|_| {
+                let started = std::time::Instant::now();
+                self.app.update();
+                let device = self.app.world().resource::<bevy::render::renderer::RenderDevice>();
+                let _ = device
+                    .wgpu_device()
+                    .poll(water_core::wgpu::PollType::wait_indefinitely());
+                started.elapsed().as_secs_f64() * 1e3
+            })
+            .collect()
     }
 
     /// A screenshot of `target` (a few updates later).
@@ -124,6 +139,29 @@ impl Headless {
             .map(|(_, t)| t.clone())
             .expect("the plugin made its water cameras");
         self.capture(target)
+    }
+
+    /// The clip_from_view of a water camera: as the main world placed it
+    /// (without the simulation's crest), and as the render world draws it.
+    pub fn pass_projections(&mut self, pass: WaterPass) -> (Mat4, Mat4) {
+        let world = self.app.world_mut();
+        let (entity, main) = world
+            .query::<(Entity, &WaterViewCamera, &Camera)>()
+            .iter(world)
+            .find(|(_, c, _)| c.pass == pass)
+            .map(|(e, _, camera)| (e, camera.clip_from_view()))
+            .expect("the plugin made its water cameras");
+        let render = self.app.sub_app_mut(bevy::render::RenderApp).world_mut();
+        let drawn = render
+            .query::<(
+                &bevy::render::sync_world::MainEntity,
+                &bevy::render::view::ExtractedView,
+            )>()
+            .iter(render)
+            .find(|(m, _)| m.id() == entity)
+            .map(|(_, v)| v.clip_from_view)
+            .expect("the water camera is extracted");
+        (main, drawn)
     }
 
     /// Pixel of a world point seen by the (first) main camera.
