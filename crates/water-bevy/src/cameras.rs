@@ -181,12 +181,15 @@ pub(crate) fn attach_water_cameras(
     }
 }
 
+/// The cameras that have water.
+type WaterMainCameras = (With<Camera3d>, With<WaterViews>, Without<NoWater>);
+
 /// Despawns the water cameras of a main camera that is gone (or lost its
 /// `Camera3d`, or was marked [`NoWater`]), and forgets their texture views.
 pub(crate) fn remove_orphaned_cameras(
     mut commands: Commands,
     cameras: Query<(Entity, &WaterViewCamera, &RenderTarget)>,
-    mains: Query<(), (With<Camera3d>, With<WaterViews>, Without<NoWater>)>,
+    mains: Query<(), WaterMainCameras>,
     mut manual_views: ResMut<ManualTextureViews>,
 ) {
     for (entity, camera, target) in &cameras {
