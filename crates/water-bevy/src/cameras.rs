@@ -3,22 +3,24 @@
 //! frame (camera, params, time, pushes) the render world draws.
 
 use crate::{NoWater, NoWaterReflection, PushWater, Water, WaterPass, WaterViewCamera};
-use bevy::camera::visibility::VisibleEntities;
+use bevy::camera::primitives::Frustum;
+use bevy::camera::visibility::{RenderLayers, VisibleEntities};
 use bevy::camera::{
-    Camera, Camera3d, Camera3dDepthTextureUsage, CameraProjection, ClearColorConfig, Hdr, ManualTextureViewHandle,
-    Projection, RenderTarget, SubCameraView,
+    Camera, Camera3d, Camera3dDepthTextureUsage, CameraProjection, ClearColorConfig, Exposure, Hdr,
+    ManualTextureViewHandle, Projection, RenderTarget, SubCameraView,
 };
 use bevy::ecs::prelude::*;
 use bevy::light::DirectionalLight;
 use bevy::log::warn;
-use bevy::math::{Affine3A, Mat4, Vec3, Vec3A};
+use bevy::math::{Affine3A, Mat4, Vec3, Vec3A, Vec4};
 use bevy::render::render_resource::{TextureDescriptor, TextureDimension, TextureFormat, TextureUsages};
 use bevy::render::renderer::RenderDevice;
 use bevy::render::texture::{ManualTextureView, ManualTextureViews};
-use bevy::render::view::{DebandDither, Msaa, Tonemapping};
+use bevy::render::view::{ColorGrading, DebandDither, Msaa, Tonemapping};
+use bevy::shape::{HalfSpace, ViewFrustum};
 use bevy::time::Time;
 use bevy::transform::components::{GlobalTransform, Transform};
-use water_core::{ClipMethod, DepthConvention, Disturbance, Frame, ScenePass, WaterRendererDescriptor};
+use water_core::{ClipMethod, ClipMode, DepthConvention, Disturbance, Frame, ScenePass, WaterRendererDescriptor};
 
 /// Bevy's depth: `Depth32Float`, reversed.
 pub(crate) const DEPTH_FORMAT: TextureFormat = TextureFormat::Depth32Float;
@@ -48,11 +50,21 @@ pub(crate) struct WaterPushes {
     next_handle: u32,
 }
 
+/// How far past the water plane Bevy's culling keeps objects for an
+/// offscreen view (m): the renderer's own view lowers its clip plane by the
+/// wave simulation's crest, which the main world does not know; the GPU
+/// clips exactly what the culling leaves.
+const CULLING_MARGIN: f32 = 2.0;
+
 /// A projection holding a matrix water-core computed: the mirror's, or the
 /// refraction's, near plane bent onto the water.
 #[derive(Clone, Debug)]
 pub(crate) struct WaterProjection {
     clip_from_view: Mat4,
+    /// The side of the water the view keeps (world space, `dot(plane, (p,
+    /// 1)) >= 0`), moved back by [`CULLING_MARGIN`]: the frustum's near
+    /// half-space. (Bevy's own, from the oblique matrix, culls nothing.)
+    keep: Vec4,
     /// The main camera's, for Bevy's culling and shadow cascades.
     fov: f32,
     aspect_ratio: f32,
@@ -74,6 +86,18 @@ impl CameraProjection for WaterProjection {
         self.far
     }
 
+    fn compute_frustum(&self, camera_transform: &GlobalTransform) -> Frustum {
+        let clip_from_world = self.get_clip_from_view() * camera_transform.affine().inverse();
+        let mut frustum = ViewFrustum::from_clip_from_world_custom_far(
+            &clip_from_world,
+            &camera_transform.translation(),
+            &camera_transform.back(),
+            self.far(),
+        );
+        frustum.half_spaces[ViewFrustum::NEAR_PLANE_IDX] = HalfSpace::new(self.keep);
+        Frustum(frustum)
+    }
+
     fn get_frustum_corners(&self, z_near: f32, z_far: f32) -> [Vec3A; 8] {
         // The main camera's frustum (the offscreen views see what it sees,
         // mirrored): what Bevy's cascaded shadows fit their cascades to.
@@ -92,9 +116,10 @@ impl CameraProjection for WaterProjection {
     }
 }
 
-fn water_projection(clip_from_view: Mat4, main: &bevy::camera::PerspectiveProjection) -> Projection {
+fn water_projection(clip_from_view: Mat4, plane: Vec4, main: &bevy::camera::PerspectiveProjection) -> Projection {
     Projection::custom(WaterProjection {
         clip_from_view,
+        keep: plane + Vec4::new(0.0, 0.0, 0.0, CULLING_MARGIN),
         fov: main.fov,
         aspect_ratio: main.aspect_ratio,
         far: main.far,
@@ -212,6 +237,34 @@ pub(crate) fn remove_orphaned_cameras(
 #[derive(Resource)]
 pub(crate) struct Placeholder(bevy::render::render_resource::TextureView);
 
+/// The warnings said once each.
+#[derive(Default)]
+pub(crate) struct Warned {
+    several: bool,
+    projection: bool,
+    views: bool,
+}
+
+/// What the water cameras copy from their main camera each frame, so that
+/// what they render looks as it would in the main camera: its exposure
+/// (Bevy exposes per view), its colour grading, its render layers.
+type MainLook = (
+    Option<&'static Exposure>,
+    Option<&'static ColorGrading>,
+    Option<&'static RenderLayers>,
+);
+
+/// A water camera, as [`place_water_cameras`] updates it.
+type OffscreenCamera = (
+    &'static mut Camera,
+    &'static mut Transform,
+    &'static mut GlobalTransform,
+    &'static mut Projection,
+    Has<Hdr>,
+    Option<&'static Tonemapping>,
+    MainLook,
+);
+
 /// Each frame, before Bevy computes its cameras: the frame each main
 /// camera's water is drawn with, and its two cameras placed from
 /// water-core's views of it.
@@ -232,22 +285,13 @@ pub(crate) fn place_water_cameras(
             Has<Hdr>,
             Option<&Tonemapping>,
             Option<&Msaa>,
+            MainLook,
         ),
         Without<WaterViewCamera>,
     >,
-    mut offscreen: Query<
-        (
-            &mut Camera,
-            &mut Transform,
-            &mut GlobalTransform,
-            &mut Projection,
-            Has<Hdr>,
-            Option<&Tonemapping>,
-        ),
-        With<WaterViewCamera>,
-    >,
+    mut offscreen: Query<OffscreenCamera, With<WaterViewCamera>>,
     mut manual_views: ResMut<ManualTextureViews>,
-    mut warned: Local<bool>,
+    mut warned: Local<Warned>,
 ) {
     let Some(device) = device else { return };
     let placeholder = match placeholder {
@@ -270,22 +314,25 @@ pub(crate) fn place_water_cameras(
     };
     let mut bodies = water.iter();
     let first = bodies.next();
-    if bodies.next().is_some() && !*warned {
+    if bodies.next().is_some() && !warned.several {
         warn!("water-bevy: several Water entities; only the first is drawn (water bodies are not supported yet)");
-        *warned = true;
+        warned.several = true;
     }
     let max_texture = device.limits().max_texture_dimension_2d;
-    for (camera, transform, projection, mut views, hdr, tonemapping, msaa) in &mut mains {
+    for (camera, transform, projection, mut views, hdr, tonemapping, msaa, look) in &mut mains {
         let frame = first.and_then(|(water, at)| {
             let Projection::Perspective(perspective) = projection else {
-                if !*warned {
+                if !warned.projection {
                     warn!("water-bevy: the water is drawn only for perspective cameras");
-                    *warned = true;
+                    warned.projection = true;
                 }
                 return None;
             };
             let size = camera.physical_viewport_size().filter(|s| s.x > 0 && s.y > 0)?;
             let mut params = water.frame_params(at.translation());
+            // Bevy's shaders know no clip plane: the offscreen projections'
+            // near plane is bent onto the water, whatever the params say.
+            params.clip_mode = ClipMode::Oblique;
             if let Some(sun) = sun.iter().next() {
                 // Towards the sun: against the light's direction of travel.
                 let towards = sun.back();
@@ -312,9 +359,9 @@ pub(crate) fn place_water_cameras(
             let pass_views = match descriptor.pass_views(&frame, ClipMethod::Oblique, max_texture) {
                 Ok(v) => v,
                 Err(e) => {
-                    if !*warned {
+                    if !warned.views {
                         warn!("water-bevy: no water: {e}");
-                        *warned = true;
+                        warned.views = true;
                     }
                     return None;
                 }
@@ -324,7 +371,8 @@ pub(crate) fn place_water_cameras(
         let entities = [views.reflection, views.refraction];
         let passes = [ScenePass::Reflection, ScenePass::Refraction];
         for ((entity, pass), handle) in entities.into_iter().zip(passes).zip(views.handles) {
-            let Ok((mut cam, mut local, mut global, mut proj, own_hdr, own_tonemapping)) = offscreen.get_mut(entity)
+            let Ok((mut cam, mut local, mut global, mut proj, own_hdr, own_tonemapping, own_look)) =
+                offscreen.get_mut(entity)
             else {
                 continue;
             };
@@ -336,7 +384,8 @@ pub(crate) fn place_water_cameras(
             let (at, clip_from_view) = camera_of(view);
             *global = at;
             *local = at.compute_transform();
-            *proj = water_projection(clip_from_view, perspective);
+            let plane = Vec4::from_array(view.clip_plane.to_array());
+            *proj = water_projection(clip_from_view, plane, perspective);
             cam.is_active = camera.is_active;
             cam.clear_color = match camera.clear_color {
                 ClearColorConfig::None => ClearColorConfig::Default,
@@ -360,6 +409,25 @@ pub(crate) fn place_water_cameras(
             }
             if own_tonemapping != Some(&wanted) {
                 entity_commands.insert(wanted);
+            }
+            // Only what differs (a changed component re-specialises a view).
+            let ((exposure, grading, layers), (own_exposure, own_grading, own_layers)) = (look, own_look);
+            let exposure = exposure.copied().unwrap_or_default();
+            if own_exposure.is_none_or(|own| own.ev100 != exposure.ev100) {
+                entity_commands.insert(exposure);
+            }
+            let grading = grading.cloned().unwrap_or_default();
+            if own_grading != Some(&grading) {
+                entity_commands.insert(grading);
+            }
+            match layers {
+                Some(layers) if own_layers != Some(layers) => {
+                    entity_commands.insert(layers.clone());
+                }
+                None if own_layers.is_some() => {
+                    entity_commands.remove::<RenderLayers>();
+                }
+                _ => {}
             }
             manual_views.insert(
                 handle,

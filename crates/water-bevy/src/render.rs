@@ -8,7 +8,9 @@ use bevy::core_pipeline::core_3d::{main_opaque_pass_3d, main_transparent_pass_3d
 use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
 use bevy::ecs::prelude::*;
 use bevy::log::warn;
+use bevy::pbr::main_transmissive_pass_3d;
 use bevy::platform::collections::HashMap;
+use bevy::render::camera::ExtractedCamera;
 use bevy::render::render_resource::{RenderPassDescriptor, StoreOp};
 use bevy::render::renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery};
 use bevy::render::sync_world::MainEntity;
@@ -29,10 +31,16 @@ pub(crate) fn build(app: &mut App) {
         .add_systems(ExtractSchedule, extract_water)
         // Before Bevy looks up the cameras' targets and writes their views.
         .add_systems(Render, prepare_water.in_set(RenderSystems::PrepareAssets))
+        // The water after the opaque meshes and before the transmissive ones
+        // (which show what is behind them: the water too) and the
+        // transparent ones; the offscreen depth once the transmissive
+        // meshes wrote theirs.
         .add_systems(
             Core3d,
-            (copy_water_depth, draw_water)
-                .after(main_opaque_pass_3d)
+            (
+                draw_water.after(main_opaque_pass_3d).before(main_transmissive_pass_3d),
+                copy_water_depth.after(main_transmissive_pass_3d),
+            )
                 .before(main_transparent_pass_3d)
                 .in_set(Core3dSystems::MainPass),
         );
@@ -100,7 +108,7 @@ fn prepare_water(
     extracted: Res<ExtractedWater>,
     mut renderers: ResMut<Renderers>,
     mut manual_views: ResMut<ManualTextureViews>,
-    mut views: Query<(&MainEntity, &mut ExtractedView)>,
+    mut views: Query<(&MainEntity, &mut ExtractedView, Option<&ExtractedCamera>)>,
 ) {
     let device = device.wgpu_device();
     let queue: &water_core::wgpu::Queue = &queue;
@@ -112,9 +120,14 @@ fn prepare_water(
         w.drawn = false;
     }
     for (camera, water_views) in &extracted.views {
-        let Some((descriptor, frame)) = water_views.frame else {
+        let Some((mut descriptor, frame)) = water_views.frame else {
             continue;
         };
+        // The main texture's format is known here: the target's own without
+        // HDR (a non-sRGB surface, a float image).
+        if let Some((_, view, _)) = views.iter().find(|(m, _, c)| m.id() == *camera && c.is_some()) {
+            descriptor.color_format = view.target_format;
+        }
         let result = prepare_one(
             device,
             queue,
@@ -124,11 +137,37 @@ fn prepare_water(
             descriptor,
             &frame,
             &extracted.pushes,
-        );
+        )
+        .and_then(|()| {
+            // What the main world told Bevy its cameras render into.
+            let w = &renderers.by_camera[camera];
+            let announced = |handle| manual_views.get(handle).map(|v| (v.size, v.view_format));
+            for (pass, handle) in [ScenePass::Reflection, ScenePass::Refraction]
+                .iter()
+                .zip(&water_views.handles)
+            {
+                let view = w.renderer.pass_view(*pass);
+                let real = (bevy::math::UVec2::new(view.size.0, view.size.1), view.color_format);
+                if announced(handle).is_some_and(|a| a != real) {
+                    return Err(format!(
+                        "the {} target is {real:?}, not {:?}",
+                        pass.name(),
+                        announced(handle)
+                    ));
+                }
+            }
+            Ok(())
+        });
         if let Err(e) = result {
             if !renderers.warned {
                 warn!("water-bevy: no water this frame: {e}");
                 renderers.warned = true;
+            }
+            // The water cameras render into the main world's 1x1 stand-in
+            // (a valid target: Bevy draws its image into it whole), and no
+            // water is drawn from them.
+            if let Some(w) = renderers.by_camera.get_mut(camera) {
+                w.drawn = false;
             }
             continue;
         }
@@ -150,7 +189,7 @@ fn prepare_water(
             );
         }
     }
-    for (main_entity, mut view) in &mut views {
+    for (main_entity, mut view, _) in &mut views {
         let Some((w, pass)) = renderers.offscreen(main_entity.id()) else {
             continue;
         };
@@ -166,6 +205,20 @@ fn prepare_water(
 
 #[allow(clippy::too_many_arguments)]
 fn prepare_one(
+    device: &water_core::wgpu::Device,
+    queue: &water_core::wgpu::Queue,
+    by_camera: &mut HashMap<Entity, ViewWater>,
+    camera: Entity,
+    views: &WaterViews,
+    descriptor: WaterRendererDescriptor,
+    frame: &Frame,
+    pushes: &[Disturbance],
+) -> Result<(), String> {
+    prepare_renderer(device, queue, by_camera, camera, views, descriptor, frame, pushes).map_err(|e| e.to_string())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn prepare_renderer(
     device: &water_core::wgpu::Device,
     queue: &water_core::wgpu::Queue,
     by_camera: &mut HashMap<Entity, ViewWater>,
@@ -244,7 +297,12 @@ fn copy_water_depth(
     };
     let source = depth.texture();
     let destination = target.depth_texture;
-    if source.size() != destination.size() || source.format() != destination.format() {
+    // (Another plugin may have given the camera MSAA, or a new size may not
+    // have reached both yet: nothing to copy then.)
+    if source.size() != destination.size()
+        || source.format() != destination.format()
+        || source.sample_count() != destination.sample_count()
+    {
         return;
     }
     ctx.command_encoder()
@@ -254,11 +312,11 @@ fn copy_water_depth(
 /// After the main camera's opaque pass: the water, into its main texture
 /// (multisampled where it is), tested against and writing its depth.
 fn draw_water(
-    view: ViewQuery<(&MainEntity, &ViewTarget, &ViewDepthStencilTexture)>,
+    view: ViewQuery<(&MainEntity, &ExtractedCamera, &ViewTarget, &ViewDepthStencilTexture)>,
     renderers: Res<Renderers>,
     mut ctx: RenderContext,
 ) {
-    let (main_entity, target, depth) = view.into_inner();
+    let (main_entity, camera, target, depth) = view.into_inner();
     let Some(w) = renderers.by_camera.get(&main_entity.id()).filter(|w| w.drawn) else {
         return;
     };
@@ -273,5 +331,16 @@ fn draw_water(
         occlusion_query_set: None,
         multiview_mask: None,
     });
+    // Within the camera's viewport (the renderer is made at its size).
+    if let Some(v) = &camera.viewport {
+        pass.set_viewport(
+            v.physical_position.x as f32,
+            v.physical_position.y as f32,
+            v.physical_size.x as f32,
+            v.physical_size.y as f32,
+            v.depth.start,
+            v.depth.end,
+        );
+    }
     w.renderer.draw_water(&mut pass);
 }

@@ -24,9 +24,15 @@ struct Scene {
     blue: Vec3,
     green: Vec3,
     pillar_top: Vec3,
+    /// The floor, 4 m down.
+    floor: Entity,
 }
 
 fn scene(h: &mut Headless, hdr: bool) -> Scene {
+    scene_with(h, hdr, Water::sized(40.0, 40.0))
+}
+
+fn scene_with(h: &mut Headless, hdr: bool, water: Water) -> Scene {
     let target = h.camera_target();
     let world = h.app.world_mut();
     let mut camera = world.spawn((
@@ -37,13 +43,14 @@ fn scene(h: &mut Headless, hdr: bool) -> Scene {
     if hdr {
         camera.insert(Hdr);
     }
-    world.spawn((Water::sized(40.0, 40.0), Transform::from_xyz(0.0, 0.0, 0.0)));
-    let s = Scene {
+    world.spawn((water, Transform::from_xyz(0.0, 0.0, 0.0)));
+    let mut s = Scene {
         facing_down: Vec3::new(5.0, 1.0, -1.0),
         red: Vec3::new(-2.5, 1.2, 0.0),
         blue: Vec3::new(2.5, -1.2, 0.0),
         green: Vec3::new(0.0, 1.2, -3.0),
         pillar_top: Vec3::new(0.0, 1.0, 6.0),
+        floor: Entity::PLACEHOLDER,
     };
     world.resource_scope(|world, mut meshes: Mut<Assets<Mesh>>| {
         world.resource_scope(|world, mut materials: Mut<Assets<StandardMaterial>>| {
@@ -91,7 +98,7 @@ fn scene(h: &mut Headless, hdr: bool) -> Scene {
                 Vec3::new(0.0, -1.0, 6.0),
                 Color::srgb(1.0, 0.9, 0.0),
             );
-            unlit_box(
+            s.floor = unlit_box(
                 &mut commands,
                 m,
                 mt,
@@ -118,6 +125,44 @@ fn bevys_scene_is_mirrored_and_seen_through_the_water() {
     let mut h = Headless::new(SIZE);
     let s = scene(&mut h, false);
     h.run(3);
+    // What the water cameras copy from the main camera, and cull.
+    {
+        let world = h.app.world_mut();
+        let main = world
+            .query_filtered::<Entity, (With<Camera3d>, Without<water_bevy::WaterViewCamera>)>()
+            .single(world)
+            .unwrap();
+        world.entity_mut(main).insert(bevy::camera::Exposure { ev100: 11.0 });
+    }
+    h.run(2);
+    let world = h.app.world_mut();
+    for (camera, exposure, visible) in world
+        .query::<(
+            &water_bevy::WaterViewCamera,
+            &bevy::camera::Exposure,
+            &bevy::camera::visibility::VisibleEntities,
+        )>()
+        .iter(world)
+    {
+        assert_eq!(exposure.ev100, 11.0, "{:?} has the main camera's exposure", camera.pass);
+        let floor_drawn = visible.entities.values().any(|list| list.contains(&s.floor));
+        // The floor lies 4 m down: the mirror's frustum culls it, the window's keeps it.
+        assert_eq!(
+            floor_drawn,
+            camera.pass == WaterPass::Refraction,
+            "{:?} culls the floor",
+            camera.pass
+        );
+    }
+    {
+        let world = h.app.world_mut();
+        let main = world
+            .query_filtered::<Entity, (With<Camera3d>, Without<water_bevy::WaterViewCamera>)>()
+            .single(world)
+            .unwrap();
+        world.entity_mut(main).insert(bevy::camera::Exposure::default());
+    }
+    h.run(2);
     let image = h.capture_final();
     let reflection = h.capture_pass(WaterPass::Reflection);
     let refraction = h.capture_pass(WaterPass::Refraction);
@@ -199,7 +244,10 @@ fn an_hdr_camera_gets_the_same_water() {
     }
     let _serial = serial();
     let mut h = Headless::new(SIZE);
-    let s = scene(&mut h, true);
+    // A clip mode Bevy's shaders cannot do is replaced by oblique clipping.
+    let mut water = Water::sized(40.0, 40.0);
+    water.params.clip_mode = water_bevy::water_core::ClipMode::Hardware;
+    let s = scene_with(&mut h, true, water);
     h.run(3);
     let image = h.capture_final();
     save(&image, "final-hdr");
@@ -292,4 +340,33 @@ fn a_push_makes_rings() {
     assert_eq!(left, 0, "no water cameras for a camera without water");
     let image = h.capture_final();
     assert!(changed(&before, &image, None) > 1000, "and no water drawn");
+}
+
+/// A target the water cameras' format was not announced for (a float image
+/// without `Hdr`): no water, and nothing renders into a texture of the
+/// wrong size or format (wgpu would fail the frame).
+#[test]
+fn an_unsupported_target_draws_no_water_and_does_not_fail() {
+    if !gpu_or_skip("an_unsupported_target_draws_no_water_and_does_not_fail") {
+        return;
+    }
+    let _serial = serial();
+    let mut h = Headless::new(SIZE);
+    let image = Image::new_target_texture(
+        SIZE.x,
+        SIZE.y,
+        bevy::render::render_resource::TextureFormat::Rgba16Float,
+        None,
+    );
+    let target = h.app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    let world = h.app.world_mut();
+    world.spawn((
+        Camera3d::default(),
+        bevy::camera::RenderTarget::Image(target.into()),
+        Transform::from_xyz(0.0, 4.0, 12.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    world.spawn((Water::sized(40.0, 40.0), Transform::default()));
+    h.run(5);
+    let world = h.app.world_mut();
+    assert_eq!(world.query::<&water_bevy::WaterViewCamera>().iter(world).count(), 2);
 }

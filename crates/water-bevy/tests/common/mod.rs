@@ -72,6 +72,11 @@ impl Headless {
         }
         app.finish();
         app.cleanup();
+        // Any wgpu validation error fails the test (Bevy's default quits the
+        // app quietly).
+        app.insert_resource(bevy::render::error_handler::RenderErrorHandler(|error, _, _| {
+            panic!("wgpu reported a {:?} error: {}", error.ty, error.description)
+        }));
         let image = Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
         let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
         Headless { app, target }
