@@ -214,20 +214,7 @@ fn prepare_one(
     frame: &Frame,
     pushes: &[Disturbance],
 ) -> Result<(), String> {
-    prepare_renderer(device, queue, by_camera, camera, views, descriptor, frame, pushes).map_err(|e| e.to_string())
-}
-
-#[allow(clippy::too_many_arguments)]
-fn prepare_renderer(
-    device: &water_core::wgpu::Device,
-    queue: &water_core::wgpu::Queue,
-    by_camera: &mut HashMap<Entity, ViewWater>,
-    camera: Entity,
-    views: &WaterViews,
-    descriptor: WaterRendererDescriptor,
-    frame: &Frame,
-    pushes: &[Disturbance],
-) -> Result<(), water_core::RenderError> {
+    let failed = |e: water_core::RenderError| e.to_string();
     let same_formats = |d: &WaterRendererDescriptor| {
         WaterRendererDescriptor {
             size: descriptor.size,
@@ -235,7 +222,7 @@ fn prepare_renderer(
         } == descriptor
     };
     if !by_camera.get(&camera).is_some_and(|w| same_formats(&w.descriptor)) {
-        let renderer = WaterRenderer::new(device, queue, &descriptor)?;
+        let renderer = WaterRenderer::new(device, queue, &descriptor).map_err(failed)?;
         by_camera.insert(
             camera,
             ViewWater {
@@ -249,7 +236,7 @@ fn prepare_renderer(
     }
     let w = by_camera.get_mut(&camera).expect("made above");
     if w.descriptor.size != descriptor.size {
-        w.renderer.resize(device, descriptor.size)?;
+        w.renderer.resize(device, descriptor.size).map_err(failed)?;
         w.descriptor.size = descriptor.size;
     }
     w.views = views.clone();
@@ -264,19 +251,21 @@ fn prepare_renderer(
         }
     }
     w.pushes_applied = pushes.len();
-    w.renderer.prepare(
-        device,
-        queue,
-        frame,
-        &mut SceneInfo {
-            bounds: None,
-            auto_water_extent: WaterExtent::Horizon,
-            // Bevy's shaders know no clip plane: the offscreen projections'
-            // near plane is bent onto the water.
-            clip_support: ClipSupport::OBLIQUE_ONLY,
-            revision: 0,
-        },
-    )?;
+    w.renderer
+        .prepare(
+            device,
+            queue,
+            frame,
+            &mut SceneInfo {
+                bounds: None,
+                auto_water_extent: WaterExtent::Horizon,
+                // Bevy's shaders know no clip plane: the offscreen projections'
+                // near plane is bent onto the water.
+                clip_support: ClipSupport::OBLIQUE_ONLY,
+                revision: 0,
+            },
+        )
+        .map_err(failed)?;
     w.drawn = w.renderer.water_drawn();
     Ok(())
 }
