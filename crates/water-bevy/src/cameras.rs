@@ -116,14 +116,27 @@ impl CameraProjection for WaterProjection {
     }
 }
 
-fn water_projection(clip_from_view: Mat4, plane: Vec4, main: &bevy::camera::PerspectiveProjection) -> Projection {
-    Projection::custom(WaterProjection {
+/// Sets a water camera's projection: in place once it is a
+/// [`WaterProjection`] (no allocation a frame), boxed the first time.
+fn set_water_projection(
+    projection: &mut Projection,
+    clip_from_view: Mat4,
+    plane: Vec4,
+    main: &bevy::camera::PerspectiveProjection,
+) {
+    let new = WaterProjection {
         clip_from_view,
         keep: plane + Vec4::new(0.0, 0.0, 0.0, CULLING_MARGIN),
         fov: main.fov,
         aspect_ratio: main.aspect_ratio,
         far: main.far,
-    })
+    };
+    match projection {
+        Projection::Custom(custom) if custom.get::<WaterProjection>().is_some() => {
+            *custom.get_mut::<WaterProjection>().expect("checked above") = new;
+        }
+        other => *other = Projection::custom(new),
+    }
 }
 
 /// glam 0.34 (water-core) to glam 0.33 (Bevy).
@@ -385,7 +398,7 @@ pub(crate) fn place_water_cameras(
             *global = at;
             *local = at.compute_transform();
             let plane = Vec4::from_array(view.clip_plane.to_array());
-            *proj = water_projection(clip_from_view, plane, perspective);
+            set_water_projection(&mut proj, clip_from_view, plane, perspective);
             cam.is_active = camera.is_active;
             cam.clear_color = match camera.clear_color {
                 ClearColorConfig::None => ClearColorConfig::Default,
