@@ -40,9 +40,18 @@ override GERSTNER: bool = false;
 // Open water fading into the sky at its far end (off: the sky is never
 // looked up, as over a bounded lake).
 override HORIZON_FADE: bool = true;
+// A body cut to its outline per pixel (a circle, a polygon, a river), from
+// its body map (off: the whole extent is water).
+override SHAPED: bool = false;
+// A flowing body: the ripples move along the body map's velocity, in two
+// phases blended so the pattern never visibly resets (Vlachos, "Water Flow
+// in Portal 2", 2010).
+override FLOW: bool = false;
 
 // How much the simulated slope shifts the reflection and refraction lookups.
 const SIM_DISTORTION: f32 = 0.12;
+// Seconds a flowing pattern travels before it fades out for the other phase.
+const FLOW_PERIOD: f32 = 2.0;
 
 // The water's parameters (twin of GpuWater), written once per frame.
 struct Water {
@@ -91,6 +100,9 @@ struct Water {
 // whose GLSL ES 3.0 has neither textureGather nor reads of depth textures
 // without a comparison).
 @group(1) @binding(9) var depth_sampler: sampler;
+// RG: the body's velocity (m/s, x and z); A: its coverage, 0.5 on the
+// outline (bodies/body_map.rs), over the extent.
+@group(1) @binding(10) var body_map: texture_2d<f32>;
 
 struct WaterOut {
     @builtin(position) position: vec4<f32>,
@@ -206,10 +218,8 @@ fn map_normal(m: vec2<f32>) -> vec3<f32> {
     return vec3<f32>(xz.x, up * 0.5 + 0.5, xz.y);
 }
 
-fn ripples(world: vec3<f32>, wave_normal: vec3<f32>) -> Ripples {
-    let t = water_view.eye_time.w * water.surface.z;
-    let tiling = water.surface.w;
-    let tc = world.xz * tiling;
+// The ripples at map coordinates `tc`, the maps scrolled by `t`.
+fn ripples_at(tc: vec2<f32>, t: f32, wave_normal: vec3<f32>) -> Ripples {
     // Sample the DU/DV map twice, the second lookup displaced by the first
     // (so the pattern does not just slide); the second reads the normal too.
     let first = textureSample(ripple_map, map_sampler, vec2<f32>(tc.x + t, tc.y)).rg * 0.1;
@@ -228,6 +238,22 @@ fn ripples(world: vec3<f32>, wave_normal: vec3<f32>) -> Ripples {
     // Tilt by the waves' normal.
     n = normalize(n + (wave_normal - vec3<f32>(0.0, 1.0, 0.0)) * 2.0 * water.optics.w);
     return Ripples(dv, normalize(n));
+}
+
+// The ripples at `world`: scrolled with time, or on a flowing body carried
+// along its velocity `flow` (m/s), in two phases half a period apart, each
+// fading out as it restarts.
+fn ripples(world: vec3<f32>, wave_normal: vec3<f32>, flow: vec2<f32>) -> Ripples {
+    let tiling = water.surface.w;
+    if (FLOW) {
+        let phase = fract(water_view.eye_time.w / FLOW_PERIOD);
+        let travelled = vec2<f32>(phase, fract(phase + 0.5)) * FLOW_PERIOD;
+        let a = ripples_at((world.xz - flow * travelled.x) * tiling, 0.0, wave_normal);
+        let b = ripples_at((world.xz - flow * travelled.y) * tiling + vec2<f32>(0.5, 0.37), 0.0, wave_normal);
+        let w = abs(2.0 * phase - 1.0);
+        return Ripples(mix(a.offset, b.offset, w), normalize(mix(a.normal, b.normal, w)));
+    }
+    return ripples_at(world.xz * tiling, water_view.eye_time.w * water.surface.z, wave_normal);
 }
 
 // The view-space distances of the 2x2 texels a bilinear lookup at `uv`
@@ -288,6 +314,15 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
             discard;
         }
     }
+    var flow = vec2<f32>(0.0);
+    if (SHAPED) {
+        let e = water.extent;
+        let body = textureSampleLevel(body_map, screen_sampler, (in.plane - e.xy) / (e.zw - e.xy), 0.0);
+        if (body.a < 0.5) {
+            discard;
+        }
+        flow = body.rg;
+    }
     let uv = projective_uv(in.clip);
     let below = UNDERWATER;
     // The simulated surface: its slope tilts the wave normal (per pixel, so
@@ -308,7 +343,7 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
         sim = water_sim_sample(in.world.xz);
         wave_normal = normalize(wave_normal + vec3<f32>(-sim.y, 0.0, -sim.z));
     }
-    var r = ripples(in.world, wave_normal);
+    var r = ripples(in.world, wave_normal, flow);
     r.offset += -sim.yz * SIM_DISTORTION;
     let eye = water_view.eye_time.xyz;
     let v = normalize(eye - in.world);

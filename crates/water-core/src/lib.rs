@@ -62,6 +62,7 @@ pub use glam;
 pub use image;
 pub use wgpu;
 
+mod bodies;
 mod gpu;
 mod headless;
 mod loaders;
@@ -74,6 +75,9 @@ mod technique;
 
 pub use technique::{mirror, oblique, params};
 
+pub use bodies::body_map::BodyMap;
+pub use bodies::shape::{BodiesFileError, BodyError, RiverPoint, WaterBody, WaterShape, bodies_from_json};
+pub use bodies::world::{BodiesStats, BodyDraw, DEFAULT_LEVEL_BUDGET, LevelStats, WaterBodies, body_params};
 pub use gpu::formats::DepthConvention;
 pub use gpu::gpu_timer::PassTimings;
 pub use gpu::gpu_types::GpuWaterView;

@@ -226,13 +226,13 @@ impl Default for RenderTuning {
 }
 
 /// The colour the offscreen targets are cleared to before the scene draws.
-const REFLECTION_CLEAR: wgpu::Color = wgpu::Color {
+pub(crate) const REFLECTION_CLEAR: wgpu::Color = wgpu::Color {
     r: 0.5,
     g: 0.6,
     b: 0.7,
     a: 1.0,
 };
-const REFRACTION_CLEAR: wgpu::Color = wgpu::Color {
+pub(crate) const REFRACTION_CLEAR: wgpu::Color = wgpu::Color {
     r: 0.02,
     g: 0.06,
     b: 0.07,
@@ -277,6 +277,24 @@ pub struct WaterRenderer {
     pushes: Vec<Disturbance>,
     /// Steps the last `prepare` simulated (for tests and the readout).
     sim_steps_last: u64,
+    /// The generation of another renderer's offscreen targets this one
+    /// draws its water from (a body at the same level), running no
+    /// offscreen passes of its own.
+    borrowed: Option<u64>,
+    /// The least crest the clip planes allow for (the highest of the bodies
+    /// sharing this renderer's level, so their views are the same).
+    crest_floor: f32,
+    /// The water is cut to a body map (`shaped`) which flows (`flow`).
+    body_map: (bool, bool),
+}
+
+/// One renderer's offscreen targets, lent to another whose water lies at the
+/// same level (`bodies`).
+#[derive(Clone)]
+pub(crate) struct SharedOffscreen {
+    pub reflection: crate::technique::targets::ColorDepth,
+    pub refraction: crate::technique::targets::ColorDepth,
+    pub generation: u64,
 }
 
 /// How far from the eye (m) the water grid lays the rows that do not meet the
@@ -363,6 +381,9 @@ impl WaterRenderer {
             sim,
             pushes: Vec::new(),
             sim_steps_last: 0,
+            borrowed: None,
+            crest_floor: 0.0,
+            body_map: (false, false),
         })
     }
 
@@ -394,6 +415,61 @@ impl WaterRenderer {
         );
         self.water.rebuild_bind_group(device, &self.targets);
         (self.blit_reflection, self.blit_refraction) = Self::blit_bind_groups(device, &self.blitter, &self.targets);
+        self.borrowed = None;
+    }
+
+    // ---- Bodies of water (`bodies::WaterBodies` drives these).
+
+    /// This renderer's offscreen targets, for a body at the same level.
+    pub(crate) fn shared_offscreen(&self) -> SharedOffscreen {
+        SharedOffscreen {
+            reflection: self.targets.reflection.clone(),
+            refraction: self.targets.refraction.clone(),
+            generation: self.targets.generation,
+        }
+    }
+
+    /// Draws the water from `from`'s offscreen targets (running no offscreen
+    /// pass), or from its own again (`None`).
+    pub(crate) fn borrow_offscreen(&mut self, device: &wgpu::Device, from: Option<&SharedOffscreen>) {
+        match from {
+            Some(s) if self.borrowed != Some(s.generation) => {
+                self.targets.reflection = s.reflection.clone();
+                self.targets.refraction = s.refraction.clone();
+                self.water.rebuild_bind_group(device, &self.targets);
+                (self.blit_reflection, self.blit_refraction) =
+                    Self::blit_bind_groups(device, &self.blitter, &self.targets);
+                self.borrowed = Some(s.generation);
+            }
+            None if self.borrowed.is_some() => {
+                let (size, a, b) = (
+                    self.targets.output_size,
+                    self.targets.reflection_scale,
+                    self.targets.refraction_scale,
+                );
+                self.rebuild_targets(device, size, a, b);
+            }
+            _ => {}
+        }
+    }
+
+    /// The least crest the clip planes allow for (see `crest_floor`).
+    pub(crate) fn set_crest_floor(&mut self, crest: f32) {
+        self.crest_floor = crest;
+    }
+
+    /// Cuts the water to a body's outline and moves its ripples along its
+    /// flow (`None`: the whole extent, still).
+    pub(crate) fn set_body_map(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        map: Option<&crate::bodies::body_map::BodyMap>,
+        flows: bool,
+    ) {
+        let view = map.map(|m| m.upload(device, queue, "water::body map"));
+        self.body_map = (map.is_some(), map.is_some() && flows);
+        self.water.set_body_map(device, queue, view, &self.targets);
     }
 
     // ---- What the app builds its pipelines from, before the first frame.
@@ -556,11 +632,15 @@ impl WaterRenderer {
     /// twice the strongest push so far (a ring meeting another), or a
     /// raindrop's. The clip planes reach past it.
     fn simulated_crest(&self, p: &WaterParams) -> f32 {
+        self.simulated_crest_at(p, self.time_seconds)
+    }
+
+    /// The same at time `t`.
+    pub(crate) fn simulated_crest_at(&self, p: &WaterParams, t: f32) -> f32 {
         if !self.sim.available() {
             return 0.0;
         }
         let rain = if p.rain_rate > 0.0 { RAIN_STRENGTH } else { 0.0 };
-        let t = self.time_seconds;
         2.0 * self
             .pushes
             .iter()
@@ -617,7 +697,7 @@ impl WaterRenderer {
         let ground_needed = self
             .sim
             .configure(device, p, scene.bounds(), self.area.open_water, scene.revision());
-        let crest = self.simulated_crest(p);
+        let crest = self.simulated_crest(p).max(self.crest_floor);
         let (reflection_size, refraction_size) = self.offscreen_sizes();
         self.view_data = compute_views(&ViewSetup {
             camera: &frame.camera,
@@ -639,6 +719,8 @@ impl WaterRenderer {
         let moving = self.sim.moves_by(p, frame.time_seconds, &self.pushes);
         let eye_below = self.view_data.eye_below_water;
         self.passes = self.passes_to_run(frame.view, self.water_in_view(p, crest));
+        // A body drawing from another's targets: that one renders them.
+        self.passes.offscreen &= self.borrowed.is_none();
         if let Some(timer) = &mut self.timer {
             if self.tuning.gpu_timestamps {
                 let Passes {
@@ -832,6 +914,8 @@ impl WaterRenderer {
                 || self.debug_view == DebugView::Depth
                 || generic,
             rejection: p.foreground_rejection || generic,
+            shaped: self.body_map.0,
+            flow: self.body_map.1,
         };
         if self.passes.water {
             self.water.ensure(device, self.water_variant);
@@ -1148,11 +1232,27 @@ impl WaterRenderer {
         scene: &dyn SceneDrawer,
         target: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
+        self.render_with(encoder, scene, target, None)
+    }
+
+    /// `render`, or with `surfaces` the water of each (bodies of water
+    /// whose offscreen passes have run) and no offscreen pass here.
+    pub(crate) fn render_with(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &dyn SceneDrawer,
+        target: &wgpu::TextureView,
+        surfaces: Option<&[&WaterRenderer]>,
+    ) -> Result<(), RenderError> {
         self.check_target("render", "colour target", target, self.main_formats.color, 1)?;
         let depth = &self.targets.main_depth_view;
-        match &self.targets.main_color_view {
-            Some(multisampled) => self.record(encoder, scene, multisampled, Some(target), depth),
-            None => self.record(encoder, scene, target, None, depth),
+        let (color, resolve) = match &self.targets.main_color_view {
+            Some(multisampled) => (multisampled, Some(target)),
+            None => (target, None),
+        };
+        match surfaces {
+            None => self.record(encoder, scene, color, resolve, depth),
+            Some(surfaces) => self.record_main(encoder, scene, color, resolve, depth, surfaces),
         }
         Ok(())
     }
@@ -1171,6 +1271,18 @@ impl WaterRenderer {
         color: &wgpu::TextureView,
         depth: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
+        self.render_to_with(encoder, scene, color, depth, None)
+    }
+
+    /// `render_to`, or with `surfaces` as in `render_with`.
+    pub(crate) fn render_to_with(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &dyn SceneDrawer,
+        color: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+        surfaces: Option<&[&WaterRenderer]>,
+    ) -> Result<(), RenderError> {
         let MainFormats {
             color: color_format,
             depth: depth_format,
@@ -1178,7 +1290,10 @@ impl WaterRenderer {
         } = self.main_formats;
         self.check_target("render_to", "colour target", color, color_format, sample_count)?;
         self.check_target("render_to", "depth target", depth, depth_format, sample_count)?;
-        self.record(encoder, scene, color, None, depth);
+        match surfaces {
+            None => self.record(encoder, scene, color, None, depth),
+            Some(surfaces) => self.record_main(encoder, scene, color, None, depth, surfaces),
+        }
         Ok(())
     }
 
@@ -1191,8 +1306,23 @@ impl WaterRenderer {
         depth: &wgpu::TextureView,
     ) {
         self.render_offscreen(encoder, scene);
-        let Passes { main, water, blit, .. } = self.passes;
-        let surface = water || blit.is_some();
+        self.record_main(encoder, scene, color, resolve, depth, &[self]);
+        self.resolve_timestamps(encoder);
+    }
+
+    /// The water pass (every renderer of `surfaces` drawing its water) and
+    /// the scene's main pass with this renderer's main view.
+    pub(crate) fn record_main(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &dyn SceneDrawer,
+        color: &wgpu::TextureView,
+        resolve: Option<&wgpu::TextureView>,
+        depth: &wgpu::TextureView,
+        surfaces: &[&WaterRenderer],
+    ) {
+        let main = self.passes.main;
+        let surface = surfaces.iter().any(|r| r.passes.water || r.passes.blit.is_some());
         let water_first = self.tuning.water_first;
         // The last pass resolves the multisampled colour.
         let resolve_water = if main && water_first { None } else { resolve };
@@ -1206,7 +1336,9 @@ impl WaterRenderer {
                 false,
                 Pass::Water,
             );
-            self.draw_water(&mut pass);
+            for r in surfaces {
+                r.draw_water(&mut pass);
+            }
         }
         if main {
             let resolve_main = if surface && !water_first { None } else { resolve };
@@ -1224,8 +1356,9 @@ impl WaterRenderer {
         }
         if surface && !water_first {
             let mut pass = self.main_pass(encoder, "water::water pass", color, resolve, depth, main, Pass::Water);
-            self.draw_water(&mut pass);
+            for r in surfaces {
+                r.draw_water(&mut pass);
+            }
         }
-        self.resolve_timestamps(encoder);
     }
 }

@@ -14,7 +14,9 @@ pub struct OffscreenFormats {
     pub depth: wgpu::TextureFormat,
 }
 
-/// A colour texture with its own depth texture, both sampleable.
+/// A colour texture with its own depth texture, both sampleable (clones
+/// share the textures).
+#[derive(Clone)]
 pub struct ColorDepth {
     pub color: wgpu::Texture,
     pub color_view: wgpu::TextureView,
@@ -40,7 +42,10 @@ impl ColorDepth {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: formats.color,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            // COPY_SRC: tests and tools read the passes back.
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
         let depth = device.create_texture(&wgpu::TextureDescriptor {
@@ -75,6 +80,9 @@ pub fn scaled_size(output: (u32, u32), scale: f32, max: u32) -> (u32, u32) {
 
 /// Everything that is rebuilt on resize or when a resolution scale changes.
 pub struct Targets {
+    /// Different for every set of targets made (what a renderer borrowing
+    /// another's offscreen targets checks them by).
+    pub generation: u64,
     pub output_size: (u32, u32),
     pub reflection_scale: f32,
     pub refraction_scale: f32,
@@ -124,7 +132,9 @@ impl Targets {
         };
         let main_depth = main_texture("water::main depth", main.depth);
         let main_color = (main.sample_count > 1).then(|| main_texture("water::main color (multisampled)", main.color));
+        static GENERATION: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         Self {
+            generation: GENERATION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             output_size,
             reflection_scale,
             refraction_scale,

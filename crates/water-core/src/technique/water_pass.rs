@@ -77,10 +77,14 @@ pub(crate) struct WaterVariant {
     pub horizon_fade: bool,
     /// Gerstner waves: their normal per pixel.
     pub waves: bool,
+    /// A body cut to its outline per pixel (a circle, polygon or river).
+    pub shaped: bool,
+    /// A flowing body: the ripples move along its map's velocity.
+    pub flow: bool,
 }
 
 #[cfg(test)]
-const WATER_VARIANTS: usize = 1024;
+const WATER_VARIANTS: usize = 4096;
 
 impl WaterVariant {
     fn index(self) -> usize {
@@ -95,6 +99,8 @@ impl WaterVariant {
             self.grid,
             self.horizon_fade,
             self.waves,
+            self.shaped,
+            self.flow,
         ]
         .iter()
         .enumerate()
@@ -102,7 +108,7 @@ impl WaterVariant {
         .sum()
     }
 
-    fn constants(self) -> [(&'static str, f64); 10] {
+    fn constants(self) -> [(&'static str, f64); 12] {
         let f = |on: bool| f64::from(u8::from(on));
         [
             ("GERSTNER", f(self.waves)),
@@ -115,6 +121,8 @@ impl WaterVariant {
             ("DETAIL_NORMALS", f(self.detail_normals)),
             ("DEPTH_EFFECTS", f(self.depth_effects)),
             ("REJECTION", f(self.rejection)),
+            ("SHAPED", f(self.shaped)),
+            ("FLOW", f(self.flow)),
         ]
     }
 }
@@ -175,6 +183,8 @@ pub(crate) struct WaterPass {
     normal_image: image::RgbaImage,
     /// Both packed into one texture (`maps::pack_ripple_map`).
     ripple: wgpu::TextureView,
+    /// The body's outline and flow (`bodies::body_map`; 1x1 when it has none).
+    body_map: wgpu::TextureView,
     bind_group: wgpu::BindGroup,
     /// The flat quad's 6 indices, then the grid's (shared vertices, so each
     /// is shaded once, not six times).
@@ -296,6 +306,7 @@ impl WaterPass {
                 depth_reads.entry(7),
                 depth_reads.entry(8),
                 sampler_entry(9, false),
+                texture_entry(10),
             ],
         });
         let pipeline_layout = pipeline_layout(
@@ -312,7 +323,8 @@ impl WaterPass {
         let (dudv_image, normal_image) = (maps::procedural_dudv(256, 11), maps::procedural_normal(256, 11));
         let ripple = ripple_map(device, queue, &dudv_image, &normal_image);
         let samplers = Samplers::new(device);
-        let bind_group = Self::make_bind_group(device, &layout, &uniform, &samplers, &ripple, targets);
+        let body_map = crate::bodies::body_map::blank_body_map(device, queue);
+        let bind_group = Self::make_bind_group(device, &layout, &uniform, &samplers, &ripple, &body_map, targets);
         let grid = ScreenGrid::for_size(targets.output_size);
         Self {
             indices: grid_index_buffer(device, grid),
@@ -328,6 +340,7 @@ impl WaterPass {
             dudv_image,
             normal_image,
             ripple,
+            body_map,
             bind_group,
         }
     }
@@ -338,6 +351,7 @@ impl WaterPass {
         uniform: &wgpu::Buffer,
         samplers: &Samplers,
         ripple: &wgpu::TextureView,
+        body_map: &wgpu::TextureView,
         targets: &Targets,
     ) -> wgpu::BindGroup {
         let view = wgpu::BindingResource::TextureView;
@@ -353,9 +367,10 @@ impl WaterPass {
             view(&targets.refraction.depth_sample_view),
             view(&targets.reflection.depth_sample_view),
             sampler(&samplers.depth),
+            view(body_map),
         ];
         // (Binding 5, once the normal map's own, is no longer used.)
-        let entries: Vec<wgpu::BindGroupEntry> = [0, 1, 2, 3, 4, 6, 7, 8, 9]
+        let entries: Vec<wgpu::BindGroupEntry> = [0, 1, 2, 3, 4, 6, 7, 8, 9, 10]
             .into_iter()
             .zip(resources)
             .map(|(binding, resource)| wgpu::BindGroupEntry { binding, resource })
@@ -386,8 +401,21 @@ impl WaterPass {
             &self.uniform,
             &self.samplers,
             &self.ripple,
+            &self.body_map,
             targets,
         );
+    }
+
+    /// Replaces the body map (`None`: the blank one).
+    pub fn set_body_map(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        map: Option<wgpu::TextureView>,
+        targets: &Targets,
+    ) {
+        self.body_map = map.unwrap_or_else(|| crate::bodies::body_map::blank_body_map(device, queue));
+        self.rebuild_bind_group(device, targets);
     }
 
     pub fn set_dudv_map(
@@ -499,6 +527,8 @@ mod tests {
                 grid: on(7),
                 horizon_fade: on(8),
                 waves: on(9),
+                shaped: on(10),
+                flow: on(11),
             };
             assert!(seen.insert(v.index()) && v.index() < WATER_VARIANTS);
         }

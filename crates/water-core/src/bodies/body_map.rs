@@ -1,0 +1,171 @@
+//! A body's outline and flow as a texture over its rectangle, made once per
+//! body: RG the water's velocity (m/s, x and z), A the coverage (0.5 on the
+//! outline, from the signed distance, so a bilinear lookup puts the edge
+//! where it is between texels). The water shader cuts the surface to it and
+//! moves the ripples along the flow.
+
+use crate::bodies::shape::{OutlineSampler, WaterBody};
+use glam::Vec2;
+
+/// The format of a body map: filterable everywhere.
+pub const BODY_MAP_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// Most texels along a body map's longer side.
+const MAX_TEXELS: u32 = 1024;
+
+/// A body's map on the CPU.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyMap {
+    /// `[min x, min z, max x, max z]`: the rectangle the map covers (the
+    /// body's bounds and two texels more), which is also the water's extent.
+    pub extent: [f32; 4],
+    /// Texels across (x) and down (z).
+    pub size: (u32, u32),
+    /// Row by row from min z, each texel `[flow x, flow z, 0, coverage]`.
+    pub texels: Vec<[f32; 4]>,
+}
+
+impl BodyMap {
+    /// Rasterises `body`'s outline and flow (`None` for a rectangle or open
+    /// water, which need none).
+    pub fn new(body: &WaterBody) -> Option<Self> {
+        if !body.is_masked() {
+            return None;
+        }
+        let (extent, w, h) = layout(body)?;
+        let sampler = OutlineSampler::new(body);
+        let step = Vec2::new((extent[2] - extent[0]) / w as f32, (extent[3] - extent[1]) / h as f32);
+        let mut texels = Vec::with_capacity((w * h) as usize);
+        for j in 0..h {
+            for i in 0..w {
+                let p = Vec2::new(extent[0], extent[1]) + (Vec2::new(i as f32, j as f32) + 0.5) * step;
+                let d = sampler.signed_distance(p);
+                let coverage = (0.5 + d / step.max_element()).clamp(0.0, 1.0);
+                let flow = if coverage > 0.0 { sampler.flow(p) } else { Vec2::ZERO };
+                texels.push([flow.x, flow.y, 0.0, coverage]);
+            }
+        }
+        Some(Self {
+            extent,
+            size: (w, h),
+            texels,
+        })
+    }
+
+    /// The rectangle the water of `body` is drawn over: its map's (its
+    /// bounds and two texels), a rectangle's own, `None` for open water.
+    pub fn extent_of(body: &WaterBody) -> Option<[f32; 4]> {
+        match body.shape {
+            crate::WaterShape::Rect(r) => Some(r),
+            _ => layout(body).map(|l| l.0),
+        }
+    }
+
+    /// The texture (format [`BODY_MAP_FORMAT`]) and its view.
+    pub fn upload(&self, device: &wgpu::Device, queue: &wgpu::Queue, label: &str) -> wgpu::TextureView {
+        let halves: Vec<half::f16> = self
+            .texels
+            .iter()
+            .flat_map(|t| t.map(half::f16::from_f32))
+            .collect();
+        upload(device, queue, label, self.size, bytemuck::cast_slice(&halves))
+    }
+}
+
+/// The map's extent and texels across and down.
+fn layout(body: &WaterBody) -> Option<([f32; 4], u32, u32)> {
+    let b = body.bounds()?;
+    let long = (b[2] - b[0]).max(b[3] - b[1]);
+    // Fine enough that the narrowest reach of a river is 8 texels wide.
+    let narrowest = match &body.shape {
+        crate::WaterShape::River(p) => p.iter().map(|p| p.width).fold(f32::MAX, f32::min),
+        _ => long,
+    };
+    let texel = (long / MAX_TEXELS as f32).max((narrowest / 8.0).min(long / 256.0));
+    let margin = 2.0 * texel;
+    let extent = [b[0] - margin, b[1] - margin, b[2] + margin, b[3] + margin];
+    let w = (((extent[2] - extent[0]) / texel).ceil() as u32).clamp(2, MAX_TEXELS + 4);
+    let h = (((extent[3] - extent[1]) / texel).ceil() as u32).clamp(2, MAX_TEXELS + 4);
+    Some((extent, w, h))
+}
+
+/// A 1x1 map of full coverage and no flow: what a body without one binds
+/// (its shader never reads it).
+pub fn blank_body_map(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
+    let one = [0.0f32, 0.0, 0.0, 1.0].map(half::f16::from_f32);
+    upload(device, queue, "water::body map (none)", (1, 1), bytemuck::cast_slice(&one))
+}
+
+fn upload(device: &wgpu::Device, queue: &wgpu::Queue, label: &str, (w, h): (u32, u32), bytes: &[u8]) -> wgpu::TextureView {
+    let size = wgpu::Extent3d {
+        width: w,
+        height: h,
+        depth_or_array_layers: 1,
+    };
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: BODY_MAP_FORMAT,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    queue.write_texture(
+        texture.as_image_copy(),
+        bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(w * 8),
+            rows_per_image: Some(h),
+        },
+        size,
+    );
+    texture.create_view(&Default::default())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{RiverPoint, WaterShape};
+
+    #[test]
+    fn a_circles_map_covers_its_disc() {
+        let body = WaterBody::new(
+            "pond",
+            0.0,
+            WaterShape::Circle {
+                center: [0.0, 0.0],
+                radius: 10.0,
+            },
+        );
+        let map = BodyMap::new(&body).unwrap();
+        let (w, h) = map.size;
+        assert!(map.extent[0] < -10.0 && map.extent[2] > 10.0);
+        let at = |i: u32, j: u32| map.texels[(j * w + i) as usize];
+        assert_eq!(at(w / 2, h / 2)[3], 1.0);
+        assert_eq!(at(0, 0)[3], 0.0);
+        let inside = map.texels.iter().map(|t| t[3]).sum::<f32>();
+        let texel_area = (map.extent[2] - map.extent[0]) * (map.extent[3] - map.extent[1]) / (w * h) as f32;
+        let area = inside * texel_area;
+        assert!((area / (std::f32::consts::PI * 100.0) - 1.0).abs() < 0.01, "{area}");
+        assert!(BodyMap::new(&WaterBody::new("r", 0.0, WaterShape::Rect([0.0, 0.0, 1.0, 1.0]))).is_none());
+    }
+
+    #[test]
+    fn a_rivers_map_holds_its_flow_and_is_fine_enough_for_its_width() {
+        let p = |x: f32, z: f32| RiverPoint {
+            position: [x, z],
+            width: 2.0,
+            speed: 1.5,
+        };
+        let body = WaterBody::new("creek", 0.0, WaterShape::River(vec![p(0.0, 0.0), p(200.0, 0.0)]));
+        let map = BodyMap::new(&body).unwrap();
+        let texel = (map.extent[2] - map.extent[0]) / map.size.0 as f32;
+        assert!(texel <= 0.25 + 1e-4, "{texel}");
+        let (w, h) = map.size;
+        let mid = map.texels[((h / 2) * w + w / 2) as usize];
+        assert!((mid[0] - 1.5).abs() < 0.01 && mid[1].abs() < 1e-3 && mid[3] == 1.0, "{mid:?}");
+    }
+}

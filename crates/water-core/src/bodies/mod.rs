@@ -1,0 +1,6 @@
+//! Bodies of water: lakes, ponds, basins and rivers, each at its own level
+//! with its own look, in one frame.
+
+pub mod body_map;
+pub mod shape;
+pub mod world;

@@ -1,0 +1,522 @@
+//! Several bodies of water in one frame, each at its own level with its own
+//! look: one [`WaterRenderer`] per body, and one reflection and refraction
+//! per distinct visible level (the bodies at a level share the first one's).
+
+use crate::bodies::body_map::BodyMap;
+use crate::bodies::shape::{BodyError, WaterBody, WaterShape};
+use crate::renderer::{REFLECTION_CLEAR, REFRACTION_CLEAR, SharedOffscreen, WaterRenderer, WaterRendererDescriptor};
+use crate::simulation::Disturbance;
+use crate::technique::bounds::Aabb;
+use crate::technique::culling::Frustum;
+use crate::technique::frame::{Frame, RenderError};
+use crate::technique::params::{SimArea, WaterExtent, WaterParams};
+use crate::technique::targets::{ColorDepth, OffscreenFormats};
+use crate::technique::view::SceneDrawer;
+use glam::{Vec2, Vec3};
+
+/// Distinct visible levels that get their own reflection and refraction by
+/// default ([`WaterBodies::set_level_budget`]).
+pub const DEFAULT_LEVEL_BUDGET: usize = 4;
+
+/// Bodies whose levels differ by less than this (m) share their passes.
+const SAME_LEVEL: f32 = 1e-3;
+
+/// What a body got in the prepared frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BodyDraw {
+    /// Out of view: no pass, not drawn.
+    Culled,
+    /// Drawn with its level's own reflection and refraction.
+    Passes,
+    /// Beyond the level budget: drawn without a mirror pass, reflecting the
+    /// sky's horizon colour over the deep colour, as open water far away.
+    Fallback,
+}
+
+/// One distinct visible level of the prepared frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LevelStats {
+    /// The level, metres.
+    pub level: f32,
+    /// The bodies drawn at it (indices into the list given).
+    pub bodies: Vec<usize>,
+    /// Whether it has its own reflection and refraction (else: fallback).
+    pub passes: bool,
+}
+
+/// What the prepared frame draws, body by body.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BodiesStats {
+    /// Per body (in the order given).
+    pub bodies: Vec<BodyDraw>,
+    /// The distinct visible levels, nearest first.
+    pub levels: Vec<LevelStats>,
+    /// Reflection + refraction pairs the frame renders.
+    pub offscreen_pairs: usize,
+}
+
+/// Water of several bodies in one frame. With no bodies given it is one
+/// body from the frame's own `water_height` and `water_extent`: exactly a
+/// [`WaterRenderer`]'s frame.
+///
+/// ```no_run
+/// use water_core::{WaterBodies, WaterBody, WaterShape, WaterRendererDescriptor};
+/// # fn run(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<(), Box<dyn std::error::Error>> {
+/// let descriptor = WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (1280, 720));
+/// let mut water = WaterBodies::new(device, queue, &descriptor)?;
+/// water.set_bodies(device, queue, vec![
+///     WaterBody::horizon("sea", 0.0),
+///     WaterBody::new("tarn", 12.0, WaterShape::Circle { center: [40.0, -20.0], radius: 8.0 }),
+/// ])?;
+/// // Each frame: water.prepare(device, queue, &frame, &mut scene)?; then
+/// // water.render(&mut encoder, &scene, &target)?;
+/// # Ok(()) }
+/// ```
+pub struct WaterBodies {
+    descriptor: WaterRendererDescriptor,
+    bodies: Vec<WaterBody>,
+    /// One per body (one for the frame's own water when there are none).
+    renderers: Vec<WaterRenderer>,
+    /// 1x1 targets of the sky's and the deep water's colours, for bodies
+    /// beyond the budget.
+    fallback: SharedOffscreen,
+    level_budget: usize,
+    stats: BodiesStats,
+    /// The renderer whose main view draws the scene.
+    main: usize,
+    /// Renderers whose water the prepared frame draws.
+    drawn: Vec<usize>,
+}
+
+impl WaterBodies {
+    /// Water for targets of `descriptor`, with no bodies yet (the frame's own water).
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        descriptor: &WaterRendererDescriptor,
+    ) -> Result<Self, RenderError> {
+        let first = WaterRenderer::new(device, queue, descriptor)?;
+        let (color, depth) = first.offscreen_formats();
+        let fallback = fallback_targets(device, queue, OffscreenFormats { color, depth }, first.depth_convention().far());
+        Ok(Self {
+            descriptor: *descriptor,
+            bodies: Vec::new(),
+            renderers: vec![first],
+            fallback,
+            level_budget: DEFAULT_LEVEL_BUDGET,
+            stats: BodiesStats::default(),
+            main: 0,
+            drawn: Vec::new(),
+        })
+    }
+
+    /// Replaces the bodies (an empty list: the frame's own water). Each is
+    /// checked first; on an error nothing changes.
+    pub fn set_bodies(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        bodies: Vec<WaterBody>,
+    ) -> Result<(), BodyError> {
+        for b in &bodies {
+            b.validate()?;
+        }
+        let wanted = bodies.len().max(1);
+        self.renderers.truncate(wanted);
+        while self.renderers.len() < wanted {
+            match WaterRenderer::new(device, queue, &self.descriptor) {
+                Ok(mut r) => {
+                    let size = self.renderers[0].size();
+                    // The first renderer may have been resized since.
+                    let _ = r.resize(device, size);
+                    r.set_tuning(self.renderers[0].tuning());
+                    self.renderers.push(r);
+                }
+                Err(e) => {
+                    return Err(BodyError {
+                        body: bodies[self.renderers.len()].name.clone(),
+                        field: "(renderer)".into(),
+                        problem: e.to_string(),
+                    });
+                }
+            }
+        }
+        for (i, r) in self.renderers.iter_mut().enumerate() {
+            let body = bodies.get(i);
+            let map = body.and_then(BodyMap::new);
+            r.set_body_map(device, queue, map.as_ref(), body.is_some_and(WaterBody::flows));
+            r.borrow_offscreen(device, None);
+            r.clear_disturbances();
+        }
+        self.bodies = bodies;
+        Ok(())
+    }
+
+    /// The bodies, as given.
+    pub fn bodies(&self) -> &[WaterBody] {
+        &self.bodies
+    }
+
+    /// At most `levels` distinct visible levels render their own reflection
+    /// and refraction each frame (at least 1; default 4); the bodies at the
+    /// farther levels are drawn as [`BodyDraw::Fallback`].
+    pub fn set_level_budget(&mut self, levels: usize) {
+        self.level_budget = levels.max(1);
+    }
+
+    /// The renderer of body `i` (of the frame's own water, `0`, when there
+    /// are no bodies): its views, simulation and statistics.
+    pub fn renderer(&self, i: usize) -> Option<&WaterRenderer> {
+        self.renderers.get(i)
+    }
+
+    /// The renderer whose main view the prepared frame draws the scene with.
+    pub fn main_renderer(&self) -> &WaterRenderer {
+        &self.renderers[self.main]
+    }
+
+    /// Resizes every body's renderer.
+    pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), RenderError> {
+        for r in &mut self.renderers {
+            r.resize(device, size)?;
+            r.borrow_offscreen(device, None);
+        }
+        Ok(())
+    }
+
+    /// Pushes the water of the body under `(d.x, d.z)` (the highest there):
+    /// its own simulation makes the rings, which no other body sees. Returns
+    /// the body's index, or `None` when no water lies there.
+    pub fn push_disturbance(&mut self, d: Disturbance) -> Result<Option<usize>, RenderError> {
+        let under = if self.bodies.is_empty() {
+            Some(0)
+        } else {
+            self.bodies
+                .iter()
+                .enumerate()
+                .filter(|(_, b)| b.contains(d.x, d.z))
+                .max_by(|a, b| a.1.level.total_cmp(&b.1.level))
+                .map(|(i, _)| i)
+        };
+        if let Some(i) = under {
+            self.renderers[i].push_disturbance(d)?;
+        }
+        Ok(under)
+    }
+
+    /// Calm water on every body.
+    pub fn clear_disturbances(&mut self) {
+        for r in &mut self.renderers {
+            r.clear_disturbances();
+        }
+    }
+
+    /// What the prepared frame draws, body by body and level by level.
+    pub fn stats(&self) -> &BodiesStats {
+        &self.stats
+    }
+
+    /// The parameters body `i` is drawn with in `frame`.
+    pub fn body_params(&self, i: usize, frame: &WaterParams) -> Option<WaterParams> {
+        self.bodies.get(i).map(|b| body_params(frame, b))
+    }
+
+    /// Prepares every body's water for `frame` and renders the offscreen
+    /// passes of each visible level (submitted here, in order; the scene
+    /// prepares itself for each level's views just before they are drawn).
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &Frame,
+        scene: &mut dyn SceneDrawer,
+    ) -> Result<(), RenderError> {
+        frame.params.validate()?;
+        frame.camera.validate()?;
+        if self.bodies.is_empty() {
+            self.main = 0;
+            self.drawn = vec![0];
+            let r = &mut self.renderers[0];
+            r.borrow_offscreen(device, None);
+            r.prepare(device, queue, frame, scene)?;
+            let drawn = r.water_drawn();
+            self.stats = BodiesStats {
+                bodies: Vec::new(),
+                levels: if drawn {
+                    vec![LevelStats {
+                        level: frame.params.water_height,
+                        bodies: vec![0],
+                        passes: true,
+                    }]
+                } else {
+                    Vec::new()
+                },
+                offscreen_pairs: usize::from(r.offscreen_passes().next().is_some()),
+            };
+            return Ok(());
+        }
+        let params: Vec<WaterParams> = self.bodies.iter().map(|b| body_params(&frame.params, b)).collect();
+        // Which bodies are in view (their box, waves and crests included).
+        let (w, h) = self.renderers[0].size();
+        let frustum = Frustum::from_clip_from_world(&frame.camera.clip_from_world(w as f32 / h.max(1) as f32));
+        let eye = frame.camera.eye;
+        let crests: Vec<f32> = self
+            .renderers
+            .iter()
+            .zip(&params)
+            .map(|(r, p)| r.simulated_crest_at(p, frame.time_seconds) + p.max_wave_height())
+            .collect();
+        let visible: Vec<bool> = self
+            .bodies
+            .iter()
+            .zip(&crests)
+            .map(|(b, &crest)| match b.bounds() {
+                None => true,
+                Some(e) => frustum.intersects(&Aabb::new(
+                    Vec3::new(e[0], b.level - crest - 0.01, e[1]),
+                    Vec3::new(e[2], b.level + crest + 0.01, e[3]),
+                )),
+            })
+            .collect();
+        // Distinct visible levels, nearest to the eye first.
+        let distance = |b: &WaterBody| match b.bounds() {
+            None => (eye.y - b.level).abs(),
+            Some(e) => {
+                let p = Vec2::new(eye.x, eye.z).clamp(Vec2::new(e[0], e[1]), Vec2::new(e[2], e[3]));
+                Vec3::new(p.x - eye.x, b.level - eye.y, p.y - eye.z).length()
+            }
+        };
+        let mut levels: Vec<(f32, f32, Vec<usize>)> = Vec::new();
+        for (i, b) in self.bodies.iter().enumerate().filter(|&(i, _)| visible[i]) {
+            let d = distance(b);
+            match levels.iter_mut().find(|l| (l.0 - b.level).abs() < SAME_LEVEL) {
+                Some(l) => {
+                    l.1 = l.1.min(d);
+                    l.2.push(i);
+                }
+                None => levels.push((b.level, d, vec![i])),
+            }
+        }
+        levels.sort_by(|a, b| a.1.total_cmp(&b.1));
+        // The body the eye is in (under its surface, over its outline): its
+        // renderer draws the scene (its underwater look), so it is prepared
+        // last (the scene keeps the last views it prepared for).
+        let inside = (0..self.bodies.len())
+            .filter(|&i| visible[i] && eye.y < self.bodies[i].level && self.bodies[i].contains(eye.x, eye.z))
+            .min_by(|&a, &b| self.bodies[a].level.total_cmp(&self.bodies[b].level));
+        let mut stats = BodiesStats {
+            bodies: vec![BodyDraw::Culled; self.bodies.len()],
+            levels: Vec::new(),
+            offscreen_pairs: 0,
+        };
+        // (renderer, borrow from: None own passes, Some(primary) or the fallback)
+        let mut plan: Vec<(usize, Option<Option<usize>>)> = Vec::new();
+        for (rank, (level, _, members)) in levels.iter().enumerate() {
+            let own = rank < self.level_budget;
+            for (k, &i) in members.iter().enumerate() {
+                let from = match (own, k) {
+                    (true, 0) => None,
+                    (true, _) => Some(Some(members[0])),
+                    (false, _) => Some(None),
+                };
+                plan.push((i, from));
+                stats.bodies[i] = if own { BodyDraw::Passes } else { BodyDraw::Fallback };
+            }
+            stats.offscreen_pairs += usize::from(own);
+            stats.levels.push(LevelStats {
+                level: *level,
+                bodies: members.clone(),
+                passes: own,
+            });
+        }
+        // Culled bodies are prepared too (their simulation keeps time; they
+        // record nothing), before the rest.
+        let culled: Vec<usize> = (0..self.bodies.len()).filter(|&i| !visible[i]).collect();
+        let main = inside
+            .or_else(|| plan.first().map(|p| p.0))
+            .unwrap_or(0);
+        let mut order: Vec<(usize, Option<Option<usize>>)> = culled.iter().map(|&i| (i, None)).collect();
+        order.extend(plan.iter().copied().filter(|p| p.0 != main));
+        order.push(
+            plan.iter()
+                .copied()
+                .find(|p| p.0 == main)
+                .unwrap_or((main, None)),
+        );
+        // The crest of a level: the highest of its bodies', so they share views.
+        let level_crest = |i: usize| {
+            let level = self.bodies[i].level;
+            (0..self.bodies.len())
+                .filter(|&j| (self.bodies[j].level - level).abs() < SAME_LEVEL)
+                .map(|j| crests[j] - params[j].max_wave_height())
+                .fold(0.0, f32::max)
+        };
+        let floors: Vec<f32> = (0..self.bodies.len()).map(level_crest).collect();
+        self.drawn.clear();
+        for (i, from) in order {
+            let shared = match from {
+                None => None,
+                Some(Some(primary)) => Some(self.renderers[primary].shared_offscreen()),
+                Some(None) => Some(self.fallback.clone()),
+            };
+            let r = &mut self.renderers[i];
+            r.borrow_offscreen(device, shared.as_ref());
+            r.set_crest_floor(floors[i]);
+            let body_frame = Frame {
+                params: params[i],
+                ..*frame
+            };
+            r.prepare(device, queue, &body_frame, scene)?;
+            if r.offscreen_passes().next().is_some() {
+                let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("water::body offscreen passes"),
+                });
+                r.render_offscreen(&mut encoder, scene);
+                queue.submit([encoder.finish()]);
+            }
+            if visible[i] && r.water_drawn() {
+                self.drawn.push(i);
+            }
+        }
+        self.main = main;
+        self.stats = stats;
+        Ok(())
+    }
+
+    /// Records the water of every body drawn, then the scene's main pass
+    /// and the sky, into `target` (as [`WaterRenderer::render`]). The
+    /// offscreen passes ran in `prepare`.
+    pub fn render(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &dyn SceneDrawer,
+        target: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        let main = &self.renderers[self.main];
+        if self.bodies.is_empty() {
+            // The frame's own water: its renderer records the whole frame,
+            // offscreen passes included, exactly as `WaterRenderer` does.
+            return main.render(encoder, scene, target);
+        }
+        main.render_with(encoder, scene, target, Some(&self.surfaces()))
+    }
+
+    /// The same into the app's own colour and depth targets (as
+    /// [`WaterRenderer::render_to`]).
+    pub fn render_to(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &dyn SceneDrawer,
+        color: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        let main = &self.renderers[self.main];
+        if self.bodies.is_empty() {
+            return main.render_to(encoder, scene, color, depth);
+        }
+        main.render_to_with(encoder, scene, color, depth, Some(&self.surfaces()))
+    }
+
+    /// Records every drawn body's water into the app's own main pass (as
+    /// [`WaterRenderer::draw_water`]); draw the scene with
+    /// [`WaterBodies::main_renderer`]'s main view.
+    pub fn draw_water(&self, pass: &mut wgpu::RenderPass<'_>) {
+        if self.bodies.is_empty() {
+            self.renderers[0].draw_water(pass);
+            return;
+        }
+        for r in self.surfaces() {
+            r.draw_water(pass);
+        }
+    }
+
+    fn surfaces(&self) -> Vec<&WaterRenderer> {
+        self.drawn.iter().map(|&i| &self.renderers[i]).collect()
+    }
+}
+
+/// Body `b`'s parameters in a frame of `frame`'s: the frame's, with the
+/// appearance of the body's look, its level and its extent.
+pub fn body_params(frame: &WaterParams, b: &WaterBody) -> WaterParams {
+    let mut p = *frame;
+    if let Some(l) = &b.look {
+        p.distortion_strength = l.distortion_strength;
+        p.wave_speed = l.wave_speed;
+        p.dudv_tiling = l.dudv_tiling;
+        p.fresnel_power = l.fresnel_power;
+        p.fresnel_model = l.fresnel_model;
+        p.specular_strength = l.specular_strength;
+        p.specular_shininess = l.specular_shininess;
+        p.specular_model = l.specular_model;
+        p.water_tint = l.water_tint;
+        p.tint_strength = l.tint_strength;
+        p.normal_flatness = l.normal_flatness;
+        p.normal_map_strength = l.normal_map_strength;
+        p.shore_softness = l.shore_softness;
+        p.absorption = l.absorption;
+        p.deep_color = l.deep_color;
+        p.foreground_rejection = l.foreground_rejection;
+        p.edge_fade = l.edge_fade;
+        p.wave_amplitude = l.wave_amplitude;
+        p.wave_length = l.wave_length;
+        p.wave_steepness = l.wave_steepness;
+        p.underwater_fog = l.underwater_fog;
+    }
+    p.water_height = b.level;
+    match (&b.shape, BodyMap::extent_of(b)) {
+        (WaterShape::Horizon, _) => p.water_extent = WaterExtent::Horizon,
+        (_, Some(e)) => {
+            p.water_extent = WaterExtent::Rect(e);
+            p.sim_area = SimArea::Rect(e);
+        }
+        (_, None) => {}
+    }
+    p
+}
+
+/// The fallback's 1x1 targets: the reflection the sky's horizon colour, the
+/// refraction the deep water's, both depths empty (bottomless water).
+fn fallback_targets(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    formats: OffscreenFormats,
+    far: f32,
+) -> SharedOffscreen {
+    let reflection = ColorDepth::new(device, "fallback reflection", 1, 1, formats);
+    let refraction = ColorDepth::new(device, "fallback refraction", 1, 1, formats);
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("water::fallback clear"),
+    });
+    for (t, color) in [(&reflection, REFLECTION_CLEAR), (&refraction, REFRACTION_CLEAR)] {
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("water::fallback clear"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &t.color_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(color),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(far),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+    }
+    queue.submit([encoder.finish()]);
+    // Never 0: no renderer's own targets have generation 0.
+    SharedOffscreen {
+        reflection,
+        refraction,
+        generation: 0,
+    }
+}
