@@ -176,8 +176,8 @@ fn a_pond_above_a_lake_mirrors_and_shows_only_its_own_side() {
     let lake_px = at(-15.0, 0.0, 10.0);
     assert!(pond_px[1] > pond_px[2] + 10 && pond_px[1] > pond_px[0] + 20, "pond {pond_px:?}");
     assert!(lake_px[2] > lake_px[1] + 20 && lake_px[2] > lake_px[0] + 20, "lake {lake_px:?}");
-    // Outside the pond's circle, on the plateau's corner, no water: the plateau.
-    let corner = at(48.0, 8.0, 18.0);
+    // Outside the pond's circle, inside its bounding square, no water: the plateau.
+    let corner = at(25.0, 9.0, -9.5);
     assert!(is_yellow(corner), "plateau corner outside the pond: {corner:?}");
 }
 
