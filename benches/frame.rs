@@ -11,6 +11,8 @@
 //! 4. The wave simulation at 256² and 512² cells: the frame with ripples
 //!    running (a step per frame) against the calm frame, in turns, and the
 //!    wall time of a step (frames of 60 steps against frames of one).
+//! 5. Bodies of water (`WaterBodies`) on the built-in terrain at 1280x720:
+//!    the frame with 1, 2 and 4 visible levels, and today's one plane.
 
 use std::time::Instant;
 use water_core::{
@@ -18,6 +20,7 @@ use water_core::{
     WaterParams, builtin_scene,
 };
 use water_core::{TerrainOptions, terrain_scene};
+use water_core::{MeshScene, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -446,6 +449,88 @@ fn simulation(ctx: &GpuContext, frames: usize) {
     }
 }
 
+/// The frame with bodies at 1, 2 and 4 distinct levels, all in view, in turns.
+fn levels(ctx: &GpuContext, frames: usize) {
+    let scene = builtin_scene();
+    let size = (1280, 720);
+    let camera = scene.default_camera(55.0);
+    let b = scene.bounds;
+    let h = scene.default_water_height();
+    let (c, e) = (b.center(), b.size());
+    // The lake over the terrain, and round pools above it, each in view.
+    let lake = WaterBody::new("lake", h, WaterShape::Rect([b.min.x, b.min.z, b.max.x, b.max.z]));
+    let pool = |name: &str, dx: f32, dz: f32, dy: f32| {
+        WaterBody::new(
+            name,
+            h + dy * e.y,
+            WaterShape::Circle {
+                center: [c.x + dx * e.x, c.z + dz * e.z],
+                radius: 0.08 * e.x,
+            },
+        )
+    };
+    let sets: Vec<(&str, Vec<WaterBody>)> = vec![
+        ("today's one plane (no bodies)", vec![]),
+        ("1 level (the lake as a body)", vec![lake.clone()]),
+        ("2 levels", vec![lake.clone(), pool("pool a", -0.2, 0.1, 0.15)]),
+        (
+            "4 levels",
+            vec![
+                lake.clone(),
+                pool("pool a", -0.2, 0.1, 0.15),
+                pool("pool b", 0.2, 0.1, 0.25),
+                pool("pool c", 0.0, -0.15, 0.35),
+            ],
+        ),
+    ];
+    let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, size);
+    let target = water_core::create_target(&ctx.device, descriptor.color_format, size);
+    let view = target.create_view(&Default::default());
+    let mut runs: Vec<(WaterBodies, MeshScene)> = sets
+        .iter()
+        .map(|(_, bodies)| {
+            let mut w = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor).expect("bodies");
+            w.set_bodies(&ctx.device, &ctx.queue, bodies.clone()).expect("bodies");
+            let m = MeshScene::new(&ctx.device, &ctx.queue, w.main_renderer(), &scene).expect("scene");
+            (w, m)
+        })
+        .collect();
+    let mut times = vec![Vec::new(); runs.len()];
+    let mut pairs = vec![0; runs.len()];
+    for i in 0..frames + 3 {
+        for (k, (w, m)) in runs.iter_mut().enumerate() {
+            let frame = Frame {
+                camera,
+                params: WaterParams::default(),
+                time_seconds: i as f32 / 60.0,
+                view: DebugView::Final,
+            };
+            let start = Instant::now();
+            w.prepare(&ctx.device, &ctx.queue, &frame, m).expect("prepare");
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            w.render(&mut encoder, m, &view).expect("render");
+            ctx.queue.submit([encoder.finish()]);
+            ctx.wait().expect("wait");
+            if i >= 3 {
+                times[k].push(start.elapsed().as_secs_f64() * 1e3);
+            }
+            pairs[k] = w.stats().offscreen_pairs.max(1);
+        }
+    }
+    let medians: Vec<f64> = times.iter_mut().map(|t| percentile(t, 0.5)).collect();
+    println!("\nBodies of water, built-in scene, 1280x720, {frames} frames each, in turns:");
+    println!("| frame | offscreen pairs | median ms | / one plane |");
+    println!("|---|---|---|---|");
+    for (k, (name, _)) in sets.iter().enumerate() {
+        println!(
+            "| {name} | {} | {:.2} | {:.2}x |",
+            pairs[k],
+            medians[k],
+            medians[k] / medians[0]
+        );
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |name: &str| {
@@ -474,6 +559,7 @@ fn main() {
     frame_tables(&ctx, &sizes, frames);
     cpu_side(&ctx, frames.max(50));
     simulation(&ctx, frames);
+    levels(&ctx, frames);
     if !args.iter().any(|a| a == "--no-series") {
         triangle_series(&ctx, series_frames);
     }

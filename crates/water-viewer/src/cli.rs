@@ -63,6 +63,8 @@ pub struct RenderArgs {
     pub drops: Vec<water_core::Disturbance>,
     /// `--rain`: drops per second per square metre.
     pub rain: Option<f32>,
+    /// `--water`: a JSON list of bodies of water.
+    pub water: Option<PathBuf>,
 }
 
 pub const RENDER_HELP: &str = "\
@@ -88,6 +90,8 @@ OPTIONS:
                         repeatable. The frame at --time is the simulation stepped
                         from 0 with every push
     --rain RATE         raindrops per second per square metre (default: the parameters')
+    --water PATH.json   bodies of water, each at its own level with its own look
+                        (docs/bodies.md); replaces the parameters' one plane
     --frames N          render N frames, time advancing 1/60 s each, waiting for the GPU
                         each frame; write the last and print one JSON line with
                         frames, width, height, view, median_ms, p95_ms, adapter
@@ -194,6 +198,7 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
         frames: None,
         drops: Vec::new(),
         rain: None,
+        water: None,
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
@@ -217,6 +222,7 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
                 })?;
             }
             "--drop" => r.drops.push(parse_drop(value(flag, &mut it)?)?),
+            "--water" => r.water = Some(value(flag, &mut it)?.into()),
             "--rain" => {
                 let v = number(flag, value(flag, &mut it)?)?;
                 if !(0.0..=20.0).contains(&v) {

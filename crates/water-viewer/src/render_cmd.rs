@@ -3,7 +3,10 @@
 use crate::cli::{CliError, RenderArgs};
 use crate::setup;
 use std::time::Instant;
-use water_core::{Frame, GpuContext, HeadlessOptions, HeadlessRenderer};
+use water_core::{
+    Frame, GpuContext, HEADLESS_FORMAT, HeadlessOptions, MeshScene, WaterBodies, WaterRendererDescriptor, create_target,
+    read_texture,
+};
 
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let scene = setup::load_scene(&args.common)?;
@@ -13,18 +16,41 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     }
     let camera = setup::camera(&args.common, &scene)?;
     let [dudv, normal] = setup::load_maps(&args.common)?;
+    let bodies = match &args.water {
+        Some(path) => {
+            let json = std::fs::read_to_string(path)
+                .map_err(|e| CliError::Input(format!("--water {}: cannot read: {e}", path.display())))?;
+            water_core::bodies_from_json(&json, &params, &path.display().to_string())
+                .map_err(|e| CliError::Input(e.to_string()))?
+        }
+        None => Vec::new(),
+    };
     let ctx = GpuContext::new(&HeadlessOptions::default())?;
     let (w, h) = args.size;
-    let mut r = HeadlessRenderer::new(&ctx, &scene, w, h)?;
+    let descriptor = WaterRendererDescriptor::new(HEADLESS_FORMAT, (w, h));
+    let (mut water, mut mesh, target) = ctx.checked(|| {
+        let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor)?;
+        water
+            .set_bodies(&ctx.device, &ctx.queue, bodies)
+            .map_err(water_core::RenderError::Body)?;
+        let mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene)?;
+        Ok((water, mesh, create_target(&ctx.device, HEADLESS_FORMAT, (w, h))))
+    })?;
     if let Some(img) = &dudv {
-        r.renderer.set_dudv_map(&ctx.device, &ctx.queue, img);
+        water.set_dudv_map(&ctx.device, &ctx.queue, img);
     }
     if let Some(img) = &normal {
-        r.renderer.set_normal_map(&ctx.device, &ctx.queue, img);
+        water.set_normal_map(&ctx.device, &ctx.queue, img);
     }
-    r.renderer
-        .set_disturbances(&args.drops)
-        .map_err(|e| CliError::Input(format!("--drop: {e}")))?;
+    for d in &args.drops {
+        let on = water
+            .push_disturbance(*d)
+            .map_err(|e| CliError::Input(format!("--drop: {e}")))?;
+        if on.is_none() {
+            eprintln!("warning: --drop {},{} lies on none of the --water bodies; it moves nothing", d.x, d.z);
+        }
+    }
+    let target_view = target.create_view(&Default::default());
     let frames = args.frames.unwrap_or(1);
     let mut times_ms = Vec::with_capacity(frames as usize);
     for i in 0..frames {
@@ -35,11 +61,17 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             view: args.view,
         };
         let start = Instant::now();
-        r.render(&ctx, &frame)?;
+        ctx.checked(|| {
+            water.prepare(&ctx.device, &ctx.queue, &frame, &mut mesh)?;
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            water.render(&mut encoder, &mesh, &target_view)?;
+            ctx.queue.submit([encoder.finish()]);
+            ctx.wait()
+        })?;
         times_ms.push(start.elapsed().as_secs_f64() * 1000.0);
     }
-    let sim = r.renderer.simulation();
-    if sim.available() {
+    let sim = water.main_renderer().simulation();
+    if args.water.is_none() && sim.available() {
         let [x0, z0, x1, z1] = sim.rect();
         for d in args.drops.iter().filter(|d| !sim.reaches(d)) {
             eprintln!(
@@ -49,7 +81,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             );
         }
     }
-    let image = r.read_image(&ctx)?;
+    let image = ctx.checked(|| read_texture(&ctx.device, &ctx.queue, &target))?;
     image
         .save_with_format(&args.out, image::ImageFormat::Png)
         .map_err(|e| CliError::Input(format!("--out {}: cannot write: {e}", args.out.display())))?;

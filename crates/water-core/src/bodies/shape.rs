@@ -163,7 +163,15 @@ impl WaterBody {
                     ));
                 }
                 let pts: Vec<Vec2> = points.iter().map(|&p| Vec2::from(p)).collect();
-                if signed_area(&pts).abs() < 1e-6 {
+                let span = pts.iter().fold(0.0f32, |m, p| m.max(p.distance(pts[0])));
+                let far = pts
+                    .iter()
+                    .copied()
+                    .fold(pts[0], |f, q| if q.distance(pts[0]) > f.distance(pts[0]) { q } else { f });
+                let on_a_line = pts
+                    .iter()
+                    .all(|p| (far - pts[0]).perp_dot(*p - pts[0]).abs() <= 1e-6 * span * span);
+                if on_a_line {
                     return Err(err(
                         "shape.polygon".into(),
                         "has no area (its points are on one line or repeated)".into(),
@@ -173,6 +181,12 @@ impl WaterBody {
                     return Err(err(
                         "shape.polygon".into(),
                         format!("intersects itself: edge {a} crosses edge {b}"),
+                    ));
+                }
+                if signed_area(&pts).abs() < 1e-6 {
+                    return Err(err(
+                        "shape.polygon".into(),
+                        "has no area (its points are on one line or repeated)".into(),
                     ));
                 }
             }

@@ -86,6 +86,8 @@ pub struct WaterBodies {
     main: usize,
     /// Renderers whose water the prepared frame draws.
     drawn: Vec<usize>,
+    /// The DU/DV and normal maps replacing the procedural ones, for every body.
+    maps: [Option<image::RgbaImage>; 2],
 }
 
 impl WaterBodies {
@@ -107,6 +109,7 @@ impl WaterBodies {
             stats: BodiesStats::default(),
             main: 0,
             drawn: Vec::new(),
+            maps: [None, None],
         })
     }
 
@@ -130,6 +133,12 @@ impl WaterBodies {
                     // The first renderer may have been resized since.
                     let _ = r.resize(device, size);
                     r.set_tuning(self.renderers[0].tuning());
+                    if let Some(m) = &self.maps[0] {
+                        r.set_dudv_map(device, queue, m);
+                    }
+                    if let Some(m) = &self.maps[1] {
+                        r.set_normal_map(device, queue, m);
+                    }
                     self.renderers.push(r);
                 }
                 Err(e) => {
@@ -150,6 +159,22 @@ impl WaterBodies {
         }
         self.bodies = bodies;
         Ok(())
+    }
+
+    /// Replaces the DU/DV map of every body (as [`WaterRenderer::set_dudv_map`]).
+    pub fn set_dudv_map(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, image: &image::RgbaImage) {
+        for r in &mut self.renderers {
+            r.set_dudv_map(device, queue, image);
+        }
+        self.maps[0] = Some(image.clone());
+    }
+
+    /// Replaces the normal map of every body (as [`WaterRenderer::set_normal_map`]).
+    pub fn set_normal_map(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, image: &image::RgbaImage) {
+        for r in &mut self.renderers {
+            r.set_normal_map(device, queue, image);
+        }
+        self.maps[1] = Some(image.clone());
     }
 
     /// The bodies, as given.

@@ -94,6 +94,9 @@ pub enum RenderError {
     /// The frame's [`Camera`] is invalid.
     #[error("invalid camera: {0}")]
     Camera(#[from] CameraError),
+    /// A body of water is invalid ([`crate::WaterBody::validate`]).
+    #[error("{0}")]
+    Body(#[from] crate::bodies::shape::BodyError),
     /// [`ClipMode::Hardware`](crate::ClipMode::Hardware) was asked for on a
     /// device without `CLIP_DISTANCES`.
     #[error(
