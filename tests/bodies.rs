@@ -450,3 +450,88 @@ fn a_river_carries_its_ripples_downstream_at_its_speed_without_a_jump() {
     // (The normals view shows the water's up-pointing normal as bright green.)
     assert!(p[1] < 120, "water outside the river's banks: {p:?}");
 }
+
+/// An OBJ as a level editor writes one: a low-poly ground of a few big
+/// triangles with a raised block, a `Water` plane over the low ground
+/// (subdivided, at 0.5 m) and a `water_basin` quad on the block (at 4.2 m).
+const LEVEL_OBJ: &str = "\
+o Ground
+v -40 0 -40
+v 40 0 -40
+v 40 0 40
+v -40 0 40
+f 1 4 3
+f 1 3 2
+o Block
+v 10 0 -10
+v 20 0 -10
+v 20 4 -10
+v 10 4 -10
+v 10 0 0
+v 20 0 0
+v 20 4 0
+v 10 4 0
+f 5 8 7
+f 5 7 6
+f 9 10 11
+f 9 11 12
+f 8 12 11
+f 8 11 7
+f 5 6 10
+f 5 10 9
+f 6 7 11
+f 6 11 10
+f 5 9 12
+f 5 12 8
+o Water
+v -30 0.5 -30
+v 0 0.5 -30
+v 5 0.5 -30
+v -30 0.5 30
+v 0 0.5 30
+v 5 0.5 30
+f 13 16 17
+f 13 17 14
+f 14 17 18
+f 14 18 15
+o water_basin
+v 12 4.2 -8
+v 18 4.2 -8
+v 18 4.2 -2
+v 12 4.2 -2
+f 19 22 21
+f 19 21 20
+";
+
+#[test]
+fn meshes_named_water_in_a_users_obj_become_bodies() {
+    let Some(ctx) = gpu() else { return };
+    let scene = water_core::load_obj_bytes(LEVEL_OBJ.as_bytes(), "level.obj", std::path::Path::new(".")).unwrap();
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    assert_eq!(scene.triangle_count(), 2 + 12, "a water plane was drawn as ground");
+    let names: Vec<(&str, f32)> = scene.water_bodies.iter().map(|b| (b.name.as_str(), b.level)).collect();
+    assert_eq!(names, vec![("Water", 0.5), ("water_basin", 4.2)]);
+    assert_eq!(scene.water_bodies[0].shape, WaterShape::Rect([-30.0, -30.0, 5.0, 30.0]));
+    let mut app = App::new(&ctx, &scene, (W, H));
+    app.water
+        .set_bodies(&ctx.device, &ctx.queue, scene.water_bodies.clone())
+        .unwrap();
+    let camera = Camera {
+        eye: Vec3::new(-10.0, 30.0, 35.0),
+        target: Vec3::new(5.0, 0.0, -5.0),
+        fov_y_degrees: 55.0,
+        near: 0.5,
+        far: 300.0,
+    };
+    let img = app.render(&ctx, &frame(camera, calm_params(), DebugView::Normals));
+    img.save(out_dir().join("bodies-level-obj.png")).unwrap();
+    assert_eq!(app.water.stats().offscreen_pairs, 2);
+    let water = |x: f32, y: f32, z: f32| {
+        let (px, py) = pixel(&camera, Vec3::new(x, y, z), (W, H));
+        img.get_pixel(px, py)[1] > 200
+    };
+    // (The normals view shows water's upward normal as bright green.)
+    assert!(water(-15.0, 0.5, 0.0), "no water on the low ground");
+    assert!(water(15.0, 4.2, -5.0), "no water in the basin on the block");
+    assert!(!water(25.0, 0.0, 20.0), "water beyond the plane's outline");
+}

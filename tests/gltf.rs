@@ -1266,3 +1266,40 @@ fn a_red_gltf_box_above_the_water_shows_red_pixels() {
         "the red glTF box is in the reflection ({mirrored} red pixels)"
     );
 }
+
+#[test]
+fn a_node_named_water_is_a_body_of_water_not_ground() {
+    // As Blender exports a scene: a rock, and a plane whose node is `Water`
+    // (its mesh `Plane.001`), moved up 1.5 m and scaled to 20 m x 10 m.
+    let (p, n) = octahedron();
+    let mut d = Doc::new();
+    let pos = d.positions(&p);
+    let nor = d.floats(&n.iter().flat_map(|v| v.to_array()).collect::<Vec<_>>(), "VEC3");
+    let idx = d.ints(&(0..24).collect::<Vec<u32>>(), U16, "SCALAR", false);
+    let rock = d.mesh(
+        "Rock",
+        vec![json!({"attributes": {"POSITION": pos, "NORMAL": nor}, "indices": idx})],
+    );
+    let quad = [
+        Vec3::new(-1.0, 0.0, -1.0),
+        Vec3::new(-1.0, 0.0, 1.0),
+        Vec3::new(1.0, 0.0, 1.0),
+        Vec3::new(1.0, 0.0, -1.0),
+    ];
+    let qpos = d.positions(&quad);
+    let qidx = d.ints(&[0, 1, 2, 0, 2, 3], U16, "SCALAR", false);
+    let plane = d.mesh(
+        "Plane.001",
+        vec![json!({"attributes": {"POSITION": qpos}, "indices": qidx})],
+    );
+    let r = d.node(json!({"name": "Rock", "mesh": rock}));
+    let w = d.node(json!({"name": "Water", "mesh": plane, "translation": [4.0, 1.5, 0.0], "scale": [10.0, 1.0, 5.0]}));
+    d.scene(&[r, w]);
+    let scene = load_doc(&d, "lake.glb");
+    assert_eq!(scene.triangle_count(), 8, "the water plane was drawn as ground");
+    assert_eq!(scene.water_bodies.len(), 1);
+    let body = &scene.water_bodies[0];
+    assert_eq!(body.name, "Water");
+    assert_eq!(body.level, 1.5);
+    assert_eq!(body.shape, water_core::WaterShape::Rect([-6.0, -5.0, 14.0, 5.0]));
+}

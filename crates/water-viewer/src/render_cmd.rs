@@ -23,8 +23,10 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             water_core::bodies_from_json(&json, &params, &path.display().to_string())
                 .map_err(|e| CliError::Input(e.to_string()))?
         }
-        None => Vec::new(),
+        // A scene with water planes of its own (meshes named `water*`) has no other water.
+        None => scene.water_bodies.clone(),
     };
+    let has_bodies = !bodies.is_empty();
     let ctx = GpuContext::new(&HeadlessOptions::default())?;
     let (w, h) = args.size;
     let descriptor = WaterRendererDescriptor::new(HEADLESS_FORMAT, (w, h));
@@ -71,7 +73,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         times_ms.push(start.elapsed().as_secs_f64() * 1000.0);
     }
     let sim = water.main_renderer().simulation();
-    if args.water.is_none() && sim.available() {
+    if !has_bodies && sim.available() {
         let [x0, z0, x1, z1] = sim.rect();
         for d in args.drops.iter().filter(|d| !sim.reaches(d)) {
             eprintln!(

@@ -4,3 +4,4 @@
 pub mod body_map;
 pub mod shape;
 pub mod world;
+pub mod from_mesh;

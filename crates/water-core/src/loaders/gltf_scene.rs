@@ -846,7 +846,8 @@ impl<'a> Loader<'a> {
     /// Every mesh placed by the scene's hierarchy: `(mesh, world matrix)`.
     /// Each node is visited once; a node that is its own ancestor is an
     /// error, one reached through a second parent is drawn once.
-    fn instances(&mut self) -> Result<Vec<(usize, Mat4)>, SceneError> {
+    /// Every mesh placed by the scene's nodes: (mesh, world transform, node).
+    fn instances(&mut self) -> Result<Vec<(usize, Mat4, usize)>, SceneError> {
         enum Step {
             Enter(usize, Mat4, Option<usize>),
             Exit(usize),
@@ -899,7 +900,7 @@ impl<'a> Loader<'a> {
                         mesh.value()
                     )));
                 }
-                instances.push((mesh.value(), world));
+                instances.push((mesh.value(), world, n));
             }
             for c in node.children.iter().flatten().rev() {
                 stack.push(Step::Enter(c.value(), world, Some(n)));
@@ -1126,7 +1127,7 @@ impl<'a> Loader<'a> {
         // Sizes first, from the counts alone: nothing is allocated for a
         // count until it is known to fit the limits.
         let (mut vertex_total, mut triangle_total) = (0u64, 0u64);
-        for &(mesh, _) in &instances {
+        for &(mesh, _, _) in &instances {
             for p in &root.meshes[mesh].primitives {
                 if let Some((v, t)) = self.primitive_size(p) {
                     vertex_total = vertex_total.saturating_add(v);
@@ -1152,7 +1153,7 @@ impl<'a> Loader<'a> {
         let (materials, inputs) = self.materials();
         // Each mesh is read once however many nodes place it.
         let mut meshes: HashMap<usize, Vec<Primitive>> = HashMap::new();
-        for &(mesh, _) in &instances {
+        for &(mesh, _, _) in &instances {
             if meshes.contains_key(&mesh) {
                 continue;
             }
@@ -1169,9 +1170,32 @@ impl<'a> Loader<'a> {
         let mut indices: Vec<u32> = Vec::new();
         let mut chunks = Vec::new();
         let mut non_finite = 0usize;
-        for (mesh, world) in &instances {
+        let mut water_bodies = Vec::new();
+        for (mesh, world, node) in &instances {
             let normal_from_local = normal_matrix(world);
             let mirrored = world.determinant() < 0.0;
+            // A node or mesh named `water*`: a body of water, not ground.
+            let names = [root.nodes[*node].name.as_deref(), root.meshes[*mesh].name.as_deref()];
+            let water_name = names
+                .into_iter()
+                .flatten()
+                .find(|n| crate::bodies::from_mesh::is_water_name(n));
+            if let Some(name) = water_name {
+                let (mut positions, mut tris) = (Vec::new(), Vec::new());
+                for prim in &meshes[mesh] {
+                    let base = positions.len() as u32;
+                    positions.extend(prim.positions.iter().map(|&p| world.transform_point3(p)));
+                    tris.extend(prim.triangles.iter().map(|t| t.map(|i| base + i)));
+                }
+                tris.retain(|t: &[u32; 3]| t.iter().all(|&i| positions[i as usize].is_finite()));
+                match crate::bodies::from_mesh::body_from_mesh(name, &positions, &tris) {
+                    Ok(body) => {
+                        water_bodies.push(body);
+                        continue;
+                    }
+                    Err(why) => self.warn(format!("node {node} (`{name}`) is named as water but {why}; drawn as ground")),
+                }
+            }
             for prim in &meshes[mesh] {
                 let positions: Vec<Vec3> = prim.positions.iter().map(|&p| world.transform_point3(p)).collect();
                 let valid = |i: u32| {
@@ -1254,6 +1278,7 @@ impl<'a> Loader<'a> {
         }
         let mut scene = Scene::from_parts(vertices, indices, chunks, materials);
         scene.warnings = std::mem::take(&mut self.warnings);
+        scene.water_bodies = water_bodies;
         Ok(scene)
     }
 }

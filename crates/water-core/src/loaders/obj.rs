@@ -247,6 +247,7 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
     let mut skipped = 0usize;
     let water = bounds.min.y + 0.4 * bounds.size().y;
     let height_scale = 20.0 / bounds.size().y.max(1e-6);
+    let mut water_bodies = Vec::new();
     for model in &models {
         let mesh = &model.mesh;
         let count = mesh.positions.len() / 3;
@@ -279,6 +280,20 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
         }
         if tris.is_empty() {
             continue;
+        }
+        // A water plane of the file's: a body of water, not ground.
+        if crate::bodies::from_mesh::is_water_name(&model.name) {
+            let positions: Vec<Vec3> = (0..count).map(pos).collect();
+            match crate::bodies::from_mesh::body_from_mesh(&model.name, &positions, &tris) {
+                Ok(body) => {
+                    water_bodies.push(body);
+                    continue;
+                }
+                Err(why) => warnings.push(format!(
+                    "{shown_path}: object `{}` is named as water but {why}; drawn as ground",
+                    model.name
+                )),
+            }
         }
         let has_normals = mesh.normals.len() == mesh.positions.len();
         let mut normals = vec![Vec3::ZERO; count];
@@ -372,6 +387,7 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
     }
     let mut scene = Scene::from_parts(vertices, indices, chunks, scene_materials);
     scene.warnings = warnings;
+    scene.water_bodies = water_bodies;
     Ok(scene)
 }
 

@@ -99,6 +99,10 @@ pub struct Scene {
     pub auto_water_extent: WaterExtent,
     /// What was skipped or replaced while loading (a missing texture, bad faces).
     pub warnings: Vec<String>,
+    /// The scene's own bodies of water: its meshes named `water*`, which are
+    /// not drawn as ground ([`crate::WaterBodies`]). A scene with bodies of
+    /// its own has no other water.
+    pub water_bodies: Vec<crate::WaterBody>,
     /// Coarser meshes of every chunk for the offscreen passes, with their
     /// errors (see the `lod` module); filled by [`Scene::from_parts`] and [`Scene::rebuild_lods`].
     pub lods: Lods,
@@ -140,6 +144,7 @@ impl Scene {
             water_height: None,
             auto_water_extent: WaterExtent::Horizon,
             warnings: Vec::new(),
+            water_bodies: Vec::new(),
             lods: Lods::default(),
         };
         scene.rebuild_lods();
