@@ -19,8 +19,8 @@ use water_core::{
     DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, MeshTuning, OffscreenDetail, RenderTuning, Scene,
     WaterParams, builtin_scene,
 };
-use water_core::{TerrainOptions, terrain_scene};
 use water_core::{MeshScene, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
+use water_core::{TerrainOptions, terrain_scene};
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);

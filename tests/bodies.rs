@@ -8,9 +8,8 @@ use common::*;
 use glam::{Vec2, Vec3};
 use image::RgbaImage;
 use water_core::{
-    BodyDraw, Camera, DebugView, Disturbance, Frame, GpuContext, MeshScene, RiverPoint, Scene, ScenePass,
-    WaterBodies, WaterBody, WaterParams, WaterRendererDescriptor, WaterShape, builtin_scene, create_target,
-    read_texture,
+    BodyDraw, Camera, DebugView, Disturbance, Frame, GpuContext, MeshScene, RiverPoint, Scene, ScenePass, WaterBodies,
+    WaterBody, WaterParams, WaterRendererDescriptor, WaterShape, builtin_scene, create_target, read_texture,
 };
 
 const W: u32 = 256;
@@ -142,13 +141,20 @@ fn a_pond_above_a_lake_mirrors_and_shows_only_its_own_side() {
     lake_mirror.save(out_dir().join("bodies-lake-reflection.png")).unwrap();
     pond_mirror.save(out_dir().join("bodies-pond-reflection.png")).unwrap();
     let (lake_red, lake_green) = (count(&lake_mirror, is_red), count(&lake_mirror, is_green));
-    assert!(lake_red > 30 && lake_green > 30, "lake mirror: red {lake_red}, green {lake_green}");
+    assert!(
+        lake_red > 30 && lake_green > 30,
+        "lake mirror: red {lake_red}, green {lake_green}"
+    );
     // The pond's only from 10 m up: green, no red (below 9 m), no yellow
     // plateau (its top at 8 m).
     let (pond_red, pond_green) = (count(&pond_mirror, is_red), count(&pond_mirror, is_green));
     assert!(pond_green > 30, "pond mirror: green {pond_green}");
     assert_eq!(pond_red, 0, "the pond's mirror shows the tower below its level");
-    assert_eq!(count(&pond_mirror, is_yellow), 0, "the pond's mirror shows the plateau under it");
+    assert_eq!(
+        count(&pond_mirror, is_yellow),
+        0,
+        "the pond's mirror shows the plateau under it"
+    );
 
     // Through the pond, its own floor (the plateau's top at 8 m): the
     // pond's refraction holds it where the pond is; the lake's (cut at 0 m)
@@ -161,7 +167,10 @@ fn a_pond_above_a_lake_mirrors_and_shows_only_its_own_side() {
     let p = pond_under.get_pixel(centre.0, centre.1);
     assert!(is_yellow([p[0], p[1], p[2]]), "pond refraction at its centre: {p:?}");
     let q = lake_under.get_pixel(centre.0, centre.1);
-    assert!(!is_yellow([q[0], q[1], q[2]]), "the lake's refraction at the pond: {q:?}");
+    assert!(
+        !is_yellow([q[0], q[1], q[2]]),
+        "the lake's refraction at the pond: {q:?}"
+    );
     let lake_px = pixel(&camera, Vec3::new(-10.0, 0.0, 0.0), (w, h));
     let q = lake_under.get_pixel(lake_px.0, lake_px.1);
     assert!(is_dark([q[0], q[1], q[2]]), "the lake's refraction at the lake: {q:?}");
@@ -174,8 +183,14 @@ fn a_pond_above_a_lake_mirrors_and_shows_only_its_own_side() {
     };
     let pond_px = at(33.0, 10.0, 4.0);
     let lake_px = at(-15.0, 0.0, 10.0);
-    assert!(pond_px[1] > pond_px[2] + 10 && pond_px[1] > pond_px[0] + 20, "pond {pond_px:?}");
-    assert!(lake_px[2] > lake_px[1] + 20 && lake_px[2] > lake_px[0] + 20, "lake {lake_px:?}");
+    assert!(
+        pond_px[1] > pond_px[2] + 10 && pond_px[1] > pond_px[0] + 20,
+        "pond {pond_px:?}"
+    );
+    assert!(
+        lake_px[2] > lake_px[1] + 20 && lake_px[2] > lake_px[0] + 20,
+        "lake {lake_px:?}"
+    );
     // Outside the pond's circle, inside its bounding square, no water: the plateau.
     let corner = at(25.0, 9.0, -9.5);
     assert!(is_yellow(corner), "plateau corner outside the pond: {corner:?}");
@@ -195,7 +210,11 @@ fn bodies_out_of_view_cost_no_pass_and_one_level_renders_one_pair() {
     let params = calm_params();
     let f = frame(camera, params, DebugView::Final);
     // One rectangle, then the same water as two halves at one level.
-    let whole = vec![WaterBody::new("whole", 0.0, WaterShape::Rect([-30.0, -30.0, 30.0, 30.0]))];
+    let whole = vec![WaterBody::new(
+        "whole",
+        0.0,
+        WaterShape::Rect([-30.0, -30.0, 30.0, 30.0]),
+    )];
     let halves = vec![
         WaterBody::new("west", 0.0, WaterShape::Rect([-30.0, -30.0, 0.0, 30.0])),
         WaterBody::new("east", 0.0, WaterShape::Rect([0.0, -30.0, 30.0, 30.0])),
@@ -218,11 +237,18 @@ fn bodies_out_of_view_cost_no_pass_and_one_level_renders_one_pair() {
     assert_eq!(stats.levels.len(), 1);
     assert_eq!(stats.levels[0].bodies, vec![0, 1]);
     let east = app.water.renderer(1).unwrap();
-    assert_eq!(east.offscreen_passes().count(), 0, "the second body at a level renders its own passes");
+    assert_eq!(
+        east.offscreen_passes().count(),
+        0,
+        "the second body at a level renders its own passes"
+    );
     assert!(!app.water.renderer(2).unwrap().water_drawn());
     // The halves draw exactly the whole: no seam, the same mirror.
     let (mean, off) = difference(&one, &two);
-    assert!(mean < 0.05 && off == 0.0, "halves differ from the whole: mean {mean}, {off} of pixels");
+    assert!(
+        mean < 0.05 && off == 0.0,
+        "halves differ from the whole: mean {mean}, {off} of pixels"
+    );
 
     // Beyond the budget: the farther level falls back (no pass), said by the stats.
     let mut bodies = app.water.bodies().to_vec();
@@ -284,7 +310,10 @@ fn bad_bodies_are_refused_and_change_nothing() {
         }]),
     ));
     let e = app.water.set_bodies(&ctx.device, &ctx.queue, bad).unwrap_err();
-    assert_eq!(e.to_string(), "water body `creek`: `shape.river` needs at least 2 points, got 1");
+    assert_eq!(
+        e.to_string(),
+        "water body `creek`: `shape.river` needs at least 2 points, got 1"
+    );
     assert_eq!(app.water.bodies(), &bodies[..]);
 }
 
@@ -302,17 +331,25 @@ fn a_push_on_the_pond_rings_the_pond_and_not_the_lake() {
     let calm = app.render(&ctx, &f(1.0));
     let pushed = app.water.push_disturbance(Disturbance::at(33.0, 0.0, 0.2)).unwrap();
     assert_eq!(pushed, Some(1), "the push did not land on the pond");
-    assert_eq!(app.water.push_disturbance(Disturbance::at(200.0, 0.0, 0.2)).unwrap(), None);
+    assert_eq!(
+        app.water.push_disturbance(Disturbance::at(200.0, 0.0, 0.2)).unwrap(),
+        None
+    );
     let rings = app.render(&ctx, &f(1.0));
     rings.save(out_dir().join("bodies-pond-rings.png")).unwrap();
     assert_eq!(app.water.renderer(0).unwrap().disturbances().len(), 0);
-    let region = |img: &RgbaImage, x: f32, y: f32, z: f32, r: u32| {
+    let region = |x: f32, y: f32, z: f32, r: u32| {
         let (px, py) = pixel(&camera, Vec3::new(x, y, z), (W, H));
-        (px.saturating_sub(r), py.saturating_sub(r), (px + r).min(W), (py + r).min(H))
+        (
+            px.saturating_sub(r),
+            py.saturating_sub(r),
+            (px + r).min(W),
+            (py + r).min(H),
+        )
     };
-    let (x0, y0, x1, y1) = region(&calm, 33.0, 10.0, 0.0, 12);
+    let (x0, y0, x1, y1) = region(33.0, 10.0, 0.0, 12);
     let pond_change = mean_diff(&calm, &rings, x0, y0, x1, y1);
-    let (x0, y0, x1, y1) = region(&calm, -15.0, 0.0, 0.0, 12);
+    let (x0, y0, x1, y1) = region(-15.0, 0.0, 0.0, 12);
     let lake_change = mean_diff(&calm, &rings, x0, y0, x1, y1);
     assert!(pond_change > 2.0, "no rings on the pond: {pond_change}");
     assert_eq!(lake_change, 0.0, "the lake moved with the pond's push");
@@ -389,7 +426,9 @@ fn a_river_carries_its_ripples_downstream_at_its_speed_without_a_jump() {
     let (scene, body, camera) = river();
     let size = (256, 256);
     let mut app = App::new(&ctx, &scene, size);
-    app.water.set_bodies(&ctx.device, &ctx.queue, vec![body.clone()]).unwrap();
+    app.water
+        .set_bodies(&ctx.device, &ctx.queue, vec![body.clone()])
+        .unwrap();
     let at = |app: &mut App, t: f32| {
         app.render(
             &ctx,
@@ -412,7 +451,10 @@ fn a_river_carries_its_ripples_downstream_at_its_speed_without_a_jump() {
     };
     let per_x = px(Vec3::X) - px(origin);
     let per_z = px(Vec3::Z) - px(origin);
-    for (name, point) in [("upstream leg", Vec3::new(-8.0, 0.0, 6.0)), ("after the bend", Vec3::new(6.0, 0.0, -8.0))] {
+    for (name, point) in [
+        ("upstream leg", Vec3::new(-8.0, 0.0, 6.0)),
+        ("after the bend", Vec3::new(6.0, 0.0, -8.0)),
+    ] {
         let flow = body.flow(Vec2::new(point.x, point.z));
         let expected = (per_x * flow.x + per_z * flow.y) * (t1 - t0);
         let c = px(point) + Vec2::splat(128.0);
@@ -443,7 +485,10 @@ fn a_river_carries_its_ripples_downstream_at_its_speed_without_a_jump() {
     let median = sorted[sorted.len() / 2];
     let largest = sorted[sorted.len() - 1];
     assert!(median > 0.2, "the river does not move: {changes:?}");
-    assert!(largest <= 2.0 * median, "a jump: {largest} against a median {median}: {changes:?}");
+    assert!(
+        largest <= 2.0 * median,
+        "a jump: {largest} against a median {median}: {changes:?}"
+    );
     // Outside the river: no water (the floor).
     let out = px(Vec3::new(-8.0, -4.0, -8.0)) + Vec2::splat(128.0);
     let p = a.get_pixel(out.x as u32, out.y as u32);

@@ -79,7 +79,11 @@ fn height(p: Vec2) -> f32 {
 fn color(h: f32, slope: f32) -> [f32; 3] {
     let mix = |a: [f32; 3], b: [f32; 3], t: f32| {
         let t = t.clamp(0.0, 1.0);
-        [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t]
+        [
+            a[0] + (b[0] - a[0]) * t,
+            a[1] + (b[1] - a[1]) * t,
+            a[2] + (b[2] - a[2]) * t,
+        ]
     };
     let bed = [0.35, 0.3, 0.22];
     let sand = [0.78, 0.7, 0.5];
@@ -135,10 +139,18 @@ fn valley_obj() -> String {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
+    let arg = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
     let out = arg("--out").unwrap_or_else(|| "bodies.png".into());
     let (w, h) = arg("--size")
-        .and_then(|s| s.split_once('x').and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?))))
+        .and_then(|s| {
+            s.split_once('x')
+                .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)))
+        })
         .unwrap_or((960u32, 540u32));
     let time: f32 = arg("--time").and_then(|s| s.parse().ok()).unwrap_or(2.0);
 
@@ -157,7 +169,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ..params
         });
     }
-    bodies.push(WaterBody::new("lake", 0.0, WaterShape::Rect([-110.0, -40.0, 110.0, 110.0])));
+    bodies.push(WaterBody::new(
+        "lake",
+        0.0,
+        WaterShape::Rect([-110.0, -40.0, 110.0, 110.0]),
+    ));
     let reach = |p: Vec2, width: f32, speed: f32| RiverPoint {
         position: p.to_array(),
         width,

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use water_core::params::range_of;
 use water_core::{
-    Aabb, ClipMode, DebugView, Frame, FresnelModel, OffscreenDetail, Scene, SpecularModel, WaterExtent, WaterParams,
+    Aabb, ClipMode, DebugView, Frame, FresnelModel, OffscreenDetail, Scene, SpecularModel, WaterBody, WaterExtent,
+    WaterParams, WaterShape,
 };
 
 /// What the window is started with.
@@ -22,6 +23,8 @@ pub struct ViewerOptions {
     pub camera: Option<water_core::Camera>,
     /// `--screenshot PATH --frames N`: save the 3D view after N frames and exit.
     pub screenshot: Option<(PathBuf, u64)>,
+    /// `--water PATH.json`: bodies of water (else the scene's own, if any).
+    pub bodies: Option<Vec<WaterBody>>,
 }
 
 pub struct WaterApp {
@@ -70,6 +73,14 @@ pub struct WaterApp {
     /// Where some buttons were drawn this frame, when visible (a page test
     /// clicks them there: a browser has no accessibility tree of egui).
     pub button_rects: Vec<(&'static str, egui::Rect)>,
+    /// The bodies of water (empty: the frame's own plane, `water_height`).
+    pub bodies: Vec<WaterBody>,
+    /// The body the panel edits.
+    pub selected_body: usize,
+    /// Where "Save bodies" and "Load bodies" go.
+    pub bodies_path: String,
+    /// What `water_extent: "auto"` means for the scene shown.
+    auto_extent: WaterExtent,
 }
 
 fn sun_angles(dir: [f32; 3]) -> (f32, f32) {
@@ -90,6 +101,7 @@ impl WaterApp {
             ..Default::default()
         };
         let params = options.params.unwrap_or(defaults);
+        let bodies = options.bodies.unwrap_or_else(|| scene.water_bodies.clone());
         let camera = options
             .camera
             .unwrap_or_else(|| scene.default_camera(crate::setup::DEFAULT_FOV_DEG));
@@ -162,6 +174,29 @@ impl WaterApp {
             incoming: Inbox::default(),
             pending_shot: None,
             button_rects: Vec::new(),
+            bodies: Vec::new(),
+            selected_body: 0,
+            bodies_path: "water-bodies.json".into(),
+            auto_extent: scene.auto_water_extent,
+        }
+        .with_bodies(bodies)
+    }
+
+    fn with_bodies(mut self, bodies: Vec<WaterBody>) -> Self {
+        self.set_bodies(bodies);
+        self
+    }
+
+    /// Replaces the bodies of water (with the next frame).
+    pub fn set_bodies(&mut self, bodies: Vec<WaterBody>) {
+        self.bodies = bodies;
+        self.selected_body = self.selected_body.min(self.bodies.len().saturating_sub(1));
+        self.send_bodies();
+    }
+
+    fn send_bodies(&self) {
+        if let Ok(mut inbox) = self.inbox.lock() {
+            inbox.bodies = Some(self.bodies.clone());
         }
     }
 
@@ -191,15 +226,22 @@ impl WaterApp {
         let near = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 0.0));
         let far = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 1.0));
         let dir = far - near;
-        let h = self.params.water_height;
         if dir.y.abs() < 1e-9 {
             return None;
         }
-        let t = (h - near.y) / dir.y;
-        (t > 0.0 && t.is_finite()).then(|| {
-            let p = near + dir * t;
-            glam::Vec2::new(p.x, p.z)
-        })
+        let hit = |h: f32| {
+            let t = (h - near.y) / dir.y;
+            (t > 0.0 && t.is_finite()).then(|| (t, near + dir * t))
+        };
+        if self.bodies.is_empty() {
+            return hit(self.params.water_height).map(|(_, p)| glam::Vec2::new(p.x, p.z));
+        }
+        // The nearest body whose water the ray meets.
+        self.bodies
+            .iter()
+            .filter_map(|b| hit(b.level).filter(|(_, p)| b.contains(p.x, p.z)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, p)| glam::Vec2::new(p.x, p.z))
     }
 
     /// Pushes the water at a point now (with the next frame).
@@ -270,12 +312,15 @@ impl WaterApp {
                 self.scene_warnings = scene.warnings.clone();
                 self.scene_label = shown.to_string();
                 self.bounds = scene.bounds;
+                self.auto_extent = scene.auto_water_extent;
                 self.defaults.water_height = scene.default_water_height();
                 self.params.water_height = self.defaults.water_height;
                 self.default_orbit = Orbit::from_camera(&scene.default_camera(self.orbit.fov_y_degrees));
                 self.orbit = self.default_orbit;
-                // Pushes on the old scene's water mean nothing on the new one.
+                // Pushes on the old scene's water mean nothing on the new one;
+                // a scene with bodies of its own has no other water.
                 self.reset_water();
+                self.set_bodies(scene.water_bodies.clone());
                 if let Some(rs) = frame.wgpu_render_state()
                     && let Some(res) = rs.renderer.write().callback_resources.get_mut::<ViewResources>()
                 {
@@ -475,6 +520,217 @@ impl WaterApp {
     /// A wrapped coloured line (long paths must not widen the panel).
     fn note(ui: &mut egui::Ui, color: Color32, text: String) {
         ui.add(egui::Label::new(RichText::new(text).color(color)).wrap_mode(egui::TextWrapMode::Wrap));
+    }
+
+    /// The bodies of water: a list to select from, add to and remove from,
+    /// the selected body's level, outline and look.
+    fn bodies_panel(&mut self, ui: &mut egui::Ui) {
+        let status = self.status();
+        let mut changed = false;
+        egui::CollapsingHeader::new("Bodies of water")
+            .default_open(false)
+            .show(ui, |ui| {
+                if self.bodies.is_empty() {
+                    ui.label("None: the water is one plane at the water height.");
+                }
+                for i in 0..self.bodies.len() {
+                    let b = &self.bodies[i];
+                    let got = status
+                        .bodies
+                        .as_ref()
+                        .and_then(|s| s.bodies.get(i))
+                        .map_or(String::new(), |d| format!(" ({d:?})").to_lowercase());
+                    let label = format!("{} at {:.2} m{got}", b.name, b.level);
+                    if ui.selectable_label(i == self.selected_body, label).clicked() {
+                        self.selected_body = i;
+                    }
+                }
+                if let Some(s) = &status.bodies {
+                    ui.label(format!(
+                        "{} levels, {} offscreen pairs",
+                        s.levels.len(),
+                        s.offscreen_pairs
+                    ));
+                }
+                ui.horizontal(|ui| {
+                    let target = self.orbit.target;
+                    let size = (self.bounds.size().x.max(self.bounds.size().z) * 0.1).max(1.0);
+                    if ui.button("Add pond").clicked() {
+                        // The first body keeps the plane there was as a body of its own.
+                        if self.bodies.is_empty() {
+                            let plane = self.plane_as_body();
+                            self.bodies.push(plane);
+                        }
+                        let n = self.bodies.len();
+                        self.bodies.push(WaterBody::new(
+                            &format!("pond {}", n + 1),
+                            self.params.water_height,
+                            WaterShape::Circle {
+                                center: [target.x, target.z],
+                                radius: size,
+                            },
+                        ));
+                        self.selected_body = n;
+                        changed = true;
+                    }
+                    if ui.button("Add lake").clicked() {
+                        let n = self.bodies.len();
+                        self.bodies
+                            .push(WaterBody::horizon(&format!("lake {}", n + 1), self.params.water_height));
+                        self.selected_body = n;
+                        changed = true;
+                    }
+                    if ui.button("Remove body").clicked() && self.selected_body < self.bodies.len() {
+                        self.bodies.remove(self.selected_body);
+                        self.selected_body = self.selected_body.saturating_sub(1);
+                        changed = true;
+                    }
+                });
+                let (lo, hi) = (self.bounds.min.y - 1.0, self.bounds.max.y + 1.0);
+                let frame_look = self.params;
+                if let Some(b) = self.bodies.get_mut(self.selected_body) {
+                    ui.label(format!("Selected: {}", b.name));
+                    changed |= ui
+                        .add(Slider::new(&mut b.level, lo..=hi).text("Body level").suffix(" m"))
+                        .changed();
+                    match &mut b.shape {
+                        WaterShape::Circle { center, radius } => {
+                            changed |= ui
+                                .add(egui::DragValue::new(&mut center[0]).prefix("centre x ").speed(0.5))
+                                .changed();
+                            changed |= ui
+                                .add(egui::DragValue::new(&mut center[1]).prefix("centre z ").speed(0.5))
+                                .changed();
+                            changed |= ui
+                                .add(
+                                    Slider::new(radius, 0.5..=500.0)
+                                        .logarithmic(true)
+                                        .text("Body radius")
+                                        .suffix(" m"),
+                                )
+                                .changed();
+                        }
+                        WaterShape::Rect(r) => {
+                            for (i, name) in ["min x", "min z", "max x", "max z"].iter().enumerate() {
+                                changed |= ui
+                                    .add(egui::DragValue::new(&mut r[i]).prefix(format!("{name} ")).speed(0.5))
+                                    .changed();
+                            }
+                            r[2] = r[2].max(r[0] + 0.01);
+                            r[3] = r[3].max(r[1] + 0.01);
+                        }
+                        WaterShape::Horizon => {
+                            ui.label("Open water to the horizon");
+                        }
+                        WaterShape::Polygon(p) => {
+                            ui.label(format!("A polygon of {} points (edit it in the JSON file)", p.len()));
+                        }
+                        WaterShape::River(p) => {
+                            ui.label(format!("A river of {} points", p.len()));
+                            for (i, point) in p.iter_mut().enumerate() {
+                                changed |= ui
+                                    .add(
+                                        Slider::new(&mut point.width, 0.1..=200.0)
+                                            .logarithmic(true)
+                                            .text(format!("width {i}"))
+                                            .suffix(" m"),
+                                    )
+                                    .changed();
+                                changed |= ui
+                                    .add(
+                                        Slider::new(&mut point.speed, 0.0..=10.0)
+                                            .text(format!("speed {i}"))
+                                            .suffix(" m/s"),
+                                    )
+                                    .changed();
+                            }
+                        }
+                    }
+                    let mut own = b.look.is_some();
+                    if ui.checkbox(&mut own, "Own look").changed() {
+                        b.look = own.then_some(frame_look);
+                        changed = true;
+                    }
+                    if let Some(look) = &mut b.look {
+                        let before = *look;
+                        Self::color(ui, &mut look.water_tint, "Body tint");
+                        Self::slider(ui, &mut look.tint_strength, "tint_strength", "Body tint strength", "");
+                        Self::color(ui, &mut look.deep_color, "Body deep colour");
+                        Self::slider(ui, &mut look.fresnel_power, "fresnel_power", "Body Fresnel power r", "");
+                        Self::slider(
+                            ui,
+                            &mut look.distortion_strength,
+                            "distortion_strength",
+                            "Body distortion",
+                            "",
+                        );
+                        changed |= *look != before;
+                    }
+                }
+                ui.horizontal(|ui| {
+                    let label = ui.label("Bodies file:");
+                    ui.add(egui::TextEdit::singleline(&mut self.bodies_path).desired_width(150.0))
+                        .labelled_by(label.id);
+                    if ui.button("Save bodies").clicked() {
+                        self.message = Some(self.save_bodies());
+                    }
+                    if ui.button("Load bodies").clicked() {
+                        match self.read_bodies() {
+                            Ok(bodies) => {
+                                self.message =
+                                    Some(format!("loaded {} bodies from {}", bodies.len(), self.bodies_path));
+                                self.bodies = bodies;
+                                changed = true;
+                            }
+                            Err(e) => self.message = Some(e),
+                        }
+                    }
+                });
+            });
+        if changed {
+            self.selected_body = self.selected_body.min(self.bodies.len().saturating_sub(1));
+            // A body being edited may be briefly invalid (a radius dragged
+            // to 0 is clamped by the slider, a polygon is not edited here):
+            // only valid lists reach the renderer.
+            if self.bodies.iter().all(|b| b.validate().is_ok()) {
+                self.send_bodies();
+            }
+        }
+    }
+
+    /// The frame's own plane as a body: its level, its extent.
+    fn plane_as_body(&self) -> WaterBody {
+        let b = self.bounds;
+        let margin = b.size().max_element() * 0.05;
+        let scene_rect = [b.min.x - margin, b.min.z - margin, b.max.x + margin, b.max.z + margin];
+        let extent = match self.params.water_extent {
+            WaterExtent::Auto => self.auto_extent,
+            e => e,
+        };
+        let shape = match extent {
+            WaterExtent::Rect(r) => WaterShape::Rect(r),
+            WaterExtent::Scene if !b.is_empty() => WaterShape::Rect(scene_rect),
+            _ => WaterShape::Horizon,
+        };
+        WaterBody::new("lake", self.params.water_height, shape)
+    }
+
+    /// The bodies as the JSON that `render --water` reads.
+    pub fn bodies_json(&self) -> String {
+        serde_json::to_string_pretty(&self.bodies).unwrap_or_default() + "\n"
+    }
+
+    fn save_bodies(&self) -> String {
+        let path = std::path::PathBuf::from(&self.bodies_path);
+        match std::fs::write(&path, self.bodies_json()) {
+            Ok(()) => format!("saved {} bodies to {}", self.bodies.len(), path.display()),
+            Err(e) => format!("{}: {e}", path.display()),
+        }
+    }
+
+    fn read_bodies(&self) -> Result<Vec<WaterBody>, String> {
+        let text = std::fs::read_to_string(&self.bodies_path).map_err(|e| format!("{}: {e}", self.bodies_path))?;
+        water_core::bodies_from_json(&text, &self.params, &self.bodies_path).map_err(|e| e.to_string())
     }
 
     fn panel(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) {
@@ -685,6 +941,7 @@ impl WaterApp {
                     r[3] = r[3].max(r[1] + 0.01);
                 }
             });
+        self.bodies_panel(ui);
         ui.horizontal(|ui| {
             if ui.button("Reset to defaults").clicked() {
                 self.params = self.defaults;

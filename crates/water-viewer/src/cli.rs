@@ -49,6 +49,8 @@ pub struct SceneArgs {
     pub eye: Option<Vec3>,
     pub target: Option<Vec3>,
     pub fov_deg: Option<f32>,
+    /// `--water`: a JSON list of bodies of water.
+    pub water: Option<PathBuf>,
 }
 
 #[derive(Clone, Debug)]
@@ -63,8 +65,6 @@ pub struct RenderArgs {
     pub drops: Vec<water_core::Disturbance>,
     /// `--rain`: drops per second per square metre.
     pub rain: Option<f32>,
-    /// `--water`: a JSON list of bodies of water.
-    pub water: Option<PathBuf>,
 }
 
 pub const RENDER_HELP: &str = "\
@@ -152,6 +152,7 @@ pub fn parse_scene_flag<'a>(
         "--params" => args.params = Some(value(flag, it)?.into()),
         "--dudv" => args.dudv = Some(value(flag, it)?.into()),
         "--normal-map" => args.normal_map = Some(value(flag, it)?.into()),
+        "--water" => args.water = Some(value(flag, it)?.into()),
         "--eye" => args.eye = Some(parse_vec3(flag, value(flag, it)?)?),
         "--target" => args.target = Some(parse_vec3(flag, value(flag, it)?)?),
         "--fov-deg" => {
@@ -198,7 +199,6 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
         frames: None,
         drops: Vec::new(),
         rain: None,
-        water: None,
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
@@ -222,7 +222,6 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
                 })?;
             }
             "--drop" => r.drops.push(parse_drop(value(flag, &mut it)?)?),
-            "--water" => r.water = Some(value(flag, &mut it)?.into()),
             "--rain" => {
                 let v = number(flag, value(flag, &mut it)?)?;
                 if !(0.0..=20.0).contains(&v) {

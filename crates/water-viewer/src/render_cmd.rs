@@ -4,8 +4,8 @@ use crate::cli::{CliError, RenderArgs};
 use crate::setup;
 use std::time::Instant;
 use water_core::{
-    Frame, GpuContext, HEADLESS_FORMAT, HeadlessOptions, MeshScene, WaterBodies, WaterRendererDescriptor, create_target,
-    read_texture,
+    Frame, GpuContext, HEADLESS_FORMAT, HeadlessOptions, MeshScene, WaterBodies, WaterRendererDescriptor,
+    create_target, read_texture,
 };
 
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
@@ -16,16 +16,8 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     }
     let camera = setup::camera(&args.common, &scene)?;
     let [dudv, normal] = setup::load_maps(&args.common)?;
-    let bodies = match &args.water {
-        Some(path) => {
-            let json = std::fs::read_to_string(path)
-                .map_err(|e| CliError::Input(format!("--water {}: cannot read: {e}", path.display())))?;
-            water_core::bodies_from_json(&json, &params, &path.display().to_string())
-                .map_err(|e| CliError::Input(e.to_string()))?
-        }
-        // A scene with water planes of its own (meshes named `water*`) has no other water.
-        None => scene.water_bodies.clone(),
-    };
+    // A scene with water planes of its own (meshes named `water*`) has no other water.
+    let bodies = setup::load_bodies(&args.common, &scene, &params)?;
     let has_bodies = !bodies.is_empty();
     let ctx = GpuContext::new(&HeadlessOptions::default())?;
     let (w, h) = args.size;
@@ -49,7 +41,10 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             .push_disturbance(*d)
             .map_err(|e| CliError::Input(format!("--drop: {e}")))?;
         if on.is_none() {
-            eprintln!("warning: --drop {},{} lies on none of the --water bodies; it moves nothing", d.x, d.z);
+            eprintln!(
+                "warning: --drop {},{} lies on none of the --water bodies; it moves nothing",
+                d.x, d.z
+            );
         }
     }
     let target_view = target.create_view(&Default::default());

@@ -46,6 +46,24 @@ pub fn camera(args: &SceneArgs, scene: &Scene) -> Result<Camera, CliError> {
     Ok(camera)
 }
 
+/// The bodies of water of `--water` (their looks laid over `params`), else
+/// the scene's own (its meshes named `water*`).
+pub fn load_bodies(
+    args: &SceneArgs,
+    scene: &Scene,
+    params: &WaterParams,
+) -> Result<Vec<water_core::WaterBody>, CliError> {
+    match &args.water {
+        Some(path) => {
+            let json = std::fs::read_to_string(path)
+                .map_err(|e| CliError::Input(format!("--water {}: cannot read: {e}", path.display())))?;
+            water_core::bodies_from_json(&json, params, &path.display().to_string())
+                .map_err(|e| CliError::Input(e.to_string()))
+        }
+        None => Ok(scene.water_bodies.clone()),
+    }
+}
+
 /// Loads `--dudv` and `--normal-map` images.
 pub fn load_maps(args: &SceneArgs) -> Result<[Option<image::RgbaImage>; 2], CliError> {
     let load = |p: &Option<std::path::PathBuf>| -> Result<_, CliError> {

@@ -7,7 +7,7 @@ use std::sync::{Arc, Mutex};
 // std::time::Instant panics on wasm32-unknown-unknown; web_time's is std's
 // on native and performance.now() in a browser.
 use water_core::Blitter;
-use water_core::{ClipMode, Frame, MeshScene, Scene, WaterRenderer, WaterRendererDescriptor};
+use water_core::{ClipMode, Frame, MeshScene, Scene, WaterBodies, WaterBody, WaterRendererDescriptor};
 use web_time::Instant;
 
 /// Format of the 3D view's own target (what screenshots read back).
@@ -40,6 +40,8 @@ pub struct ViewStatus {
     /// Seconds of simulated time the water shown is behind the frame's time
     /// (catching up after a change that simulates again).
     pub sim_behind_s: f32,
+    /// What the bodies of water got in the last frame (`None`: the frame's own water).
+    pub bodies: Option<water_core::BodiesStats>,
 }
 
 /// What the UI asks of the water besides the frame: pushes made since the
@@ -49,11 +51,13 @@ pub struct ViewStatus {
 pub struct WaterInbox {
     pub pushes: Vec<water_core::Disturbance>,
     pub reset: bool,
+    /// New bodies of water (an empty list: the frame's own water).
+    pub bodies: Option<Vec<WaterBody>>,
 }
 
 /// Lives in egui-wgpu's callback resources for the whole run.
 pub struct ViewResources {
-    renderer: WaterRenderer,
+    water: WaterBodies,
     scene: MeshScene,
     blitter: Blitter,
     target: wgpu::Texture,
@@ -94,23 +98,23 @@ impl ViewResources {
         inbox: Arc<Mutex<WaterInbox>>,
     ) -> Result<Self, water_core::RenderError> {
         let size = (64, 64);
-        let mut renderer = WaterRenderer::new(device, queue, &WaterRendererDescriptor::new(VIEW_FORMAT, size))?;
+        let mut water = WaterBodies::new(device, queue, &WaterRendererDescriptor::new(VIEW_FORMAT, size))?;
         // The readout shows GPU time per pass.
-        renderer.set_tuning(water_core::RenderTuning {
+        water.set_tuning(water_core::RenderTuning {
             gpu_timestamps: true,
             ..Default::default()
         });
-        let gpu_scene = MeshScene::new(device, queue, &renderer, scene)?;
+        let gpu_scene = MeshScene::new(device, queue, water.main_renderer(), scene)?;
         let blitter = Blitter::new(device, egui_format);
         let target = create_target(device, size);
         let target_view = target.create_view(&Default::default());
         let blit_bind_group = blitter.bind_group(device, "water-viewer::view blit", &target_view);
         if let Ok(mut s) = status.lock() {
-            s.hardware_clip_available = renderer.hardware_clip_available();
-            s.simulation_available = renderer.simulation().available();
+            s.hardware_clip_available = water.main_renderer().hardware_clip_available();
+            s.simulation_available = water.main_renderer().simulation().available();
         }
         Ok(Self {
-            renderer,
+            water,
             scene: gpu_scene,
             blitter,
             target,
@@ -133,7 +137,7 @@ impl ViewResources {
     }
 
     fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), water_core::RenderError> {
-        self.renderer.resize(device, size)?;
+        self.water.resize(device, size)?;
         self.target = create_target(device, size);
         self.target_view = self.target.create_view(&Default::default());
         self.blit_bind_group = self
@@ -164,7 +168,7 @@ impl CallbackTrait for WaterCallback {
         let start = Instant::now();
         let mut result = Ok(());
         if let Some(scene) = res.pending_scene.take() {
-            match MeshScene::new(device, queue, &res.renderer, &scene) {
+            match MeshScene::new(device, queue, res.water.main_renderer(), &scene) {
                 Ok(s) => res.scene = s,
                 Err(e) => result = Err(e),
             }
@@ -172,15 +176,24 @@ impl CallbackTrait for WaterCallback {
         if (res.target.width(), res.target.height()) != self.size {
             result = res.resize(device, self.size);
         }
-        let (pushes, reset) = match res.inbox.lock() {
-            Ok(mut inbox) => (std::mem::take(&mut inbox.pushes), std::mem::take(&mut inbox.reset)),
-            Err(_) => (Vec::new(), false),
+        let (pushes, reset, bodies) = match res.inbox.lock() {
+            Ok(mut inbox) => (
+                std::mem::take(&mut inbox.pushes),
+                std::mem::take(&mut inbox.reset),
+                inbox.bodies.take(),
+            ),
+            Err(_) => (Vec::new(), false, None),
         };
+        if let Some(bodies) = bodies
+            && let Err(e) = res.water.set_bodies(device, queue, bodies)
+        {
+            result = result.and(Err(water_core::RenderError::Body(e)));
+        }
         if reset {
-            res.renderer.clear_disturbances();
+            res.water.clear_disturbances();
         }
         for d in pushes {
-            if let Err(e) = res.renderer.push_disturbance(d) {
+            if let Err(e) = res.water.push_disturbance(d) {
                 result = result.and(Err(e));
             }
         }
@@ -188,24 +201,31 @@ impl CallbackTrait for WaterCallback {
         // frames instead of stalling one: a second of simulated time (and at
         // least 256 steps) per frame, as much as the clock moves in one at
         // most (a quarter second at 4x speed), so playing never falls behind.
-        let steps = res.renderer.simulation().steps_per_second().max(SIM_STEPS_PER_FRAME);
-        res.renderer.set_simulation_step_budget(Some(steps));
+        let steps = res
+            .water
+            .main_renderer()
+            .simulation()
+            .steps_per_second()
+            .max(SIM_STEPS_PER_FRAME);
+        res.water.set_simulation_step_budget(Some(steps));
         let result = result
-            .and_then(|_| res.renderer.prepare(device, queue, &self.frame, &mut res.scene))
-            .and_then(|_| res.renderer.render(encoder, &res.scene, &res.target_view));
+            .and_then(|_| res.water.prepare(device, queue, &self.frame, &mut res.scene))
+            .and_then(|_| res.water.render(encoder, &res.scene, &res.target_view));
         let ok = result.is_ok();
         if let Ok(mut s) = res.status.lock() {
             s.error = result.err().map(|e| e.to_string());
             if ok {
                 s.frames += 1;
-                s.active_clip = Some(res.renderer.active_clip_mode());
+                let main = res.water.main_renderer();
+                s.active_clip = Some(main.active_clip_mode());
                 s.encode_ms = start.elapsed().as_secs_f32() * 1000.0;
                 s.size = self.size;
-                s.gpu = res.renderer.pass_timings();
-                s.stats = Some(res.renderer.frame_stats(|p| res.scene.pass_stats(p)));
-                s.pushes = res.renderer.disturbances().len();
-                s.sim_steps = res.renderer.simulation_steps_last_frame();
-                let sim = res.renderer.simulation();
+                s.gpu = main.pass_timings();
+                s.stats = Some(main.frame_stats(|p| res.scene.pass_stats(p)));
+                s.pushes = res.water.disturbance_count();
+                s.sim_steps = main.simulation_steps_last_frame();
+                s.bodies = (!res.water.bodies().is_empty()).then(|| res.water.stats().clone());
+                let sim = main.simulation();
                 s.sim_behind_s = sim.steps_behind() as f32 / sim.steps_per_second().max(1) as f32;
             }
         }

@@ -21,6 +21,8 @@ OPTIONS:
     --eye X,Y,Z           starting camera position
     --target X,Y,Z        starting camera target
     --fov-deg DEGREES     vertical field of view
+    --water PATH.json     bodies of water (docs/bodies.md; default: the scene's own
+                          meshes named water*, else one plane at the water height)
     --size WxH            window size in logical pixels (default 1280x800)
     --screenshot PATH     save the 3D view to PATH after --frames frames, then exit
     --frames N            frames to render before --screenshot (default 10)
@@ -106,7 +108,9 @@ pub fn viewer_options(args: &WindowArgs) -> Result<ViewerOptions, CliError> {
     let scene = setup::load_scene(&args.common)?;
     let params = setup::load_params(&args.common, &scene)?;
     let camera = setup::camera(&args.common, &scene)?;
+    let bodies = setup::load_bodies(&args.common, &scene, &params)?;
     Ok(ViewerOptions {
+        bodies: Some(bodies),
         scene_label: args
             .common
             .scene

@@ -208,7 +208,79 @@ fn help_documents_every_flag() {
         "--frames",
         "--dudv",
         "--normal-map",
+        "--water",
     ] {
         assert!(help.contains(flag), "help lacks {flag}");
     }
+}
+
+#[test]
+fn water_bodies_from_a_file_render_and_bad_ones_are_refused_by_name() {
+    let bodies = tmp("bodies.json");
+    std::fs::write(
+        &bodies,
+        r#"[{"name": "lake", "level": 0, "shape": "horizon"},
+            {"name": "tarn", "level": 6, "shape": {"circle": {"center": [20, -40], "radius": 12}},
+             "look": {"water_tint": [0.9, 0.1, 0.1], "tint_strength": 0.8}}]"#,
+    )
+    .unwrap();
+    let (with, without) = (tmp("bodies.png"), tmp("no-bodies.png"));
+    for (path, extra) in [(&with, vec!["--water", bodies.to_str().unwrap()]), (&without, vec![])] {
+        // Looking down on the tarn from above the lake.
+        let mut args = vec![
+            "render",
+            "--out",
+            path.to_str().unwrap(),
+            "--size",
+            "160x90",
+            "--eye",
+            "-10,50,20",
+            "--target",
+            "20,0,-40",
+        ];
+        args.extend(extra);
+        let out = run(&args);
+        if no_gpu(&out) {
+            return;
+        }
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let (a, b) = (
+        image::open(&with).unwrap().to_rgba8(),
+        image::open(&without).unwrap().to_rgba8(),
+    );
+    // The tarn's red look shows somewhere, which the frame's own water never has.
+    let reddish = |img: &image::RgbaImage| {
+        img.pixels()
+            .filter(|p| u32::from(p[0]) > u32::from(p[1]) + 40 && u32::from(p[0]) > u32::from(p[2]) + 40)
+            .count()
+    };
+    assert!(
+        reddish(&a) > 20 && reddish(&b) == 0,
+        "red pixels: {} with the tarn, {} without",
+        reddish(&a),
+        reddish(&b)
+    );
+
+    let bad = tmp("bad-bodies.json");
+    std::fs::write(
+        &bad,
+        r#"[{"name": "moat", "level": 0, "shape": {"polygon": [[0, 0], [4, 4], [4, 0], [0, 4]]}}]"#,
+    )
+    .unwrap();
+    let o = tmp("x.png");
+    assert_input_error(
+        &["render", "--out", o.to_str().unwrap(), "--water", bad.to_str().unwrap()],
+        "water body `moat`: `shape.polygon` intersects itself",
+    );
+    assert_input_error(
+        &[
+            "render",
+            "--out",
+            o.to_str().unwrap(),
+            "--water",
+            "/nonexistent/bodies.json",
+        ],
+        "--water /nonexistent/bodies.json: cannot read",
+    );
 }

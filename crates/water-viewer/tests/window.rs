@@ -275,3 +275,64 @@ fn clicking_the_water_makes_ripples_around_the_click() {
 fn img_height(img: &image::RgbaImage) -> u32 {
     img.height()
 }
+
+/// The bodies panel: "Add pond" adds a body at the orbit's target and the
+/// view shows it; its own look changes the picture; "Remove body" goes back
+/// to the frame's own water.
+#[test]
+fn bodies_are_added_drawn_and_removed_from_the_panel() {
+    let Some(mut h) = harness() else { return };
+    let before = view_pixels(&mut h);
+    press(&mut h, None, "Bodies of water");
+    press(&mut h, Some(Role::Button), "Add pond");
+    let added = view_pixels(&mut h);
+    // The lake there was is kept as a body, and the pond added at its level.
+    assert_eq!(h.state().bodies.len(), 2, "Add pond added no body");
+    let status = h.state().status();
+    let stats = status
+        .bodies
+        .unwrap_or_else(|| panic!("the renderer drew no bodies: {:?}", status.error));
+    assert_eq!(stats.bodies, vec![water_core::BodyDraw::Passes; 2], "{stats:?}");
+    assert_eq!(
+        stats.offscreen_pairs, 1,
+        "a pond at the lake's level has passes of its own"
+    );
+    assert!(
+        mean_diff(&added, &before) < 0.5,
+        "the lake as a body is not the lake it was"
+    );
+    // The pond raised above the lake, in a strong red of its own.
+    {
+        let app = h.state_mut();
+        let level = app.params.water_height + 2.0;
+        let mut bodies = app.bodies.clone();
+        bodies[1].level = level;
+        bodies[1].look = Some(WaterParams {
+            water_tint: [1.0, 0.0, 0.0],
+            tint_strength: 0.9,
+            ..app.params
+        });
+        app.set_bodies(bodies);
+    }
+    let red = view_pixels(&mut h);
+    red.save(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("window-red-pond.png"))
+        .unwrap();
+    let reddish = |img: &image::RgbaImage| {
+        img.pixels()
+            .filter(|p| u32::from(p[0]) > u32::from(p[1]) + 40 && u32::from(p[0]) > u32::from(p[2]) + 40)
+            .count()
+    };
+    assert!(
+        reddish(&red) > 50 && reddish(&before) == 0,
+        "red: {} / {}",
+        reddish(&red),
+        reddish(&before)
+    );
+    // Remove the pond (selected), then the lake: the frame's own water again.
+    press(&mut h, Some(Role::Button), "Remove body");
+    press(&mut h, Some(Role::Button), "Remove body");
+    let after = view_pixels(&mut h);
+    assert!(h.state().bodies.is_empty());
+    assert!(h.state().status().bodies.is_none());
+    assert!(mean_diff(&after, &before) < 0.5, "not back to the frame's own water");
+}

@@ -63,11 +63,7 @@ impl BodyMap {
 
     /// The texture (format [`BODY_MAP_FORMAT`]) and its view.
     pub fn upload(&self, device: &wgpu::Device, queue: &wgpu::Queue, label: &str) -> wgpu::TextureView {
-        let halves: Vec<half::f16> = self
-            .texels
-            .iter()
-            .flat_map(|t| t.map(half::f16::from_f32))
-            .collect();
+        let halves: Vec<half::f16> = self.texels.iter().flat_map(|t| t.map(half::f16::from_f32)).collect();
         upload(device, queue, label, self.size, bytemuck::cast_slice(&halves))
     }
 }
@@ -93,10 +89,22 @@ fn layout(body: &WaterBody) -> Option<([f32; 4], u32, u32)> {
 /// (its shader never reads it).
 pub fn blank_body_map(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
     let one = [0.0f32, 0.0, 0.0, 1.0].map(half::f16::from_f32);
-    upload(device, queue, "water::body map (none)", (1, 1), bytemuck::cast_slice(&one))
+    upload(
+        device,
+        queue,
+        "water::body map (none)",
+        (1, 1),
+        bytemuck::cast_slice(&one),
+    )
 }
 
-fn upload(device: &wgpu::Device, queue: &wgpu::Queue, label: &str, (w, h): (u32, u32), bytes: &[u8]) -> wgpu::TextureView {
+fn upload(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    (w, h): (u32, u32),
+    bytes: &[u8],
+) -> wgpu::TextureView {
     let size = wgpu::Extent3d {
         width: w,
         height: h,
@@ -166,6 +174,9 @@ mod tests {
         assert!(texel <= 0.25 + 1e-4, "{texel}");
         let (w, h) = map.size;
         let mid = map.texels[((h / 2) * w + w / 2) as usize];
-        assert!((mid[0] - 1.5).abs() < 0.01 && mid[1].abs() < 1e-3 && mid[3] == 1.0, "{mid:?}");
+        assert!(
+            (mid[0] - 1.5).abs() < 0.01 && mid[1].abs() < 1e-3 && mid[3] == 1.0,
+            "{mid:?}"
+        );
     }
 }

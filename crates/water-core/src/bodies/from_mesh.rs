@@ -124,7 +124,9 @@ fn axis_rect(ring: &[Vec2]) -> Option<[f32; 4]> {
     }
     let (lo, hi) = ring
         .iter()
-        .fold((Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+        .fold((Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        });
     let tol = 1e-4 * (hi - lo).max_element();
     let on_corner = |p: &Vec2| {
         ((p.x - lo.x).abs() < tol || (p.x - hi.x).abs() < tol) && ((p.y - lo.y).abs() < tol || (p.y - hi.y).abs() < tol)

@@ -2,6 +2,6 @@
 //! with its own look, in one frame.
 
 pub mod body_map;
+pub mod from_mesh;
 pub mod shape;
 pub mod world;
-pub mod from_mesh;

@@ -164,10 +164,10 @@ impl WaterBody {
                 }
                 let pts: Vec<Vec2> = points.iter().map(|&p| Vec2::from(p)).collect();
                 let span = pts.iter().fold(0.0f32, |m, p| m.max(p.distance(pts[0])));
-                let far = pts
-                    .iter()
-                    .copied()
-                    .fold(pts[0], |f, q| if q.distance(pts[0]) > f.distance(pts[0]) { q } else { f });
+                let far = pts.iter().copied().fold(
+                    pts[0],
+                    |f, q| if q.distance(pts[0]) > f.distance(pts[0]) { q } else { f },
+                );
                 let on_a_line = pts
                     .iter()
                     .all(|p| (far - pts[0]).perp_dot(*p - pts[0]).abs() <= 1e-6 * span * span);
@@ -430,7 +430,11 @@ fn segments_cross(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
         return true;
     }
     let on = |p: Vec2, q: Vec2, r: Vec2| {
-        orient(p, q, r).abs() < 1e-9 && r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y)
+        orient(p, q, r).abs() < 1e-9
+            && r.x >= p.x.min(q.x)
+            && r.x <= p.x.max(q.x)
+            && r.y >= p.y.min(q.y)
+            && r.y <= p.y.max(q.y)
     };
     on(c, d, a) || on(c, d, b) || on(a, b, c) || on(a, b, d)
 }
@@ -470,7 +474,8 @@ pub fn bodies_from_json(json: &str, frame: &WaterParams, source: &str) -> Result
             .and_then(|n| n.as_str())
             .map_or_else(|| format!("#{i}"), str::to_owned);
         if let Some(obj) = body.as_object_mut() {
-            obj.entry("name").or_insert_with(|| serde_json::Value::String(name.clone()));
+            obj.entry("name")
+                .or_insert_with(|| serde_json::Value::String(name.clone()));
             if let Some(serde_json::Value::Object(look)) = obj.get("look") {
                 let mut merged = base.clone();
                 if let serde_json::Value::Object(m) = &mut merged {
@@ -545,7 +550,11 @@ mod tests {
         .validate()
         .unwrap_err();
         assert_eq!(e.field, "level");
-        assert!(e.to_string().contains("water body `pond`: `level` must be a finite number"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("water body `pond`: `level` must be a finite number"),
+            "{e}"
+        );
         let bowtie = WaterBody::new(
             "bowtie",
             0.0,
@@ -595,8 +604,10 @@ mod tests {
         assert_eq!(point.validate().unwrap_err().field, "shape.polygon[1][0]");
         let flat = WaterBody::new("r", 0.0, WaterShape::Rect([0.0, 0.0, 0.0, 5.0]));
         assert_eq!(flat.validate().unwrap_err().field, "shape.rect");
-        let mut look = WaterParams::default();
-        look.fresnel_power = -1.0;
+        let look = WaterParams {
+            fresnel_power: -1.0,
+            ..Default::default()
+        };
         let e = circle(3.0).with_look(look).validate().unwrap_err();
         assert_eq!(e.field, "look");
         assert!(e.problem.contains("fresnel_power"), "{e}");
@@ -604,7 +615,14 @@ mod tests {
         WaterBody::new(
             "l",
             0.0,
-            WaterShape::Polygon(vec![[0.0, 0.0], [4.0, 0.0], [4.0, 1.0], [1.0, 1.0], [1.0, 4.0], [0.0, 4.0]]),
+            WaterShape::Polygon(vec![
+                [0.0, 0.0],
+                [4.0, 0.0],
+                [4.0, 1.0],
+                [1.0, 1.0],
+                [1.0, 4.0],
+                [0.0, 4.0],
+            ]),
         )
         .validate()
         .unwrap();
@@ -618,7 +636,14 @@ mod tests {
         let l = WaterBody::new(
             "l",
             0.0,
-            WaterShape::Polygon(vec![[0.0, 0.0], [4.0, 0.0], [4.0, 1.0], [1.0, 1.0], [1.0, 4.0], [0.0, 4.0]]),
+            WaterShape::Polygon(vec![
+                [0.0, 0.0],
+                [4.0, 0.0],
+                [4.0, 1.0],
+                [1.0, 1.0],
+                [1.0, 4.0],
+                [0.0, 4.0],
+            ]),
         );
         assert!(l.contains(0.5, 3.0) && l.contains(3.0, 0.5) && !l.contains(3.0, 3.0));
         assert!((l.signed_distance(Vec2::new(3.0, 3.0)) + 2.0).abs() < 1e-5);

@@ -88,6 +88,8 @@ pub struct WaterBodies {
     drawn: Vec<usize>,
     /// The DU/DV and normal maps replacing the procedural ones, for every body.
     maps: [Option<image::RgbaImage>; 2],
+    /// The simulation's step budget, for every body.
+    step_budget: Option<u32>,
 }
 
 impl WaterBodies {
@@ -99,7 +101,12 @@ impl WaterBodies {
     ) -> Result<Self, RenderError> {
         let first = WaterRenderer::new(device, queue, descriptor)?;
         let (color, depth) = first.offscreen_formats();
-        let fallback = fallback_targets(device, queue, OffscreenFormats { color, depth }, first.depth_convention().far());
+        let fallback = fallback_targets(
+            device,
+            queue,
+            OffscreenFormats { color, depth },
+            first.depth_convention().far(),
+        );
         Ok(Self {
             descriptor: *descriptor,
             bodies: Vec::new(),
@@ -110,6 +117,7 @@ impl WaterBodies {
             main: 0,
             drawn: Vec::new(),
             maps: [None, None],
+            step_budget: None,
         })
     }
 
@@ -133,6 +141,7 @@ impl WaterBodies {
                     // The first renderer may have been resized since.
                     let _ = r.resize(device, size);
                     r.set_tuning(self.renderers[0].tuning());
+                    r.set_simulation_step_budget(self.step_budget);
                     if let Some(m) = &self.maps[0] {
                         r.set_dudv_map(device, queue, m);
                     }
@@ -152,10 +161,20 @@ impl WaterBodies {
         }
         for (i, r) in self.renderers.iter_mut().enumerate() {
             let body = bodies.get(i);
-            let map = body.and_then(BodyMap::new);
-            r.set_body_map(device, queue, map.as_ref(), body.is_some_and(WaterBody::flows));
-            r.borrow_offscreen(device, None);
-            r.clear_disturbances();
+            // A body whose outline and level stay keeps its map and its rings
+            // (a viewer moving a slider of its look sets the bodies each frame).
+            let old = self.bodies.get(i);
+            let same = match (old, body) {
+                (Some(a), Some(b)) => a.shape == b.shape && a.level == b.level,
+                (None, None) => true,
+                _ => false,
+            };
+            if !same {
+                let map = body.and_then(BodyMap::new);
+                r.set_body_map(device, queue, map.as_ref(), body.is_some_and(WaterBody::flows));
+                r.borrow_offscreen(device, None);
+                r.clear_disturbances();
+            }
         }
         self.bodies = bodies;
         Ok(())
@@ -175,6 +194,27 @@ impl WaterBodies {
             r.set_normal_map(device, queue, image);
         }
         self.maps[1] = Some(image.clone());
+    }
+
+    /// Switches the renderers' optimisations and timer (as [`WaterRenderer::set_tuning`]).
+    pub fn set_tuning(&mut self, tuning: crate::RenderTuning) {
+        for r in &mut self.renderers {
+            r.set_tuning(tuning);
+        }
+    }
+
+    /// At most `budget` simulation steps per `prepare` for each body (as
+    /// [`WaterRenderer::set_simulation_step_budget`]).
+    pub fn set_simulation_step_budget(&mut self, budget: Option<u32>) {
+        self.step_budget = budget;
+        for r in &mut self.renderers {
+            r.set_simulation_step_budget(budget);
+        }
+    }
+
+    /// Pushes made so far, on every body.
+    pub fn disturbance_count(&self) -> usize {
+        self.renderers.iter().map(|r| r.disturbances().len()).sum()
     }
 
     /// The bodies, as given.
@@ -357,17 +397,10 @@ impl WaterBodies {
         // Culled bodies are prepared too (their simulation keeps time; they
         // record nothing), before the rest.
         let culled: Vec<usize> = (0..self.bodies.len()).filter(|&i| !visible[i]).collect();
-        let main = inside
-            .or_else(|| plan.first().map(|p| p.0))
-            .unwrap_or(0);
+        let main = inside.or_else(|| plan.first().map(|p| p.0)).unwrap_or(0);
         let mut order: Vec<(usize, Option<Option<usize>>)> = culled.iter().map(|&i| (i, None)).collect();
         order.extend(plan.iter().copied().filter(|p| p.0 != main));
-        order.push(
-            plan.iter()
-                .copied()
-                .find(|p| p.0 == main)
-                .unwrap_or((main, None)),
-        );
+        order.push(plan.iter().copied().find(|p| p.0 == main).unwrap_or((main, None)));
         // The crest of a level: the highest of its bodies', so they share views.
         let level_crest = |i: usize| {
             let level = self.bodies[i].level;

@@ -1193,7 +1193,9 @@ impl<'a> Loader<'a> {
                         water_bodies.push(body);
                         continue;
                     }
-                    Err(why) => self.warn(format!("node {node} (`{name}`) is named as water but {why}; drawn as ground")),
+                    Err(why) => self.warn(format!(
+                        "node {node} (`{name}`) is named as water but {why}; drawn as ground"
+                    )),
                 }
             }
             for prim in &meshes[mesh] {
