@@ -580,3 +580,67 @@ fn meshes_named_water_in_a_users_obj_become_bodies() {
     assert!(water(15.0, 4.2, -5.0), "no water in the basin on the block");
     assert!(!water(25.0, 0.0, 20.0), "water beyond the plane's outline");
 }
+
+#[test]
+fn a_round_ponds_simulation_has_walls_at_its_outline() {
+    let Some(ctx) = gpu() else { return };
+    let (scene, bodies) = pond_and_lake();
+    let mut app = App::new(&ctx, &scene, (W, H));
+    app.water.set_bodies(&ctx.device, &ctx.queue, bodies).unwrap();
+    app.water.push_disturbance(Disturbance::at(36.0, 3.0, 0.1)).unwrap();
+    app.render(&ctx, &frame(overview(), calm_params(), DebugView::Final));
+    let sim = app.water.renderer(1).unwrap().simulation();
+    let speeds = sim.read_speeds(&ctx.device, &ctx.queue).expect("the pond simulates");
+    let n = sim.resolution() as usize;
+    let [x0, z0, x1, z1] = sim.rect();
+    let cell = |i: usize, j: usize| {
+        Vec2::new(
+            x0 + (i as f32 + 0.5) / n as f32 * (x1 - x0),
+            z0 + (j as f32 + 0.5) / n as f32 * (z1 - z0),
+        )
+    };
+    let (mut walls_out, mut out, mut open_in, mut inside) = (0, 0, 0, 0);
+    for j in 0..n {
+        for i in 0..n {
+            let d = cell(i, j).distance(Vec2::new(33.0, 0.0));
+            let wall = speeds[j * n + i][0] == 0.0;
+            if d > 12.5 {
+                out += 1;
+                walls_out += usize::from(wall);
+            } else if d < 11.5 {
+                inside += 1;
+                open_in += usize::from(!wall);
+            }
+        }
+    }
+    assert_eq!(walls_out, out, "cells outside the pond's circle that are not walls");
+    assert_eq!(open_in, inside, "cells inside the pond that are walls");
+    // The rings stay inside: nothing moves outside the circle.
+    for t in [0.5, 1.5, 3.0] {
+        app.render(
+            &ctx,
+            &Frame {
+                time_seconds: t,
+                ..frame(overview(), calm_params(), DebugView::Final)
+            },
+        );
+    }
+    let sim = app.water.renderer(1).unwrap().simulation();
+    let state = sim.read_state(&ctx.device, &ctx.queue).unwrap();
+    let (mut moved_in, mut moved_out) = (0.0f32, 0.0f32);
+    for j in 0..n {
+        for i in 0..n {
+            let d = cell(i, j).distance(Vec2::new(33.0, 0.0));
+            let h = state[j * n + i][0].abs();
+            if d > 12.5 {
+                moved_out = moved_out.max(h);
+            } else {
+                moved_in = moved_in.max(h);
+            }
+        }
+    }
+    assert!(
+        moved_in > 1e-3 && moved_out == 0.0,
+        "inside {moved_in}, outside {moved_out}"
+    );
+}

@@ -329,7 +329,7 @@ impl WaterRenderer {
             offscreen,
             main,
         );
-        let sim = WaterSimulation::new(device, offscreen, convention);
+        let sim = WaterSimulation::new(device, queue, offscreen, convention);
         let water = WaterPass::new(device, queue, &views.layout, sim.layout(), main, convention, &targets);
         let sky = Sky::new(device, &views.layout, main, offscreen, convention);
         // Debug views of the offscreen targets, drawn inside the main pass.
@@ -469,6 +469,10 @@ impl WaterRenderer {
     ) {
         let view = map.map(|m| m.upload(device, queue, "water::body map"));
         self.body_map = (map.is_some(), map.is_some() && flows);
+        let outline = view
+            .clone()
+            .unwrap_or_else(|| crate::bodies::body_map::blank_body_map(device, queue));
+        self.sim.set_outline(device, outline);
         self.water.set_body_map(device, queue, view, &self.targets);
     }
 

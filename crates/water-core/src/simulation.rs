@@ -439,6 +439,8 @@ impl Kernels {
                     count: None,
                 },
                 storage_texture_entry(2, wgpu::TextureFormat::Rgba32Float),
+                // The body's outline (`bodies::body_map`): walls outside it.
+                float_texture_entry(3, wgpu::ShaderStages::COMPUTE),
             ],
         );
         let pipeline = |label: &str, source: &str, entry: &str, layouts: &[&wgpu::BindGroupLayout]| {
@@ -510,6 +512,9 @@ pub struct WaterSimulation {
     push_group: Option<wgpu::BindGroup>,
     range_group: Option<wgpu::BindGroup>,
     ground_group: Option<wgpu::BindGroup>,
+    /// The body's map over the simulated rectangle (its coverage in A): the
+    /// cells outside the outline are walls. 1x1 and full when there is none.
+    outline: wgpu::TextureView,
     key: Option<SimKey>,
     ground_ready: bool,
     needs_clear: bool,
@@ -552,7 +557,12 @@ fn dummy_state(device: &wgpu::Device) -> wgpu::TextureView {
 impl WaterSimulation {
     /// `formats` and `convention`: the ground pass's, those of the offscreen
     /// passes (the scene draws it with the same pipelines).
-    pub(crate) fn new(device: &wgpu::Device, formats: OffscreenFormats, convention: DepthConvention) -> Self {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        formats: OffscreenFormats,
+        convention: DepthConvention,
+    ) -> Self {
         // wgpu's WebGL2 backend has no compute shaders (its limits say 0).
         let limits = device.limits();
         let available = limits.max_compute_workgroups_per_dimension >= 1024
@@ -614,6 +624,7 @@ impl WaterSimulation {
             push_group: None,
             range_group: None,
             ground_group: None,
+            outline: crate::bodies::body_map::blank_body_map(device, queue),
             key: None,
             ground_ready: false,
             needs_clear: true,
@@ -857,7 +868,12 @@ impl WaterSimulation {
         self.ground_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("water::sim ground"),
             layout: &k.ground_layout,
-            entries: &entries(vec![uniform(), tex(&g.ground_depth_sample), tex(&g.speed_view)]),
+            entries: &entries(vec![
+                uniform(),
+                tex(&g.ground_depth_sample),
+                tex(&g.speed_view),
+                tex(&self.outline),
+            ]),
         }));
         self.render_group = render_group(
             device,
@@ -866,6 +882,16 @@ impl WaterSimulation {
             &self.uniform,
             &self.surface_sampler,
         );
+    }
+
+    /// Walls outside a body's outline (its map over the simulated rectangle,
+    /// which is the body's extent), or none. The ground is read again and
+    /// the water starts over.
+    pub(crate) fn set_outline(&mut self, device: &wgpu::Device, outline: wgpu::TextureView) {
+        self.outline = outline;
+        self.ground_ready = false;
+        self.needs_clear = true;
+        self.rebuild_groups(device);
     }
 
     /// The top-down orthographic view the ground is read with (no clipping,
