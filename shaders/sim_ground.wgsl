@@ -35,11 +35,14 @@ fn ground(@builtin(global_invocation_id) id: vec3<u32>) {
     let c = sim.waves.x;
     let shallow_c = min(c, sqrt(GRAVITY * max(depth, 0.0)));
     let speed = select(c, shallow_c, sim.waves.z > 0.5);
-    // The body's outline, at this cell's centre.
+    // The body's outline and flow, at this cell's centre.
     let dims = vec2<i32>(textureDimensions(outline));
     let at = vec2<i32>((vec2<f32>(p) + 0.5) / f32(n) * vec2<f32>(dims));
-    let inside = textureLoad(outline, clamp(at, vec2<i32>(0), dims - 1), 0).a >= 0.5;
+    let body = textureLoad(outline, clamp(at, vec2<i32>(0), dims - 1), 0);
+    let inside = body.a >= 0.5;
+    // The flow in cells per step (for ADVECTION in sim_step.wgsl).
+    let flow = body.rg * sim.grid.w / sim.grid.yz;
     // At or above the water, or outside the outline: a wall.
     let c2 = select(speed * speed, 0.0, (depth <= 0.0) | !inside);
-    textureStore(speed_out, p, vec4<f32>(c2, depth, 0.0, 0.0));
+    textureStore(speed_out, p, vec4<f32>(c2, depth, select(flow, vec2<f32>(0.0), c2 == 0.0)));
 }

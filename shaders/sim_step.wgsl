@@ -12,12 +12,20 @@
 // (walls and the grid's border reflect). Stable while c dt / dx <= 1/sqrt(2);
 // simulation.rs keeps it at most 0.5.
 //
+// On a flowing body (ADVECTION) the state is first carried along the flow,
+// semi-Lagrangian: the stencil is read where the water of this cell was one
+// step before, `p - u` with `u` the flow in cells per step (speed.ba, from
+// the body's map), each of its five heights interpolated between cells.
+//
 // No branch here has a condition made only of uniforms (lavapipe would
 // recompile the shader at each bind).
 
+// The water flows (a river): its waves drift downstream with it.
+override ADVECTION: bool = false;
+
 @group(0) @binding(1) var state_in: texture_2d<f32>;
 @group(0) @binding(2) var state_out: texture_storage_2d<rgba32float, write>;
-// r: c^2 (0 on walls), g: water depth (m).
+// r: c^2 (0 on walls), g: water depth (m), ba: the flow (cells per step).
 @group(0) @binding(3) var speed: texture_2d<f32>;
 
 // What this step's pushes depress each cell by, in micrometres, summed by
@@ -35,6 +43,19 @@ fn k(p: vec2<i32>, n: i32) -> f32 {
     return select(0.0, textureLoad(speed, q, 0).r, inside);
 }
 
+// The state at a point between cells (bilinear, clamped to the grid).
+fn state_at(x: vec2<f32>, n: i32) -> vec2<f32> {
+    let base = floor(x);
+    let f = x - base;
+    let b = vec2<i32>(base);
+    let m = vec2<i32>(n - 1);
+    let s00 = state(clamp(b, vec2<i32>(0), m));
+    let s10 = state(clamp(b + vec2<i32>(1, 0), vec2<i32>(0), m));
+    let s01 = state(clamp(b + vec2<i32>(0, 1), vec2<i32>(0), m));
+    let s11 = state(clamp(b + vec2<i32>(1, 1), vec2<i32>(0), m));
+    return mix(mix(s00, s10, f.x), mix(s01, s11, f.x), f.y);
+}
+
 @compute @workgroup_size(8, 8)
 fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     let n = i32(sim.grid.x);
@@ -42,7 +63,15 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     if (any(p >= vec2<i32>(n))) {
         return;
     }
-    let here = state(p);
+    // Where this cell's stencil is read: here, or upstream on a flowing body.
+    var upstream = vec2<f32>(p);
+    if (ADVECTION) {
+        upstream -= textureLoad(speed, p, 0).ba;
+    }
+    var here = state(p);
+    if (ADVECTION) {
+        here = state_at(upstream, n);
+    }
     let ki = k(p, n);
     let dt = sim.grid.w;
     var flux = 0.0;
@@ -56,7 +85,10 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
         let kj = k(q, n);
         // An edge counts only between two water cells.
         let kij = select(0.5 * (ki + kj), 0.0, ki == 0.0 || kj == 0.0);
-        let hj = state(clamp(q, vec2<i32>(0), vec2<i32>(n - 1))).x;
+        var hj = state(clamp(q, vec2<i32>(0), vec2<i32>(n - 1))).x;
+        if (ADVECTION) {
+            hj = state_at(upstream + vec2<f32>(offsets[i]), n).x;
+        }
         let d = (hj - here.x) * select(inv_dx2.y, inv_dx2.x, i < 2);
         flux += kij * d;
         laplacian += select(d, 0.0, kij == 0.0);

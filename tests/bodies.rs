@@ -644,3 +644,61 @@ fn a_round_ponds_simulation_has_walls_at_its_outline() {
         "inside {moved_in}, outside {moved_out}"
     );
 }
+
+#[test]
+fn a_push_on_a_river_drifts_downstream_with_it() {
+    let Some(ctx) = gpu() else { return };
+    let mut scene = box_scene(&[], true);
+    scene.water_height = None;
+    let p = |x: f32, speed: f32| RiverPoint {
+        position: [x, 0.0],
+        width: 60.0,
+        speed,
+    };
+    let camera = Camera {
+        eye: Vec3::new(0.0, 40.0, 30.0),
+        target: Vec3::ZERO,
+        fov_y_degrees: 50.0,
+        near: 0.5,
+        far: 300.0,
+    };
+    // The same wide river flowing at 3 m/s and standing still, a push on each.
+    let mut centres = Vec::new();
+    for speed in [3.0, 0.0] {
+        let mut app = App::new(&ctx, &scene, (W, H));
+        let river = WaterBody::new("river", 0.0, WaterShape::River(vec![p(-60.0, speed), p(60.0, speed)]));
+        app.water.set_bodies(&ctx.device, &ctx.queue, vec![river]).unwrap();
+        app.water.push_disturbance(Disturbance::at(-10.0, 0.0, 0.0)).unwrap();
+        let t = 2.0;
+        app.render(
+            &ctx,
+            &Frame {
+                time_seconds: t,
+                ..frame(camera, calm_params(), DebugView::Final)
+            },
+        );
+        let sim = app.water.renderer(0).unwrap().simulation();
+        let state = sim.read_state(&ctx.device, &ctx.queue).unwrap();
+        let n = sim.resolution() as usize;
+        let [x0, _, x1, _] = sim.rect();
+        // Where the rings' energy lies along the river: the mean x weighted by h^2.
+        let (mut sum, mut weight) = (0.0f64, 0.0f64);
+        for j in 0..n {
+            for i in 0..n {
+                let h = f64::from(state[j * n + i][0]);
+                let x = f64::from(x0 + (i as f32 + 0.5) / n as f32 * (x1 - x0));
+                sum += x * h * h;
+                weight += h * h;
+            }
+        }
+        assert!(weight > 0.0, "no rings at {speed} m/s");
+        centres.push(sum / weight);
+    }
+    let drift = centres[0] - centres[1];
+    // 2 s at 3 m/s: 6 m, within 10% (the rings spread 12 m across a river
+    // 60 m wide, where the water runs at 97% of its middle's speed or more).
+    assert!(
+        (drift - 6.0).abs() < 0.6,
+        "the rings drifted {drift:.2} m (centres {centres:?}), the river carries them 6 m"
+    );
+}

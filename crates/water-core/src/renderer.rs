@@ -472,7 +472,7 @@ impl WaterRenderer {
         let outline = view
             .clone()
             .unwrap_or_else(|| crate::bodies::body_map::blank_body_map(device, queue));
-        self.sim.set_outline(device, outline);
+        self.sim.set_outline(device, outline, self.body_map.1);
         self.water.set_body_map(device, queue, view, &self.targets);
     }
 

@@ -390,7 +390,8 @@ fn compute_uniform_entry() -> wgpu::BindGroupLayoutEntry {
 }
 
 impl Kernels {
-    fn new(device: &wgpu::Device, convention: DepthConvention) -> Self {
+    /// `advect`: the step carries the water along the flow (a river).
+    fn new(device: &wgpu::Device, convention: DepthConvention, advect: bool) -> Self {
         let layout = |label, entries: &[wgpu::BindGroupLayoutEntry]| {
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some(label),
@@ -446,16 +447,22 @@ impl Kernels {
         let pipeline = |label: &str, source: &str, entry: &str, layouts: &[&wgpu::BindGroupLayout]| {
             let module = crate::gpu::gpu_util::shader_module(device, label, source);
             let layout = crate::gpu::gpu_util::pipeline_layout(device, label, layouts);
-            // The ground's depth runs as the scene's pipelines write it.
-            let constants = [("REVERSED_DEPTH", f64::from(u8::from(convention.is_reversed())))];
-            let uses_depth = source.contains("override REVERSED_DEPTH");
+            // The ground's depth runs as the scene's pipelines write it; a
+            // flowing body's step advects.
+            let constants: Vec<(&str, f64)> = [
+                ("REVERSED_DEPTH", f64::from(u8::from(convention.is_reversed()))),
+                ("ADVECTION", f64::from(u8::from(advect))),
+            ]
+            .into_iter()
+            .filter(|(name, _)| source.contains(&format!("override {name}")))
+            .collect();
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(label),
                 layout: Some(&layout),
                 module: &module,
                 entry_point: Some(entry),
                 compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: if uses_depth { &constants } else { &[] },
+                    constants: &constants,
                     ..Default::default()
                 },
                 cache: None,
@@ -515,6 +522,8 @@ pub struct WaterSimulation {
     /// The body's map over the simulated rectangle (its coverage in A): the
     /// cells outside the outline are walls. 1x1 and full when there is none.
     outline: wgpu::TextureView,
+    /// The body flows: its map's velocity carries the waves (advection).
+    advect: bool,
     key: Option<SimKey>,
     ground_ready: bool,
     needs_clear: bool,
@@ -625,6 +634,7 @@ impl WaterSimulation {
             range_group: None,
             ground_group: None,
             outline: crate::bodies::body_map::blank_body_map(device, queue),
+            advect: false,
             key: None,
             ground_ready: false,
             needs_clear: true,
@@ -773,7 +783,7 @@ impl WaterSimulation {
         self.rect = rect;
         let kernels_missing = self.kernels.is_none();
         if kernels_missing {
-            self.kernels = Some(Kernels::new(device, self.convention));
+            self.kernels = Some(Kernels::new(device, self.convention, self.advect));
         }
         if self.grid.as_ref().map(|g| g.resolution) != Some(resolution) {
             self.grid = Some(Grid::new(device, resolution, self.formats));
@@ -887,10 +897,17 @@ impl WaterSimulation {
     /// Walls outside a body's outline (its map over the simulated rectangle,
     /// which is the body's extent), or none. The ground is read again and
     /// the water starts over.
-    pub(crate) fn set_outline(&mut self, device: &wgpu::Device, outline: wgpu::TextureView) {
+    pub(crate) fn set_outline(&mut self, device: &wgpu::Device, outline: wgpu::TextureView, flows: bool) {
         self.outline = outline;
         self.ground_ready = false;
         self.needs_clear = true;
+        if flows != self.advect {
+            // The step kernel is made for one or the other: made again, and
+            // the grid configured again, at the next frame.
+            self.advect = flows;
+            self.kernels = None;
+            self.key = None;
+        }
         self.rebuild_groups(device);
     }
 
