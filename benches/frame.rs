@@ -1,6 +1,6 @@
 //! Frame times of the water renderer, printed as tables with ratios from one run.
 //!
-//! `cargo bench -p water-core --bench frame [-- --frames N --size WxH --series-frames N --no-series]`
+//! `cargo bench -p water-core --bench frame [-- --frames N --size WxH --series-frames N --no-series --levels-only]`
 //!
 //! 1. At 1280x720 and 640x360 (or `--size`): the full water frame, the scene
 //!    alone, and the full frame with each optimisation switched off, one
@@ -556,6 +556,10 @@ fn main() {
         }
     };
     println!("adapter: {}", ctx.adapter_description());
+    if args.iter().any(|a| a == "--levels-only") {
+        levels(&ctx, frames);
+        return;
+    }
     frame_tables(&ctx, &sizes, frames);
     cpu_side(&ctx, frames.max(50));
     simulation(&ctx, frames);

@@ -24,7 +24,17 @@ struct App {
 
 impl App {
     fn new(ctx: &GpuContext, scene: &Scene, size: (u32, u32)) -> Self {
-        let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, size);
+        Self::with_descriptor(
+            ctx,
+            scene,
+            &WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, size),
+        )
+    }
+
+    /// Through the app's own target of `descriptor`'s format (resolved by the
+    /// renderer when multisampled).
+    fn with_descriptor(ctx: &GpuContext, scene: &Scene, descriptor: &WaterRendererDescriptor) -> Self {
+        let (descriptor, size) = (*descriptor, descriptor.size);
         let water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
         let mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), scene).unwrap();
         Self {
@@ -701,4 +711,27 @@ fn a_push_on_a_river_drifts_downstream_with_it() {
         (drift - 6.0).abs() < 0.6,
         "the rings drifted {drift:.2} m (centres {centres:?}), the river carries them 6 m"
     );
+}
+
+/// Two levels through 4x MSAA and reversed depth (the renderers of the
+/// bodies after the first have no main targets of their own: the first's
+/// are used) give the single-sample forward frame.
+#[test]
+fn bodies_render_the_same_through_msaa_and_reversed_depth() {
+    let Some(ctx) = gpu() else { return };
+    let (scene, bodies) = pond_and_lake();
+    let f = frame(overview(), calm_params(), DebugView::Final);
+    let mut plain = App::new(&ctx, &scene, (W, H));
+    plain.water.set_bodies(&ctx.device, &ctx.queue, bodies.clone()).unwrap();
+    let a = plain.render(&ctx, &f);
+    let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (W, H))
+        .with_depth(wgpu::TextureFormat::Depth32Float, water_core::DepthConvention::Reversed)
+        .with_sample_count(4);
+    let mut msaa = App::with_descriptor(&ctx, &scene, &descriptor);
+    msaa.water.set_bodies(&ctx.device, &ctx.queue, bodies).unwrap();
+    let b = msaa.render(&ctx, &f);
+    b.save(out_dir().join("bodies-msaa-reversed.png")).unwrap();
+    assert_eq!(msaa.water.stats().offscreen_pairs, 2);
+    let (mean, off) = difference(&a, &b);
+    assert!(mean < 1.5 && off < 0.02, "mean {mean}, {off} of pixels off");
 }

@@ -286,6 +286,9 @@ pub struct WaterRenderer {
     crest_floor: f32,
     /// The water is cut to a body map (`shaped`) which flows (`flow`).
     body_map: (bool, bool),
+    /// Whether this renderer has its own main-pass depth (and MSAA colour):
+    /// a body's renderer whose main pass another records has none.
+    main_targets: bool,
 }
 
 /// One renderer's offscreen targets, lent to another whose water lies at the
@@ -328,6 +331,7 @@ impl WaterRenderer {
             defaults.refraction_scale,
             offscreen,
             main,
+            true,
         );
         let sim = WaterSimulation::new(device, queue, offscreen, convention);
         let water = WaterPass::new(device, queue, &views.layout, sim.layout(), main, convention, &targets);
@@ -384,6 +388,7 @@ impl WaterRenderer {
             borrowed: None,
             crest_floor: 0.0,
             body_map: (false, false),
+            main_targets: true,
         })
     }
 
@@ -412,6 +417,7 @@ impl WaterRenderer {
             refraction_scale,
             self.offscreen_formats,
             self.main_formats,
+            self.main_targets,
         );
         self.water.rebuild_bind_group(device, &self.targets);
         (self.blit_reflection, self.blit_refraction) = Self::blit_bind_groups(device, &self.blitter, &self.targets);
@@ -419,6 +425,20 @@ impl WaterRenderer {
     }
 
     // ---- Bodies of water (`bodies::WaterBodies` drives these).
+
+    /// Drops the main pass's own targets (for a body whose main pass
+    /// another renderer records): `render` and `render_to` then never run here.
+    pub(crate) fn drop_main_targets(&mut self, device: &wgpu::Device) {
+        if self.main_targets {
+            self.main_targets = false;
+            let (size, a, b) = (
+                self.targets.output_size,
+                self.targets.reflection_scale,
+                self.targets.refraction_scale,
+            );
+            self.rebuild_targets(device, size, a, b);
+        }
+    }
 
     /// This renderer's offscreen targets, for a body at the same level.
     pub(crate) fn shared_offscreen(&self) -> SharedOffscreen {
@@ -1246,7 +1266,7 @@ impl WaterRenderer {
         encoder: &mut wgpu::CommandEncoder,
         scene: &dyn SceneDrawer,
         target: &wgpu::TextureView,
-        surfaces: Option<&[&WaterRenderer]>,
+        surfaces: Option<(&[&WaterRenderer], &WaterRenderer)>,
     ) -> Result<(), RenderError> {
         self.check_target("render", "colour target", target, self.main_formats.color, 1)?;
         let depth = &self.targets.main_depth_view;
@@ -1256,7 +1276,7 @@ impl WaterRenderer {
         };
         match surfaces {
             None => self.record(encoder, scene, color, resolve, depth),
-            Some(surfaces) => self.record_main(encoder, scene, color, resolve, depth, surfaces),
+            Some((surfaces, view)) => self.record_main(encoder, scene, color, resolve, depth, surfaces, view),
         }
         Ok(())
     }
@@ -1285,7 +1305,7 @@ impl WaterRenderer {
         scene: &dyn SceneDrawer,
         color: &wgpu::TextureView,
         depth: &wgpu::TextureView,
-        surfaces: Option<&[&WaterRenderer]>,
+        surfaces: Option<(&[&WaterRenderer], &WaterRenderer)>,
     ) -> Result<(), RenderError> {
         let MainFormats {
             color: color_format,
@@ -1296,7 +1316,7 @@ impl WaterRenderer {
         self.check_target("render_to", "depth target", depth, depth_format, sample_count)?;
         match surfaces {
             None => self.record(encoder, scene, color, None, depth),
-            Some(surfaces) => self.record_main(encoder, scene, color, None, depth, surfaces),
+            Some((surfaces, view)) => self.record_main(encoder, scene, color, None, depth, surfaces, view),
         }
         Ok(())
     }
@@ -1310,12 +1330,13 @@ impl WaterRenderer {
         depth: &wgpu::TextureView,
     ) {
         self.render_offscreen(encoder, scene);
-        self.record_main(encoder, scene, color, resolve, depth, &[self]);
+        self.record_main(encoder, scene, color, resolve, depth, &[self], self);
         self.resolve_timestamps(encoder);
     }
 
     /// The water pass (every renderer of `surfaces` drawing its water) and
-    /// the scene's main pass with this renderer's main view.
+    /// the scene's main pass with `view`'s main view and sky.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn record_main(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -1324,8 +1345,9 @@ impl WaterRenderer {
         resolve: Option<&wgpu::TextureView>,
         depth: &wgpu::TextureView,
         surfaces: &[&WaterRenderer],
+        view: &WaterRenderer,
     ) {
-        let main = self.passes.main;
+        let main = view.passes.main;
         let surface = surfaces.iter().any(|r| r.passes.water || r.passes.blit.is_some());
         let water_first = self.tuning.water_first;
         // The last pass resolves the multisampled colour.
@@ -1355,8 +1377,8 @@ impl WaterRenderer {
                 surface && water_first,
                 Pass::Scene,
             );
-            scene.draw(&mut pass, &self.main_view());
-            self.draw_sky(&mut pass);
+            scene.draw(&mut pass, &view.main_view());
+            view.draw_sky(&mut pass);
         }
         if surface && !water_first {
             let mut pass = self.main_pass(encoder, "water::water pass", color, resolve, depth, main, Pass::Water);

@@ -137,6 +137,9 @@ impl WaterBodies {
         while self.renderers.len() < wanted {
             match WaterRenderer::new(device, queue, &self.descriptor) {
                 Ok(mut r) => {
+                    // The first renderer records the main pass into its own
+                    // depth (and MSAA colour): the others need none.
+                    r.drop_main_targets(device);
                     let size = self.renderers[0].size();
                     // The first renderer may have been resized since.
                     let _ = r.resize(device, size);
@@ -335,7 +338,7 @@ impl WaterBodies {
             .bodies
             .iter()
             .zip(&crests)
-            .map(|(b, &crest)| match b.bounds() {
+            .map(|(b, &crest)| match BodyMap::extent_of(b) {
                 None => true,
                 Some(e) => frustum.intersects(&Aabb::new(
                     Vec3::new(e[0], b.level - crest - 0.01, e[1]),
@@ -374,15 +377,15 @@ impl WaterBodies {
             levels: Vec::new(),
             offscreen_pairs: 0,
         };
-        // (renderer, borrow from: None own passes, Some(primary) or the fallback)
-        let mut plan: Vec<(usize, Option<Option<usize>>)> = Vec::new();
+        // (renderer, what it draws from)
+        let mut plan: Vec<(usize, Source)> = Vec::new();
         for (rank, (level, _, members)) in levels.iter().enumerate() {
             let own = rank < self.level_budget;
             for (k, &i) in members.iter().enumerate() {
                 let from = match (own, k) {
-                    (true, 0) => None,
-                    (true, _) => Some(Some(members[0])),
-                    (false, _) => Some(None),
+                    (true, 0) => Source::Own,
+                    (true, _) => Source::Level(members[0]),
+                    (false, _) => Source::Fallback,
                 };
                 plan.push((i, from));
                 stats.bodies[i] = if own { BodyDraw::Passes } else { BodyDraw::Fallback };
@@ -394,13 +397,21 @@ impl WaterBodies {
                 passes: own,
             });
         }
-        // Culled bodies are prepared too (their simulation keeps time; they
-        // record nothing), before the rest.
-        let culled: Vec<usize> = (0..self.bodies.len()).filter(|&i| !visible[i]).collect();
         let main = inside.or_else(|| plan.first().map(|p| p.0)).unwrap_or(0);
-        let mut order: Vec<(usize, Option<Option<usize>>)> = culled.iter().map(|&i| (i, None)).collect();
+        // Culled bodies are prepared too (their simulation keeps time; they
+        // record nothing, and keep the targets they have), before the rest;
+        // the main view's body last.
+        let mut order: Vec<(usize, Source)> = (0..self.bodies.len())
+            .filter(|&i| !visible[i] && i != main)
+            .map(|i| (i, Source::Keep))
+            .collect();
         order.extend(plan.iter().copied().filter(|p| p.0 != main));
-        order.push(plan.iter().copied().find(|p| p.0 == main).unwrap_or((main, None)));
+        order.push(
+            plan.iter()
+                .copied()
+                .find(|p| p.0 == main)
+                .unwrap_or((main, Source::Keep)),
+        );
         // The crest of a level: the highest of its bodies', so they share views.
         let level_crest = |i: usize| {
             let level = self.bodies[i].level;
@@ -413,12 +424,14 @@ impl WaterBodies {
         self.drawn.clear();
         for (i, from) in order {
             let shared = match from {
-                None => None,
-                Some(Some(primary)) => Some(self.renderers[primary].shared_offscreen()),
-                Some(None) => Some(self.fallback.clone()),
+                Source::Own | Source::Keep => None,
+                Source::Level(primary) => Some(self.renderers[primary].shared_offscreen()),
+                Source::Fallback => Some(self.fallback.clone()),
             };
             let r = &mut self.renderers[i];
-            r.borrow_offscreen(device, shared.as_ref());
+            if from != Source::Keep {
+                r.borrow_offscreen(device, shared.as_ref());
+            }
             r.set_crest_floor(floors[i]);
             let body_frame = Frame {
                 params: params[i],
@@ -438,6 +451,10 @@ impl WaterBodies {
         }
         self.main = main;
         self.stats = stats;
+        // The debug views of an offscreen target show the main view's.
+        if matches!(frame.view, crate::DebugView::Reflection | crate::DebugView::Refraction) {
+            self.drawn = vec![main];
+        }
         Ok(())
     }
 
@@ -450,13 +467,19 @@ impl WaterBodies {
         scene: &dyn SceneDrawer,
         target: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
-        let main = &self.renderers[self.main];
+        let first = &self.renderers[0];
         if self.bodies.is_empty() {
             // The frame's own water: its renderer records the whole frame,
             // offscreen passes included, exactly as `WaterRenderer` does.
-            return main.render(encoder, scene, target);
+            return first.render(encoder, scene, target);
         }
-        main.render_with(encoder, scene, target, Some(&self.surfaces()))
+        // Into the first renderer's main targets, the scene with the main view.
+        first.render_with(
+            encoder,
+            scene,
+            target,
+            Some((&self.surfaces(), &self.renderers[self.main])),
+        )
     }
 
     /// The same into the app's own colour and depth targets (as
@@ -468,11 +491,17 @@ impl WaterBodies {
         color: &wgpu::TextureView,
         depth: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
-        let main = &self.renderers[self.main];
+        let first = &self.renderers[0];
         if self.bodies.is_empty() {
-            return main.render_to(encoder, scene, color, depth);
+            return first.render_to(encoder, scene, color, depth);
         }
-        main.render_to_with(encoder, scene, color, depth, Some(&self.surfaces()))
+        first.render_to_with(
+            encoder,
+            scene,
+            color,
+            depth,
+            Some((&self.surfaces(), &self.renderers[self.main])),
+        )
     }
 
     /// Records every drawn body's water into the app's own main pass (as
@@ -491,6 +520,19 @@ impl WaterBodies {
     fn surfaces(&self) -> Vec<&WaterRenderer> {
         self.drawn.iter().map(|&i| &self.renderers[i]).collect()
     }
+}
+
+/// What a body's renderer draws its water from this frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Source {
+    /// Its own offscreen passes (the first body of its level).
+    Own,
+    /// Those of the first body at its level.
+    Level(usize),
+    /// The sky and deep colour's 1x1 targets (beyond the level budget).
+    Fallback,
+    /// Whatever it had (out of view: nothing is drawn).
+    Keep,
 }
 
 /// Body `b`'s parameters in a frame of `frame`'s: the frame's, with the

@@ -103,6 +103,9 @@ pub struct MainFormats {
 }
 
 impl Targets {
+    /// `with_main`: the main pass's own depth (and MSAA colour) at output
+    /// size; without, 1x1 placeholders (a body's renderer whose main pass
+    /// another records, `bodies::world`).
     pub fn new(
         device: &wgpu::Device,
         output_size: (u32, u32),
@@ -110,16 +113,18 @@ impl Targets {
         refraction_scale: f32,
         offscreen: OffscreenFormats,
         main: MainFormats,
+        with_main: bool,
     ) -> Self {
         let max = device.limits().max_texture_dimension_2d;
         let (rw, rh) = scaled_size(output_size, reflection_scale, max);
         let (fw, fh) = scaled_size(output_size, refraction_scale, max);
+        let main_size = if with_main { output_size } else { (1, 1) };
         let main_texture = |label, format| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: wgpu::Extent3d {
-                    width: output_size.0,
-                    height: output_size.1,
+                    width: main_size.0,
+                    height: main_size.1,
                     depth_or_array_layers: 1,
                 },
                 mip_level_count: 1,
