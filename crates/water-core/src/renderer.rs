@@ -440,6 +440,17 @@ impl WaterRenderer {
         }
     }
 
+    /// Rebuilds the offscreen targets when a resolution scale changed (as
+    /// `prepare` does first: before another renderer borrows them).
+    pub(crate) fn ensure_targets(&mut self, device: &wgpu::Device, p: &WaterParams) {
+        if !self
+            .targets
+            .matches(self.targets.output_size, p.reflection_scale, p.refraction_scale)
+        {
+            self.rebuild_targets(device, self.targets.output_size, p.reflection_scale, p.refraction_scale);
+        }
+    }
+
     /// This renderer's offscreen targets, for a body at the same level.
     pub(crate) fn shared_offscreen(&self) -> SharedOffscreen {
         SharedOffscreen {
@@ -709,12 +720,7 @@ impl WaterRenderer {
         p.validate()?;
         frame.camera.validate()?;
         self.clip = self.resolve_clip(p.clip_mode, scene)?;
-        if !self
-            .targets
-            .matches(self.targets.output_size, p.reflection_scale, p.refraction_scale)
-        {
-            self.rebuild_targets(device, self.targets.output_size, p.reflection_scale, p.refraction_scale);
-        }
+        self.ensure_targets(device, p);
         self.debug_view = frame.view;
         self.time_seconds = frame.time_seconds;
         self.area = water_area(p, scene.auto_water_extent(), scene.bounds(), &frame.camera);

@@ -421,6 +421,15 @@ impl WaterBodies {
                 .fold(0.0, f32::max)
         };
         let floors: Vec<f32> = (0..self.bodies.len()).map(level_crest).collect();
+        // Each level's first body has its own targets, at this frame's
+        // scales, before the others at its level borrow them.
+        for &(i, from) in &plan {
+            if from == Source::Own {
+                let r = &mut self.renderers[i];
+                r.borrow_offscreen(device, None);
+                r.ensure_targets(device, &params[i]);
+            }
+        }
         self.drawn.clear();
         for (i, from) in order {
             let shared = match from {
