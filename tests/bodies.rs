@@ -735,3 +735,59 @@ fn bodies_render_the_same_through_msaa_and_reversed_depth() {
     let (mean, off) = difference(&a, &b);
     assert!(mean < 1.5 && off < 0.02, "mean {mean}, {off} of pixels off");
 }
+
+/// A flow-map image on a rectangle of still water (as three.js `Water2`'s
+/// `flowMap`): its ripples move as the map says.
+#[test]
+fn a_flow_map_moves_a_ponds_ripples_as_it_says() {
+    let Some(ctx) = gpu() else { return };
+    let mut scene = box_scene(&[], true);
+    scene.water_height = None;
+    let camera = Camera {
+        eye: Vec3::new(0.0, 30.0, 0.0),
+        target: Vec3::ZERO,
+        fov_y_degrees: 50.0,
+        near: 0.5,
+        far: 200.0,
+    };
+    let size = (256, 256);
+    let mut app = App::new(&ctx, &scene, size);
+    let pond = WaterBody::new("pond", 0.0, WaterShape::Rect([-40.0, -40.0, 40.0, 40.0]));
+    app.water.set_bodies(&ctx.device, &ctx.queue, vec![pond]).unwrap();
+    // Everywhere: full speed along +x and half speed up the image (-z).
+    let map = image::RgbaImage::from_pixel(8, 8, image::Rgba([255, 192, 128, 255]));
+    app.water
+        .set_flow_map(&ctx.device, &ctx.queue, 0, Some((&map, 4.0)))
+        .unwrap();
+    let at = |app: &mut App, t: f32| {
+        app.render(
+            &ctx,
+            &Frame {
+                time_seconds: t,
+                ..frame(camera, river_params(), DebugView::Normals)
+            },
+        )
+    };
+    let (t0, t1) = (0.875, 1.125);
+    let (a, b) = (at(&mut app, t0), at(&mut app, t1));
+    let px = |p: Vec3| {
+        let c = camera.clip_from_world(1.0) * p.extend(1.0);
+        Vec2::new(c.x / c.w * 128.0, -c.y / c.w * 128.0)
+    };
+    let flow = Vec2::new(4.0, -4.0 * (192.0 / 255.0 * 2.0 - 1.0));
+    let expected = ((px(Vec3::X) - px(Vec3::ZERO)) * flow.x + (px(Vec3::Z) - px(Vec3::ZERO)) * flow.y) * (t1 - t0);
+    let shift = best_shift(&a, &b, (128, 128), 32, 14);
+    assert!(
+        (shift - expected).length() < 0.1 * expected.length(),
+        "the pattern moved {shift} px, the flow map says {expected} px"
+    );
+    // Open water has no rectangle to lay a map over: refused by name.
+    app.water
+        .set_bodies(&ctx.device, &ctx.queue, vec![WaterBody::horizon("sea", 0.0)])
+        .unwrap();
+    let e = app
+        .water
+        .set_flow_map(&ctx.device, &ctx.queue, 0, Some((&map, 4.0)))
+        .unwrap_err();
+    assert_eq!((e.body.as_str(), e.field.as_str()), ("sea", "flow_map"), "{e}");
+}

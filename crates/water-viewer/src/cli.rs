@@ -65,6 +65,8 @@ pub struct RenderArgs {
     pub drops: Vec<water_core::Disturbance>,
     /// `--rain`: drops per second per square metre.
     pub rain: Option<f32>,
+    /// `--flow-map PATH.png[,SPEED]`: the flow of every bounded body of water.
+    pub flow_map: Option<(PathBuf, f32)>,
 }
 
 pub const RENDER_HELP: &str = "\
@@ -92,6 +94,10 @@ OPTIONS:
     --rain RATE         raindrops per second per square metre (default: the parameters')
     --water PATH.json   bodies of water, each at its own level with its own look
                         (docs/bodies.md); replaces the parameters' one plane
+    --flow-map PATH.png[,SPEED]
+                        the flow of every bounded body (--water, or the scene's
+                        water meshes): R, G the flow along +x and up the image
+                        (-z), 0.5 still, SPEED m/s at 0 and 1 (default 1)
     --frames N          render N frames, time advancing 1/60 s each, waiting for the GPU
                         each frame; write the last and print one JSON line with
                         frames, width, height, view, median_ms, p95_ms, adapter
@@ -199,6 +205,7 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
         frames: None,
         drops: Vec::new(),
         rain: None,
+        flow_map: None,
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
@@ -222,6 +229,14 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
                 })?;
             }
             "--drop" => r.drops.push(parse_drop(value(flag, &mut it)?)?),
+            "--flow-map" => {
+                let v = value(flag, &mut it)?;
+                let (path, speed) = match v.rsplit_once(',') {
+                    Some((p, s)) if s.trim().parse::<f32>().is_ok() => (p, number(flag, s)?),
+                    _ => (v.as_str(), 1.0),
+                };
+                r.flow_map = Some((PathBuf::from(path), speed));
+            }
             "--rain" => {
                 let v = number(flag, value(flag, &mut it)?)?;
                 if !(0.0..=20.0).contains(&v) {

@@ -30,6 +30,23 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         let mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene)?;
         Ok((water, mesh, create_target(&ctx.device, HEADLESS_FORMAT, (w, h))))
     })?;
+    if let Some((path, speed)) = &args.flow_map {
+        let image = water_core::load_image(path).map_err(|e| CliError::Input(format!("--flow-map: {e}")))?;
+        let bounded: Vec<usize> = (0..water.bodies().len())
+            .filter(|&i| water.bodies()[i].bounds().is_some())
+            .collect();
+        if bounded.is_empty() {
+            return Err(CliError::Input(
+                "--flow-map: needs a bounded body of water to lay it over (--water, or a scene's meshes named water*)"
+                    .into(),
+            ));
+        }
+        for i in bounded {
+            water
+                .set_flow_map(&ctx.device, &ctx.queue, i, Some((&image, *speed)))
+                .map_err(|e| CliError::Input(format!("--flow-map: {e}")))?;
+        }
+    }
     if let Some(img) = &dudv {
         water.set_dudv_map(&ctx.device, &ctx.queue, img);
     }

@@ -209,6 +209,7 @@ fn help_documents_every_flag() {
         "--dudv",
         "--normal-map",
         "--water",
+        "--flow-map",
     ] {
         assert!(help.contains(flag), "help lacks {flag}");
     }
@@ -282,5 +283,33 @@ fn water_bodies_from_a_file_render_and_bad_ones_are_refused_by_name() {
             "/nonexistent/bodies.json",
         ],
         "--water /nonexistent/bodies.json: cannot read",
+    );
+    // A flow map over the tarn flows; one with nothing bounded to lie on is refused.
+    let flow = tmp("flow.png");
+    image::RgbaImage::from_pixel(4, 4, image::Rgba([255, 128, 0, 255]))
+        .save(&flow)
+        .unwrap();
+    let flow_arg = format!("{},2.5", flow.display());
+    let out = run(&[
+        "render",
+        "--out",
+        o.to_str().unwrap(),
+        "--size",
+        "64x36",
+        "--water",
+        bodies.to_str().unwrap(),
+        "--flow-map",
+        &flow_arg,
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_input_error(
+        &[
+            "render",
+            "--out",
+            o.to_str().unwrap(),
+            "--flow-map",
+            flow.to_str().unwrap(),
+        ],
+        "--flow-map: needs a bounded body of water",
     );
 }

@@ -52,6 +52,57 @@ impl BodyMap {
         })
     }
 
+    /// The same with the flow of a flow-map image instead of the river's (as
+    /// three.js `Water2`'s `flowMap`): laid over the body's bounds seen from
+    /// above (image right = +x, image down = +z), each texel's R and G the
+    /// flow along +x and -z (up the image), 0.5 still, 0 and 1 `speed` m/s
+    /// backwards and forwards. Open water has no bounds to lay it over.
+    pub fn with_flow_image(body: &WaterBody, image: &image::RgbaImage, speed: f32) -> Result<Self, String> {
+        let bounds = body
+            .bounds()
+            .ok_or_else(|| "open water (`horizon`) has no rectangle to lay a flow map over".to_string())?;
+        if !(speed.is_finite() && (0.0..=100.0).contains(&speed)) {
+            return Err(format!("flow speed {speed} is out of range 0..=100 m/s"));
+        }
+        if image.width() == 0 || image.height() == 0 {
+            return Err("the flow map is empty".into());
+        }
+        let mut map = match (&body.shape, Self::new(body)) {
+            (_, Some(map)) => map,
+            // A rectangle: its own extent, all of it water.
+            (crate::WaterShape::Rect(r), None) => {
+                let (w, h) = (image.width().clamp(2, MAX_TEXELS), image.height().clamp(2, MAX_TEXELS));
+                Self {
+                    extent: *r,
+                    size: (w, h),
+                    texels: vec![[0.0, 0.0, 0.0, 1.0]; (w * h) as usize],
+                }
+            }
+            _ => return Err("has no outline to cut".into()),
+        };
+        let (w, h) = map.size;
+        let e = map.extent;
+        let lo = Vec2::new(bounds[0], bounds[1]);
+        let size = Vec2::new(bounds[2] - bounds[0], bounds[3] - bounds[1]);
+        for j in 0..h {
+            for i in 0..w {
+                let p = Vec2::new(
+                    e[0] + (i as f32 + 0.5) / w as f32 * (e[2] - e[0]),
+                    e[1] + (j as f32 + 0.5) / h as f32 * (e[3] - e[1]),
+                );
+                let uv = ((p - lo) / size).clamp(Vec2::ZERO, Vec2::ONE);
+                let [r, g] = bilinear_rg(image, uv);
+                let t = &mut map.texels[(j * w + i) as usize];
+                let flow = Vec2::new(r * 2.0 - 1.0, -(g * 2.0 - 1.0)) * speed;
+                if t[3] > 0.0 {
+                    t[0] = flow.x;
+                    t[1] = flow.y;
+                }
+            }
+        }
+        Ok(map)
+    }
+
     /// The rectangle the water of `body` is drawn over: its map's (its
     /// bounds and two texels), a rectangle's own, `None` for open water.
     pub fn extent_of(body: &WaterBody) -> Option<[f32; 4]> {
@@ -66,6 +117,25 @@ impl BodyMap {
         let halves: Vec<half::f16> = self.texels.iter().flat_map(|t| t.map(half::f16::from_f32)).collect();
         upload(device, queue, label, self.size, bytemuck::cast_slice(&halves))
     }
+}
+
+/// An image's red and green (0..1) at `uv` (0..1 across and down), bilinear.
+fn bilinear_rg(image: &image::RgbaImage, uv: Vec2) -> [f32; 2] {
+    let (w, h) = (image.width() as f32, image.height() as f32);
+    let x = (uv.x * w - 0.5).clamp(0.0, w - 1.0);
+    let y = (uv.y * h - 0.5).clamp(0.0, h - 1.0);
+    let (x0, y0) = (x.floor() as u32, y.floor() as u32);
+    let (x1, y1) = ((x0 + 1).min(image.width() - 1), (y0 + 1).min(image.height() - 1));
+    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+    let at = |x, y, c: usize| f32::from(image.get_pixel(x, y)[c]) / 255.0;
+    let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+    [0, 1].map(|c| {
+        lerp(
+            lerp(at(x0, y0, c), at(x1, y0, c), fx),
+            lerp(at(x0, y1, c), at(x1, y1, c), fx),
+            fy,
+        )
+    })
 }
 
 /// The map's extent and texels across and down.

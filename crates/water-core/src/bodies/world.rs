@@ -220,6 +220,41 @@ impl WaterBodies {
         self.renderers.iter().map(|r| r.disturbances().len()).sum()
     }
 
+    /// Gives body `i` the flow of a flow-map image (see
+    /// [`BodyMap::with_flow_image`]): its ripples and waves move along it.
+    /// `None` goes back to the body's own flow (a river's, or none). Kept
+    /// until the body's outline or level changes.
+    pub fn set_flow_map(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        i: usize,
+        flow: Option<(&image::RgbaImage, f32)>,
+    ) -> Result<(), BodyError> {
+        let body = self.bodies.get(i).ok_or_else(|| BodyError {
+            body: format!("#{i}"),
+            field: "flow_map".into(),
+            problem: format!("there are {} bodies", self.bodies.len()),
+        })?;
+        let map = match flow {
+            Some((image, speed)) => {
+                Some(
+                    BodyMap::with_flow_image(body, image, speed).map_err(|problem| BodyError {
+                        body: body.name.clone(),
+                        field: "flow_map".into(),
+                        problem,
+                    })?,
+                )
+            }
+            None => BodyMap::new(body),
+        };
+        let flows = flow.is_some() || body.flows();
+        // The water is drawn over the map's rectangle.
+        self.renderers[i].set_body_map(device, queue, map.as_ref(), flows);
+        self.renderers[i].clear_disturbances();
+        Ok(())
+    }
+
     /// The bodies, as given.
     pub fn bodies(&self) -> &[WaterBody] {
         &self.bodies
