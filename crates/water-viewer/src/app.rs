@@ -344,8 +344,9 @@ impl WaterApp {
     /// Uses a preset's parameters (a file's bytes); says what happened in the panel.
     pub fn load_preset_bytes(&mut self, name: &str, bytes: &[u8]) {
         self.message = Some(match files::preset_from_bytes(name, bytes) {
-            Ok(p) => {
+            Ok((p, bodies)) => {
                 self.params = p;
+                self.set_bodies(bodies);
                 format!("loaded {name}")
             }
             Err(e) => format!("error: {e}"),
@@ -452,9 +453,9 @@ impl WaterApp {
     fn save_preset(&mut self) {
         let path = PathBuf::from(self.preset_path.trim());
         #[cfg(not(target_arch = "wasm32"))]
-        let saved = presets::save(&path, &self.params);
+        let saved = presets::save(&path, &self.params, &self.bodies);
         #[cfg(target_arch = "wasm32")]
-        let saved = presets::to_text(&self.params).and_then(|text| {
+        let saved = presets::to_text(&self.params, &self.bodies).and_then(|text| {
             let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
             crate::web::download(
                 name.as_deref().unwrap_or("water-preset.json"),
@@ -475,8 +476,9 @@ impl WaterApp {
             let _ = ctx;
             let path = PathBuf::from(self.preset_path.trim());
             self.message = Some(match presets::load(&path) {
-                Ok(p) => {
+                Ok((p, bodies)) => {
                     self.params = p;
+                    self.set_bodies(bodies);
                     format!("loaded {}", path.display())
                 }
                 Err(e) => format!("error: {e}"),

@@ -32,9 +32,17 @@ pub fn is_preset(name: &str) -> bool {
 }
 
 /// Parses a preset file's bytes (the `--params` format). Errors name the file.
-pub fn preset_from_bytes(name: &str, bytes: &[u8]) -> Result<WaterParams, String> {
+pub fn preset_from_bytes(name: &str, bytes: &[u8]) -> Result<(WaterParams, Vec<water_core::WaterBody>), String> {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("{name}: not UTF-8 text: {e}"))?;
-    WaterParams::from_json(text).map_err(|e| format!("{name}: {e}"))
+    // A preset may hold the viewer's bodies of water under `"bodies"`.
+    let mut value: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("{name}: {e}"))?;
+    let params_text = match value.as_object_mut().and_then(|o| o.remove("bodies")) {
+        Some(_) => value.to_string(),
+        None => text.to_string(),
+    };
+    let params = WaterParams::from_json(&params_text).map_err(|e| format!("{name}: {e}"))?;
+    let bodies = crate::presets::bodies_of(text, &params, name)?;
+    Ok((params, bodies))
 }
 
 /// The scene among files dropped together: the first `.gltf`, `.glb` or
@@ -116,7 +124,10 @@ mod tests {
             fresnel_power: 3.5,
             ..Default::default()
         };
-        assert_eq!(preset_from_bytes("p.json", p.to_json().as_bytes()).unwrap(), p);
+        assert_eq!(
+            preset_from_bytes("p.json", p.to_json().as_bytes()).unwrap(),
+            (p, Vec::new())
+        );
         let e = preset_from_bytes("p.json", b"{ \"fresnel_pwr\": 2 }").unwrap_err();
         assert!(e.starts_with("p.json:") && e.contains("fresnel_power"), "{e}");
         assert!(

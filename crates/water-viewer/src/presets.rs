@@ -3,16 +3,28 @@
 //! broken preset.
 
 use std::path::Path;
-use water_core::WaterParams;
+use water_core::{WaterBody, WaterParams};
 
-/// The preset file's text (what `save` writes and a web page downloads), if the parameters are valid.
-pub fn to_text(params: &WaterParams) -> Result<String, String> {
+/// The preset file's text (what `save` writes and a web page downloads), if
+/// the parameters are valid: every parameter, and the bodies of water under
+/// `"bodies"` when there are any (`render --params` and `--water` read both).
+pub fn to_text(params: &WaterParams, bodies: &[WaterBody]) -> Result<String, String> {
     params.validate().map_err(|e| format!("not saved: {e}"))?;
-    Ok(params.to_json() + "\n")
+    if bodies.is_empty() {
+        return Ok(params.to_json() + "\n");
+    }
+    let mut value = serde_json::to_value(params).map_err(|e| format!("not saved: {e}"))?;
+    if let Some(o) = value.as_object_mut() {
+        o.insert(
+            "bodies".into(),
+            serde_json::to_value(bodies).map_err(|e| format!("not saved: {e}"))?,
+        );
+    }
+    Ok(serde_json::to_string_pretty(&value).unwrap_or_default() + "\n")
 }
 
-pub fn save(path: &Path, params: &WaterParams) -> Result<(), String> {
-    let text = to_text(params)?;
+pub fn save(path: &Path, params: &WaterParams, bodies: &[WaterBody]) -> Result<(), String> {
+    let text = to_text(params, bodies)?;
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = std::path::PathBuf::from(tmp);
@@ -23,8 +35,22 @@ pub fn save(path: &Path, params: &WaterParams) -> Result<(), String> {
     })
 }
 
-pub fn load(path: &Path) -> Result<WaterParams, String> {
-    WaterParams::load(path).map(|(p, _)| p).map_err(|e| e.to_string())
+/// A preset's parameters and its bodies of water (none when it has no `"bodies"`).
+pub fn load(path: &Path) -> Result<(WaterParams, Vec<WaterBody>), String> {
+    let (params, _) = WaterParams::load(path).map_err(|e| e.to_string())?;
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok((params, bodies_of(&text, &params, &path.display().to_string())?))
+}
+
+/// The bodies of a preset's text (its `"bodies"`), their looks over `params`.
+pub fn bodies_of(text: &str, params: &WaterParams, shown: &str) -> Result<Vec<WaterBody>, String> {
+    let has_bodies = serde_json::from_str::<serde_json::Value>(text)
+        .ok()
+        .is_some_and(|v| v.get("bodies").is_some());
+    if !has_bodies {
+        return Ok(Vec::new());
+    }
+    water_core::bodies_from_json(text, params, shown).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]
@@ -41,15 +67,36 @@ mod tests {
             sun_color: [0.3, 0.6, 0.9],
             ..Default::default()
         };
-        save(&path, &p).unwrap();
-        assert_eq!(load(&path).unwrap(), p);
+        save(&path, &p, &[]).unwrap();
+        assert_eq!(load(&path).unwrap(), (p, Vec::new()));
+        // With bodies of water: both come back, and `render --params` reads
+        // the parameters of the same file.
+        let bodies = vec![
+            WaterBody::horizon("sea", 0.0),
+            WaterBody::new(
+                "tarn",
+                12.0,
+                water_core::WaterShape::Circle {
+                    center: [4.0, -2.0],
+                    radius: 6.0,
+                },
+            )
+            .with_look(WaterParams {
+                water_tint: [0.2, 0.4, 0.1],
+                ..p
+            }),
+        ];
+        let with = dir.join("with-bodies.json");
+        save(&with, &p, &bodies).unwrap();
+        assert_eq!(load(&with).unwrap(), (p, bodies.clone()));
+        assert_eq!(WaterParams::load(&with).unwrap().0, p);
         assert!(!dir.join("p.json.tmp").exists());
         let bad = WaterParams {
             fresnel_power: f32::NAN,
             ..Default::default()
         };
-        assert!(save(&path, &bad).is_err());
-        assert_eq!(load(&path).unwrap(), p, "a failed save leaves the old preset");
+        assert!(save(&path, &bad, &[]).is_err());
+        assert_eq!(load(&path).unwrap().0, p, "a failed save leaves the old preset");
         std::fs::remove_dir_all(&dir).ok();
     }
 }

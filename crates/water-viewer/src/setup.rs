@@ -47,7 +47,8 @@ pub fn camera(args: &SceneArgs, scene: &Scene) -> Result<Camera, CliError> {
 }
 
 /// The bodies of water of `--water` (their looks laid over `params`), else
-/// the scene's own (its meshes named `water*`).
+/// those of the `--params` preset (its `"bodies"`, as the viewer saves them),
+/// else the scene's own (its meshes named `water*`).
 pub fn load_bodies(
     args: &SceneArgs,
     scene: &Scene,
@@ -60,7 +61,18 @@ pub fn load_bodies(
             water_core::bodies_from_json(&json, params, &path.display().to_string())
                 .map_err(|e| CliError::Input(e.to_string()))
         }
-        None => Ok(scene.water_bodies.clone()),
+        None => {
+            if let Some(path) = &args.params {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| CliError::Input(format!("--params {}: cannot read: {e}", path.display())))?;
+                let bodies =
+                    crate::presets::bodies_of(&text, params, &path.display().to_string()).map_err(CliError::Input)?;
+                if !bodies.is_empty() {
+                    return Ok(bodies);
+                }
+            }
+            Ok(scene.water_bodies.clone())
+        }
     }
 }
 

@@ -651,7 +651,9 @@ impl WaterParams {
     }
 
     /// Reads, parses and validates a parameter file. Errors name the file.
-    /// Returns the parameters and whether the file set `water_height`.
+    /// Returns the parameters and whether the file set `water_height`. A
+    /// preset's `"bodies"` list (the viewer saves its bodies of water there)
+    /// is left to [`crate::bodies_from_json`], which reads it from the same text.
     pub fn load(path: &Path) -> Result<(Self, bool), ParamsError> {
         let shown = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
@@ -662,9 +664,13 @@ impl WaterParams {
             path: shown.clone(),
             source: Box::new(e),
         };
-        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| wrap(ParamsError::Json(e)))?;
+        let mut value: serde_json::Value = serde_json::from_str(&text).map_err(|e| wrap(ParamsError::Json(e)))?;
         let sets_height = value.get("water_height").is_some();
-        let params = WaterParams::from_json(&text).map_err(wrap)?;
+        let params = match value.as_object_mut().and_then(|o| o.remove("bodies")) {
+            // The parameters without the preset's bodies.
+            Some(_) => WaterParams::from_json(&value.to_string()).map_err(wrap)?,
+            None => WaterParams::from_json(&text).map_err(wrap)?,
+        };
         Ok((params, sets_height))
     }
 }
