@@ -1282,7 +1282,10 @@ impl WaterRenderer {
         };
         match surfaces {
             None => self.record(encoder, scene, color, resolve, depth),
-            Some((surfaces, view)) => self.record_main(encoder, scene, color, resolve, depth, surfaces, view),
+            Some((surfaces, view)) => {
+                self.record_main(encoder, scene, color, resolve, depth, surfaces, view);
+                self.resolve_timestamps(encoder);
+            }
         }
         Ok(())
     }
@@ -1322,7 +1325,10 @@ impl WaterRenderer {
         self.check_target("render_to", "depth target", depth, depth_format, sample_count)?;
         match surfaces {
             None => self.record(encoder, scene, color, None, depth),
-            Some((surfaces, view)) => self.record_main(encoder, scene, color, None, depth, surfaces, view),
+            Some((surfaces, view)) => {
+                self.record_main(encoder, scene, color, None, depth, surfaces, view);
+                self.resolve_timestamps(encoder);
+            }
         }
         Ok(())
     }

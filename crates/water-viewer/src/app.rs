@@ -669,6 +669,8 @@ impl WaterApp {
                         changed |= *look != before;
                     }
                 }
+                // (On a page the bodies travel in the preset, downloaded and picked.)
+                #[cfg(not(target_arch = "wasm32"))]
                 ui.horizontal(|ui| {
                     let label = ui.label("Bodies file:");
                     ui.add(egui::TextEdit::singleline(&mut self.bodies_path).desired_width(150.0))
@@ -722,6 +724,7 @@ impl WaterApp {
         serde_json::to_string_pretty(&self.bodies).unwrap_or_default() + "\n"
     }
 
+    #[cfg(not(target_arch = "wasm32"))]
     fn save_bodies(&self) -> String {
         let path = std::path::PathBuf::from(&self.bodies_path);
         match std::fs::write(&path, self.bodies_json()) {
@@ -730,6 +733,7 @@ impl WaterApp {
         }
     }
 
+    #[cfg(not(target_arch = "wasm32"))]
     fn read_bodies(&self) -> Result<Vec<WaterBody>, String> {
         let text = std::fs::read_to_string(&self.bodies_path).map_err(|e| format!("{}: {e}", self.bodies_path))?;
         water_core::bodies_from_json(&text, &self.params, &self.bodies_path).map_err(|e| e.to_string())
