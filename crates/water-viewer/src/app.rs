@@ -81,6 +81,12 @@ pub struct WaterApp {
     pub bodies_path: String,
     /// What `water_extent: "auto"` means for the scene shown.
     auto_extent: WaterExtent,
+    /// The selected body's points are shown, and dragged, in the 3D view.
+    pub edit_points: bool,
+    /// The point being dragged (its index in `body_points`).
+    dragging_point: Option<usize>,
+    /// Where the 3D view was laid out last, in points.
+    pub view_rect: Option<egui::Rect>,
 }
 
 fn sun_angles(dir: [f32; 3]) -> (f32, f32) {
@@ -178,6 +184,9 @@ impl WaterApp {
             selected_body: 0,
             bodies_path: "water-bodies.json".into(),
             auto_extent: scene.auto_water_extent,
+            edit_points: false,
+            dragging_point: None,
+            view_rect: None,
         }
         .with_bodies(bodies)
     }
@@ -229,10 +238,7 @@ impl WaterApp {
         if dir.y.abs() < 1e-9 {
             return None;
         }
-        let hit = |h: f32| {
-            let t = (h - near.y) / dir.y;
-            (t > 0.0 && t.is_finite()).then(|| (t, near + dir * t))
-        };
+        let hit = |h: f32| Self::ray_hit(near, dir, h);
         if self.bodies.is_empty() {
             return hit(self.params.water_height).map(|(_, p)| glam::Vec2::new(p.x, p.z));
         }
@@ -242,6 +248,92 @@ impl WaterApp {
             .filter_map(|b| hit(b.level).filter(|(_, p)| b.contains(p.x, p.z)))
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, p)| glam::Vec2::new(p.x, p.z))
+    }
+
+    /// Where the ray from `near` along `dir` meets the plane `y = h` ahead:
+    /// how far along it, and the point.
+    fn ray_hit(near: glam::Vec3, dir: glam::Vec3, h: f32) -> Option<(f32, glam::Vec3)> {
+        let t = (h - near.y) / dir.y;
+        (t > 0.0 && t.is_finite()).then(|| (t, near + dir * t))
+    }
+
+    /// Where the ray through a point of the 3D view meets the plane `y = level`.
+    fn point_at_level(&self, rect: egui::Rect, pos: egui::Pos2, level: f32) -> Option<glam::Vec2> {
+        let camera = self.orbit.camera(&self.bounds);
+        let m = camera.clip_from_world(rect.width() / rect.height().max(1.0)).inverse();
+        let ndc_x = 2.0 * (pos.x - rect.min.x) / rect.width() - 1.0;
+        let ndc_y = 1.0 - 2.0 * (pos.y - rect.min.y) / rect.height();
+        let near = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 0.0));
+        let far = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 1.0));
+        Self::ray_hit(near, far - near, level).map(|(_, p)| glam::Vec2::new(p.x, p.z))
+    }
+
+    /// The selected body's points that can be dragged: a circle's centre, a
+    /// polygon's corners, a river's centre line, a rectangle's two corners.
+    pub fn body_points(&self) -> Vec<glam::Vec2> {
+        let Some(b) = self.bodies.get(self.selected_body) else {
+            return Vec::new();
+        };
+        match &b.shape {
+            WaterShape::Circle { center, .. } => vec![glam::Vec2::from(*center)],
+            WaterShape::Polygon(p) => p.iter().map(|&p| glam::Vec2::from(p)).collect(),
+            WaterShape::River(p) => p.iter().map(|p| glam::Vec2::from(p.position)).collect(),
+            WaterShape::Rect(r) => vec![glam::Vec2::new(r[0], r[1]), glam::Vec2::new(r[2], r[3])],
+            WaterShape::Horizon => Vec::new(),
+        }
+    }
+
+    /// Moves point `i` of the selected body (as `body_points` numbers them)
+    /// to `to`; a move that would make the body invalid (a polygon crossing
+    /// itself) is not made. Sends the bodies when it is.
+    pub fn move_body_point(&mut self, i: usize, to: glam::Vec2) -> bool {
+        let Some(b) = self.bodies.get(self.selected_body) else {
+            return false;
+        };
+        let mut moved = b.clone();
+        match &mut moved.shape {
+            WaterShape::Circle { center, .. } if i == 0 => *center = to.to_array(),
+            WaterShape::Polygon(p) if i < p.len() => p[i] = to.to_array(),
+            WaterShape::River(p) if i < p.len() => p[i].position = to.to_array(),
+            WaterShape::Rect(r) if i < 2 => {
+                r[2 * i] = to.x;
+                r[2 * i + 1] = to.y;
+            }
+            _ => return false,
+        }
+        if moved.validate().is_err() {
+            return false;
+        }
+        self.bodies[self.selected_body] = moved;
+        self.send_bodies();
+        true
+    }
+
+    /// Where the selected body's points are drawn in the 3D view (points;
+    /// NaN behind the camera), when they are being edited.
+    pub fn handle_positions(&self) -> Vec<egui::Pos2> {
+        let (Some(rect), true) = (self.view_rect, self.edit_points) else {
+            return Vec::new();
+        };
+        let level = self.bodies.get(self.selected_body).map_or(0.0, |b| b.level);
+        self.body_points()
+            .iter()
+            .map(|p| self.screen_point(rect, glam::Vec3::new(p.x, level, p.y)))
+            .map(|p| p.unwrap_or(egui::pos2(f32::NAN, f32::NAN)))
+            .collect()
+    }
+
+    /// Where a world point lands in the 3D view, if in front of the camera.
+    fn screen_point(&self, rect: egui::Rect, p: glam::Vec3) -> Option<egui::Pos2> {
+        let camera = self.orbit.camera(&self.bounds);
+        let c = camera.clip_from_world(rect.width() / rect.height().max(1.0)) * p.extend(1.0);
+        (c.w > 1e-6).then(|| {
+            let ndc = c.truncate() / c.w;
+            egui::pos2(
+                rect.min.x + (ndc.x * 0.5 + 0.5) * rect.width(),
+                rect.min.y + (0.5 - ndc.y * 0.5) * rect.height(),
+            )
+        })
     }
 
     /// Pushes the water at a point now (with the next frame).
@@ -590,6 +682,7 @@ impl WaterApp {
                 });
                 let (lo, hi) = (self.bounds.min.y - 1.0, self.bounds.max.y + 1.0);
                 let frame_look = self.params;
+                ui.checkbox(&mut self.edit_points, "Drag the points in the 3D view");
                 if let Some(b) = self.bodies.get_mut(self.selected_body) {
                     ui.label(format!("Selected: {}", b.name));
                     changed |= ui
@@ -1107,9 +1200,30 @@ impl WaterApp {
         let delta = response.drag_delta();
         let pointer = response.interact_pointer_pos();
         let primary_down = ui.input(|i| i.pointer.primary_down());
+        // The selected body's points, when they are being edited: a press
+        // near one drags it over the body's level.
+        self.view_rect = Some(rect);
+        let handles = self.handle_positions();
+        if ui.input(|i| i.pointer.primary_pressed())
+            && let Some(p) = pointer
+        {
+            self.dragging_point = handles.iter().position(|h| h.distance(p) < 8.0);
+        }
+        if !primary_down {
+            self.dragging_point = None;
+        }
+        if let (Some(i), Some(p)) = (self.dragging_point, pointer) {
+            let level = self.bodies.get(self.selected_body).map_or(0.0, |b| b.level);
+            if let Some(to) = self.point_at_level(rect, p, level) {
+                self.move_body_point(i, to);
+            }
+        }
+        let painter = ui.painter_at(rect);
         // A press on the water pushes it, and so does every step of a drag
         // that started there; a drag started elsewhere orbits.
-        if response.is_pointer_button_down_on() && primary_down && !shift {
+        if self.dragging_point.is_some() {
+            self.pushing = false;
+        } else if response.is_pointer_button_down_on() && primary_down && !shift {
             let on_water = pointer.and_then(|p| self.water_point(rect, p));
             if ui.input(|i| i.pointer.primary_pressed()) {
                 self.pushing = on_water.is_some();
@@ -1128,7 +1242,9 @@ impl WaterApp {
         } else if !primary_down {
             self.pushing = false;
         }
-        if response.dragged_by(egui::PointerButton::Primary) && !shift && !self.pushing
+        if self.dragging_point.is_some() {
+            // The drag moves a body's point, not the camera.
+        } else if response.dragged_by(egui::PointerButton::Primary) && !shift && !self.pushing
             || response.dragged_by(egui::PointerButton::Secondary) && !shift
         {
             self.orbit.rotate(delta.x, delta.y);
@@ -1157,6 +1273,14 @@ impl WaterApp {
                 size,
             },
         ));
+        for (k, h) in handles.iter().enumerate().filter(|(_, h)| h.x.is_finite()) {
+            let fill = if self.dragging_point == Some(k) {
+                Color32::YELLOW
+            } else {
+                Color32::WHITE
+            };
+            painter.circle(*h, 5.0, fill, egui::Stroke::new(1.5, Color32::BLACK));
+        }
     }
 }
 

@@ -336,3 +336,45 @@ fn bodies_are_added_drawn_and_removed_from_the_panel() {
     assert!(h.state().status().bodies.is_none());
     assert!(mean_diff(&after, &before) < 0.5, "not back to the frame's own water");
 }
+
+/// With "Drag the points in the 3D view" on, dragging a pond's centre in the
+/// 3D view moves the pond there (and neither orbits the camera nor pushes).
+#[test]
+fn a_ponds_centre_is_dragged_in_the_3d_view() {
+    let Some(mut h) = harness() else { return };
+    press(&mut h, None, "Bodies of water");
+    press(&mut h, Some(Role::Button), "Add pond");
+    press(&mut h, None, "Drag the points in the 3D view");
+    view_pixels(&mut h);
+    let before = h.state().bodies[1].clone();
+    let orbit = h.state().orbit;
+    let handles = h.state().handle_positions();
+    assert_eq!(handles.len(), 1, "a circle has one point: its centre");
+    let from = handles[0];
+    let to = from + egui::vec2(-30.0, 20.0);
+    h.hover_at(from);
+    h.drag_at(from);
+    h.run_steps(2);
+    for k in 1..=5 {
+        h.hover_at(from + (to - from) * (k as f32 / 5.0));
+        h.run_steps(1);
+    }
+    h.drop_at(to);
+    h.run_steps(2);
+    view_pixels(&mut h);
+    let after = &h.state().bodies[1];
+    let (water_core::WaterShape::Circle { center: c0, .. }, water_core::WaterShape::Circle { center: c1, .. }) =
+        (&before.shape, &after.shape)
+    else {
+        panic!("the pond is not a circle: {:?}", after.shape)
+    };
+    assert_ne!(c0, c1, "the drag did not move the pond");
+    // The handle is now where the drag ended.
+    let now = h.state().handle_positions()[0];
+    assert!(
+        now.distance(to) < 2.0,
+        "the pond's centre is at {now:?}, the drag ended at {to:?}"
+    );
+    assert_eq!(h.state().orbit, orbit, "the drag orbited the camera");
+    assert_eq!(h.state().status().pushes, 0, "the drag pushed the water");
+}
