@@ -791,3 +791,65 @@ fn a_flow_map_moves_a_ponds_ripples_as_it_says() {
         .unwrap_err();
     assert_eq!((e.body.as_str(), e.field.as_str()), ("sea", "flow_map"), "{e}");
 }
+
+/// The views a level's bodies share are the same when their looks' waves
+/// differ; under a pond looking down (its surface out of view) the scene is
+/// still drawn with the pond's underwater view; and a shorter list of
+/// bodies, set after such a frame, leaves nothing pointing past its end.
+#[test]
+fn shared_levels_share_views_and_the_eye_keeps_its_pond() {
+    let Some(ctx) = gpu() else { return };
+    let (scene, mut bodies) = pond_and_lake();
+    // A second body at the lake's level, with waves of its own look.
+    bodies.push(
+        WaterBody::new("bay", 0.0, WaterShape::Rect([-60.0, 40.0, 10.0, 60.0])).with_look(WaterParams {
+            wave_amplitude: 0.3,
+            ..calm_params()
+        }),
+    );
+    let mut app = App::new(&ctx, &scene, (W, H));
+    app.water.set_bodies(&ctx.device, &ctx.queue, bodies.clone()).unwrap();
+    let far_view = Camera {
+        eye: Vec3::new(-20.0, 40.0, 110.0),
+        target: Vec3::new(-20.0, 0.0, 20.0),
+        fov_y_degrees: 60.0,
+        near: 0.5,
+        far: 400.0,
+    };
+    app.render(&ctx, &frame(far_view, calm_params(), DebugView::Final));
+    let s = app.water.stats().clone();
+    assert_eq!(s.bodies[0], BodyDraw::Passes);
+    assert_eq!(s.bodies[2], BodyDraw::Passes, "{s:?}");
+    let (lake, bay) = (app.water.renderer(0).unwrap(), app.water.renderer(2).unwrap());
+    for pass in [ScenePass::Reflection, ScenePass::Refraction] {
+        let (a, b) = (lake.pass_view(pass), bay.pass_view(pass));
+        assert_eq!(
+            (a.clip_from_world, a.clip_plane),
+            (b.clip_from_world, b.clip_plane),
+            "{pass:?}: the bay reads the lake's targets through another view"
+        );
+    }
+    // Under the pond, looking down at its floor.
+    let under = Camera {
+        eye: Vec3::new(33.0, 9.5, 0.0),
+        target: Vec3::new(33.0, 8.0, 0.0),
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: 400.0,
+    };
+    app.render(&ctx, &frame(under, calm_params(), DebugView::Final));
+    assert_eq!(
+        app.water.stats().bodies[1],
+        BodyDraw::Culled,
+        "the pond's surface is in view"
+    );
+    assert!(
+        std::ptr::eq(app.water.main_renderer(), app.water.renderer(1).unwrap()),
+        "the scene is not drawn with the pond's view from under the pond"
+    );
+    // The pond goes: nothing points past the two bodies left.
+    bodies.remove(1);
+    app.water.set_bodies(&ctx.device, &ctx.queue, bodies).unwrap();
+    let _ = app.water.main_renderer().size();
+    app.render(&ctx, &frame(far_view, calm_params(), DebugView::Final));
+}

@@ -720,7 +720,10 @@ impl WaterRenderer {
         p.validate()?;
         frame.camera.validate()?;
         self.clip = self.resolve_clip(p.clip_mode, scene)?;
-        self.ensure_targets(device, p);
+        // (Borrowed targets are their owner's, made at its scales.)
+        if self.borrowed.is_none() {
+            self.ensure_targets(device, p);
+        }
         self.debug_view = frame.view;
         self.time_seconds = frame.time_seconds;
         self.area = water_area(p, scene.auto_water_extent(), scene.bounds(), &frame.camera);

@@ -228,6 +228,11 @@ impl WaterApp {
     /// Where the ray through a point of the 3D view meets the water plane,
     /// if in front of the camera.
     pub fn water_point(&self, rect: egui::Rect, pos: egui::Pos2) -> Option<glam::Vec2> {
+        self.water_hit(rect, pos).map(|(p, _)| p)
+    }
+
+    /// The same, and which body's water it is (`None`: the frame's own plane).
+    pub fn water_hit(&self, rect: egui::Rect, pos: egui::Pos2) -> Option<(glam::Vec2, Option<usize>)> {
         let camera = self.orbit.camera(&self.bounds);
         let m = camera.clip_from_world(rect.width() / rect.height().max(1.0)).inverse();
         let ndc_x = 2.0 * (pos.x - rect.min.x) / rect.width() - 1.0;
@@ -240,14 +245,15 @@ impl WaterApp {
         }
         let hit = |h: f32| Self::ray_hit(near, dir, h);
         if self.bodies.is_empty() {
-            return hit(self.params.water_height).map(|(_, p)| glam::Vec2::new(p.x, p.z));
+            return hit(self.params.water_height).map(|(_, p)| (glam::Vec2::new(p.x, p.z), None));
         }
         // The nearest body whose water the ray meets.
         self.bodies
             .iter()
-            .filter_map(|b| hit(b.level).filter(|(_, p)| b.contains(p.x, p.z)))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, p)| glam::Vec2::new(p.x, p.z))
+            .enumerate()
+            .filter_map(|(i, b)| hit(b.level).filter(|(_, p)| b.contains(p.x, p.z)).map(|h| (i, h)))
+            .min_by(|a, b| a.1.0.total_cmp(&b.1.0))
+            .map(|(i, (_, p))| (glam::Vec2::new(p.x, p.z), Some(i)))
     }
 
     /// Where the ray from `near` along `dir` meets the plane `y = h` ahead:
@@ -305,7 +311,10 @@ impl WaterApp {
             return false;
         }
         self.bodies[self.selected_body] = moved;
-        self.send_bodies();
+        // Only a list the renderer takes (every body valid) is sent.
+        if self.bodies.iter().all(|b| b.validate().is_ok()) {
+            self.send_bodies();
+        }
         true
     }
 
@@ -336,8 +345,14 @@ impl WaterApp {
         })
     }
 
-    /// Pushes the water at a point now (with the next frame).
+    /// Pushes the water at a point now (with the next frame): the body
+    /// under it (the highest there), or the frame's own plane.
     pub fn push_water(&mut self, at: glam::Vec2) {
+        self.push_water_on(at, None);
+    }
+
+    /// Pushes body `body`'s water (the one a click's ray met first) at a point.
+    pub fn push_water_on(&mut self, at: glam::Vec2, body: Option<usize>) {
         let d = water_core::Disturbance {
             x: at.x,
             z: at.y,
@@ -346,7 +361,7 @@ impl WaterApp {
             time_seconds: self.time as f32,
         };
         if let Ok(mut inbox) = self.inbox.lock() {
-            inbox.pushes.push(d);
+            inbox.pushes.push((body, d));
         }
         self.last_push = Some((at, self.time));
     }
@@ -438,7 +453,9 @@ impl WaterApp {
         self.message = Some(match files::preset_from_bytes(name, bytes) {
             Ok((p, bodies)) => {
                 self.params = p;
-                self.set_bodies(bodies);
+                if let Some(bodies) = bodies {
+                    self.set_bodies(bodies);
+                }
                 format!("loaded {name}")
             }
             Err(e) => format!("error: {e}"),
@@ -570,7 +587,9 @@ impl WaterApp {
             self.message = Some(match presets::load(&path) {
                 Ok((p, bodies)) => {
                     self.params = p;
-                    self.set_bodies(bodies);
+                    if let Some(bodies) = bodies {
+                        self.set_bodies(bodies);
+                    }
                     format!("loaded {}", path.display())
                 }
                 Err(e) => format!("error: {e}"),
@@ -686,7 +705,12 @@ impl WaterApp {
                 if let Some(b) = self.bodies.get_mut(self.selected_body) {
                     ui.label(format!("Selected: {}", b.name));
                     changed |= ui
-                        .add(Slider::new(&mut b.level, lo..=hi).text("Body level").suffix(" m"))
+                        .add(
+                            Slider::new(&mut b.level, lo..=hi)
+                                .clamping(egui::SliderClamping::Edits)
+                                .text("Body level")
+                                .suffix(" m"),
+                        )
                         .changed();
                     match &mut b.shape {
                         WaterShape::Circle { center, radius } => {
@@ -699,6 +723,7 @@ impl WaterApp {
                             changed |= ui
                                 .add(
                                     Slider::new(radius, 0.5..=500.0)
+                                        .clamping(egui::SliderClamping::Edits)
                                         .logarithmic(true)
                                         .text("Body radius")
                                         .suffix(" m"),
@@ -726,6 +751,7 @@ impl WaterApp {
                                 changed |= ui
                                     .add(
                                         Slider::new(&mut point.width, 0.1..=200.0)
+                                            .clamping(egui::SliderClamping::Edits)
                                             .logarithmic(true)
                                             .text(format!("width {i}"))
                                             .suffix(" m"),
@@ -734,6 +760,7 @@ impl WaterApp {
                                 changed |= ui
                                     .add(
                                         Slider::new(&mut point.speed, 0.0..=10.0)
+                                            .clamping(egui::SliderClamping::Edits)
                                             .text(format!("speed {i}"))
                                             .suffix(" m/s"),
                                     )
@@ -1224,19 +1251,19 @@ impl WaterApp {
         if self.dragging_point.is_some() {
             self.pushing = false;
         } else if response.is_pointer_button_down_on() && primary_down && !shift {
-            let on_water = pointer.and_then(|p| self.water_point(rect, p));
+            let on_water = pointer.and_then(|p| self.water_hit(rect, p));
             if ui.input(|i| i.pointer.primary_pressed()) {
                 self.pushing = on_water.is_some();
                 self.last_push = None;
             }
             if self.pushing
-                && let Some(at) = on_water
+                && let Some((at, body)) = on_water
             {
                 let far_enough = self
                     .last_push
                     .is_none_or(|(last, t)| last.distance(at) > self.push_radius * 0.5 || self.time - t > 0.1);
                 if far_enough {
-                    self.push_water(at);
+                    self.push_water_on(at, body);
                 }
             }
         } else if !primary_down {

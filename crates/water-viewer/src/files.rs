@@ -32,7 +32,10 @@ pub fn is_preset(name: &str) -> bool {
 }
 
 /// Parses a preset file's bytes (the `--params` format). Errors name the file.
-pub fn preset_from_bytes(name: &str, bytes: &[u8]) -> Result<(WaterParams, Vec<water_core::WaterBody>), String> {
+pub fn preset_from_bytes(
+    name: &str,
+    bytes: &[u8],
+) -> Result<(WaterParams, Option<Vec<water_core::WaterBody>>), String> {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("{name}: not UTF-8 text: {e}"))?;
     // A preset may hold the viewer's bodies of water under `"bodies"`.
     let mut value: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("{name}: {e}"))?;
@@ -124,10 +127,7 @@ mod tests {
             fresnel_power: 3.5,
             ..Default::default()
         };
-        assert_eq!(
-            preset_from_bytes("p.json", p.to_json().as_bytes()).unwrap(),
-            (p, Vec::new())
-        );
+        assert_eq!(preset_from_bytes("p.json", p.to_json().as_bytes()).unwrap(), (p, None));
         let e = preset_from_bytes("p.json", b"{ \"fresnel_pwr\": 2 }").unwrap_err();
         assert!(e.starts_with("p.json:") && e.contains("fresnel_power"), "{e}");
         assert!(

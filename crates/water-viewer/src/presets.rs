@@ -35,22 +35,26 @@ pub fn save(path: &Path, params: &WaterParams, bodies: &[WaterBody]) -> Result<(
     })
 }
 
-/// A preset's parameters and its bodies of water (none when it has no `"bodies"`).
-pub fn load(path: &Path) -> Result<(WaterParams, Vec<WaterBody>), String> {
+/// A preset's parameters and its bodies of water (`None` when it has no
+/// `"bodies"`: a preset of parameters alone leaves the bodies as they are).
+pub fn load(path: &Path) -> Result<(WaterParams, Option<Vec<WaterBody>>), String> {
     let (params, _) = WaterParams::load(path).map_err(|e| e.to_string())?;
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok((params, bodies_of(&text, &params, &path.display().to_string())?))
 }
 
-/// The bodies of a preset's text (its `"bodies"`), their looks over `params`.
-pub fn bodies_of(text: &str, params: &WaterParams, shown: &str) -> Result<Vec<WaterBody>, String> {
+/// The bodies of a preset's text (its `"bodies"`, `None` without), their
+/// looks over `params`.
+pub fn bodies_of(text: &str, params: &WaterParams, shown: &str) -> Result<Option<Vec<WaterBody>>, String> {
     let has_bodies = serde_json::from_str::<serde_json::Value>(text)
         .ok()
         .is_some_and(|v| v.get("bodies").is_some());
     if !has_bodies {
-        return Ok(Vec::new());
+        return Ok(None);
     }
-    water_core::bodies_from_json(text, params, shown).map_err(|e| e.to_string())
+    water_core::bodies_from_json(text, params, shown)
+        .map(Some)
+        .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]
@@ -68,7 +72,7 @@ mod tests {
             ..Default::default()
         };
         save(&path, &p, &[]).unwrap();
-        assert_eq!(load(&path).unwrap(), (p, Vec::new()));
+        assert_eq!(load(&path).unwrap(), (p, None));
         // With bodies of water: both come back, and `render --params` reads
         // the parameters of the same file.
         let bodies = vec![
@@ -88,7 +92,7 @@ mod tests {
         ];
         let with = dir.join("with-bodies.json");
         save(&with, &p, &bodies).unwrap();
-        assert_eq!(load(&with).unwrap(), (p, bodies.clone()));
+        assert_eq!(load(&with).unwrap(), (p, Some(bodies.clone())));
         assert_eq!(WaterParams::load(&with).unwrap().0, p);
         assert!(!dir.join("p.json.tmp").exists());
         let bad = WaterParams {

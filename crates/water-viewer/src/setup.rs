@@ -67,7 +67,7 @@ pub fn load_bodies(
                     .map_err(|e| CliError::Input(format!("--params {}: cannot read: {e}", path.display())))?;
                 let bodies =
                     crate::presets::bodies_of(&text, params, &path.display().to_string()).map_err(CliError::Input)?;
-                if !bodies.is_empty() {
+                if let Some(bodies) = bodies {
                     return Ok(bodies);
                 }
             }

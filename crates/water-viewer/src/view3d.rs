@@ -49,7 +49,8 @@ pub struct ViewStatus {
 /// is laid out but not painted.
 #[derive(Debug, Default)]
 pub struct WaterInbox {
-    pub pushes: Vec<water_core::Disturbance>,
+    /// Each with the body it lands on (`None`: the one under it).
+    pub pushes: Vec<(Option<usize>, water_core::Disturbance)>,
     pub reset: bool,
     /// New bodies of water (an empty list: the frame's own water).
     pub bodies: Option<Vec<WaterBody>>,
@@ -192,8 +193,12 @@ impl CallbackTrait for WaterCallback {
         if reset {
             res.water.clear_disturbances();
         }
-        for d in pushes {
-            if let Err(e) = res.water.push_disturbance(d) {
+        for (body, d) in pushes {
+            let pushed = match body {
+                Some(i) => res.water.push_disturbance_on(i, d),
+                None => res.water.push_disturbance(d).map(|_| ()),
+            };
+            if let Err(e) = pushed {
                 result = result.and(Err(e));
             }
         }
@@ -220,7 +225,8 @@ impl CallbackTrait for WaterCallback {
                 s.active_clip = Some(main.active_clip_mode());
                 s.encode_ms = start.elapsed().as_secs_f32() * 1000.0;
                 s.size = self.size;
-                s.gpu = main.pass_timings();
+                // (The first renderer records the main pass and its timestamps.)
+                s.gpu = res.water.renderer(0).and_then(|r| r.pass_timings());
                 s.stats = Some(main.frame_stats(|p| res.scene.pass_stats(p)));
                 s.pushes = res.water.disturbance_count();
                 s.sim_steps = main.simulation_steps_last_frame();

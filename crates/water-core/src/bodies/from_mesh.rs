@@ -58,10 +58,13 @@ pub fn body_from_mesh(name: &str, positions: &[Vec3], tris: &[[u32; 3]]) -> Resu
             e.2 += 1;
         }
     }
+    // In a fixed order, so the same file gives the same outline every time.
+    let mut boundary: Vec<(u32, u32)> = count.values().filter(|e| e.2 == 1).map(|e| (e.0, e.1)).collect();
+    boundary.sort_unstable();
     let mut next: HashMap<u32, u32> = HashMap::new();
-    for &(a, b, c) in count.values() {
-        if c == 1 {
-            next.insert(a, b);
+    for (a, b) in boundary {
+        if next.insert(a, b).is_some() {
+            return Err("has an outline that touches itself at a corner (two loops meet there)".into());
         }
     }
     // Chain the outline's edges into loops; the largest is the outline
@@ -76,14 +79,19 @@ pub fn body_from_mesh(name: &str, positions: &[Vec3], tris: &[[u32; 3]]) -> Resu
         }
         let mut ring = Vec::new();
         let mut at = start;
+        let mut closed = false;
         while seen.insert(at) {
             ring.push(points[at as usize]);
             match next.get(&at) {
-                Some(&b) => at = b,
+                Some(&b) => {
+                    at = b;
+                    closed = at == start;
+                }
                 None => break,
             }
         }
-        if ring.len() >= 3 && signed_area(&ring).abs() > signed_area(&best).abs() {
+        // (An open chain, from edges wound against their neighbours, is no outline.)
+        if closed && ring.len() >= 3 && signed_area(&ring).abs() > signed_area(&best).abs() {
             best = ring;
         }
     }

@@ -78,6 +78,10 @@ pub struct BodyError {
 /// The farthest a body's point may lie from the origin (as `water_extent`'s).
 const MAX_COORDINATE: f32 = 100_000.0;
 
+/// Most points of a polygon or a river (its outline is checked edge
+/// against edge, and rasterised once per texel).
+pub const MAX_POINTS: usize = 1024;
+
 impl WaterBody {
     /// Open water to the horizon at `level`.
     pub fn horizon(name: &str, level: f32) -> Self {
@@ -162,6 +166,12 @@ impl WaterBody {
                         format!("needs at least 3 points, got {}", points.len()),
                     ));
                 }
+                if points.len() > MAX_POINTS {
+                    return Err(err(
+                        "shape.polygon".into(),
+                        format!("has {} points, at most {MAX_POINTS}", points.len()),
+                    ));
+                }
                 let pts: Vec<Vec2> = points.iter().map(|&p| Vec2::from(p)).collect();
                 let span = pts.iter().fold(0.0f32, |m, p| m.max(p.distance(pts[0])));
                 let far = pts.iter().copied().fold(
@@ -212,6 +222,12 @@ impl WaterBody {
                     return Err(err(
                         "shape.river".into(),
                         format!("needs at least 2 points, got {}", points.len()),
+                    ));
+                }
+                if points.len() > MAX_POINTS {
+                    return Err(err(
+                        "shape.river".into(),
+                        format!("has {} points, at most {MAX_POINTS}", points.len()),
                     ));
                 }
                 for (i, w) in points.windows(2).enumerate() {

@@ -21,6 +21,10 @@ pub const DEFAULT_LEVEL_BUDGET: usize = 4;
 /// Bodies whose levels differ by less than this (m) share their passes.
 const SAME_LEVEL: f32 = 1e-3;
 
+/// Most bodies one `WaterBodies` holds: each is a renderer of its own
+/// (pipelines, simulation, offscreen targets at its level).
+pub const MAX_BODIES: usize = 64;
+
 /// What a body got in the prepared frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BodyDraw {
@@ -132,8 +136,15 @@ impl WaterBodies {
         for b in &bodies {
             b.validate()?;
         }
+        if bodies.len() > MAX_BODIES {
+            return Err(BodyError {
+                body: bodies[MAX_BODIES].name.clone(),
+                field: "(list)".into(),
+                problem: format!("is one of {} bodies; at most {MAX_BODIES} are drawn", bodies.len()),
+            });
+        }
+        let had = self.renderers.len();
         let wanted = bodies.len().max(1);
-        self.renderers.truncate(wanted);
         while self.renderers.len() < wanted {
             match WaterRenderer::new(device, queue, &self.descriptor) {
                 Ok(mut r) => {
@@ -154,6 +165,8 @@ impl WaterBodies {
                     self.renderers.push(r);
                 }
                 Err(e) => {
+                    // Nothing changes: the renderers made for this list go.
+                    self.renderers.truncate(had);
                     return Err(BodyError {
                         body: bodies[self.renderers.len()].name.clone(),
                         field: "(renderer)".into(),
@@ -162,13 +175,18 @@ impl WaterBodies {
                 }
             }
         }
+        self.renderers.truncate(wanted);
+        // Until the next `prepare`: the first renderer, drawing nothing.
+        self.main = 0;
+        self.drawn.clear();
         for (i, r) in self.renderers.iter_mut().enumerate() {
             let body = bodies.get(i);
-            // A body whose outline and level stay keeps its map and its rings
-            // (a viewer moving a slider of its look sets the bodies each frame).
+            // A body whose outline stays keeps its map and its rings (a
+            // viewer moving a slider of its look sets the bodies each frame;
+            // a new level simulates again by itself).
             let old = self.bodies.get(i);
             let same = match (old, body) {
-                (Some(a), Some(b)) => a.shape == b.shape && a.level == b.level,
+                (Some(a), Some(b)) => a.shape == b.shape,
                 (None, None) => true,
                 _ => false,
             };
@@ -275,7 +293,7 @@ impl WaterBodies {
 
     /// The renderer whose main view the prepared frame draws the scene with.
     pub fn main_renderer(&self) -> &WaterRenderer {
-        &self.renderers[self.main]
+        self.renderers.get(self.main).unwrap_or(&self.renderers[0])
     }
 
     /// Resizes every body's renderer.
@@ -305,6 +323,20 @@ impl WaterBodies {
             self.renderers[i].push_disturbance(d)?;
         }
         Ok(under)
+    }
+
+    /// Pushes body `i`'s water (a viewer pushing the body its cursor ray
+    /// met first, where outlines overlap at different levels).
+    pub fn push_disturbance_on(&mut self, i: usize, d: Disturbance) -> Result<(), RenderError> {
+        let i = if self.bodies.is_empty() { 0 } else { i };
+        match self
+            .renderers
+            .get_mut(i)
+            .filter(|_| self.bodies.is_empty() || i < self.bodies.len())
+        {
+            Some(r) => r.push_disturbance(d),
+            None => Ok(()),
+        }
     }
 
     /// Calm water on every body.
@@ -341,6 +373,7 @@ impl WaterBodies {
             self.drawn = vec![0];
             let r = &mut self.renderers[0];
             r.borrow_offscreen(device, None);
+            r.set_crest_floor(0.0);
             r.prepare(device, queue, frame, scene)?;
             let drawn = r.water_drawn();
             self.stats = BodiesStats {
@@ -404,8 +437,9 @@ impl WaterBodies {
         // The body the eye is in (under its surface, over its outline): its
         // renderer draws the scene (its underwater look), so it is prepared
         // last (the scene keeps the last views it prepared for).
+        // (Visible or not: looking down from under a pond sees no surface.)
         let inside = (0..self.bodies.len())
-            .filter(|&i| visible[i] && eye.y < self.bodies[i].level && self.bodies[i].contains(eye.x, eye.z))
+            .filter(|&i| eye.y < self.bodies[i].level && self.bodies[i].contains(eye.x, eye.z))
             .min_by(|&a, &b| self.bodies[a].level.total_cmp(&self.bodies[b].level));
         let mut stats = BodiesStats {
             bodies: vec![BodyDraw::Culled; self.bodies.len()],
@@ -447,13 +481,16 @@ impl WaterBodies {
                 .find(|p| p.0 == main)
                 .unwrap_or((main, Source::Keep)),
         );
-        // The crest of a level: the highest of its bodies', so they share views.
+        // The crest of a level: the highest of its bodies' (waves and
+        // simulation), so they share views. Each renderer adds its own waves'
+        // height to its floor: the floor is the rest.
         let level_crest = |i: usize| {
             let level = self.bodies[i].level;
-            (0..self.bodies.len())
+            let highest = (0..self.bodies.len())
                 .filter(|&j| (self.bodies[j].level - level).abs() < SAME_LEVEL)
-                .map(|j| crests[j] - params[j].max_wave_height())
-                .fold(0.0, f32::max)
+                .map(|j| crests[j])
+                .fold(0.0, f32::max);
+            (highest - params[i].max_wave_height()).max(0.0)
         };
         let floors: Vec<f32> = (0..self.bodies.len()).map(level_crest).collect();
         // Each level's first body has its own targets, at this frame's
@@ -518,12 +555,7 @@ impl WaterBodies {
             return first.render(encoder, scene, target);
         }
         // Into the first renderer's main targets, the scene with the main view.
-        first.render_with(
-            encoder,
-            scene,
-            target,
-            Some((&self.surfaces(), &self.renderers[self.main])),
-        )
+        first.render_with(encoder, scene, target, Some((&self.surfaces(), self.main_renderer())))
     }
 
     /// The same into the app's own colour and depth targets (as
@@ -544,7 +576,7 @@ impl WaterBodies {
             scene,
             color,
             depth,
-            Some((&self.surfaces(), &self.renderers[self.main])),
+            Some((&self.surfaces(), self.main_renderer())),
         )
     }
 
@@ -562,7 +594,7 @@ impl WaterBodies {
     }
 
     fn surfaces(&self) -> Vec<&WaterRenderer> {
-        self.drawn.iter().map(|&i| &self.renderers[i]).collect()
+        self.drawn.iter().filter_map(|&i| self.renderers.get(i)).collect()
     }
 }
 
