@@ -8,7 +8,7 @@ use crate::bodies::shape::{OutlineSampler, WaterBody};
 use glam::Vec2;
 
 /// The format of a body map: filterable everywhere.
-pub const BODY_MAP_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+pub(crate) const BODY_MAP_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// Most texels along a body map's longer side.
 const MAX_TEXELS: u32 = 1024;
@@ -113,7 +113,7 @@ impl BodyMap {
     }
 
     /// The texture (format [`BODY_MAP_FORMAT`]) and its view.
-    pub fn upload(&self, device: &wgpu::Device, queue: &wgpu::Queue, label: &str) -> wgpu::TextureView {
+    pub(crate) fn upload(&self, device: &wgpu::Device, queue: &wgpu::Queue, label: &str) -> wgpu::TextureView {
         let halves: Vec<half::f16> = self.texels.iter().flat_map(|t| t.map(half::f16::from_f32)).collect();
         upload(device, queue, label, self.size, bytemuck::cast_slice(&halves))
     }
@@ -157,7 +157,7 @@ fn layout(body: &WaterBody) -> Option<([f32; 4], u32, u32)> {
 
 /// A 1x1 map of full coverage and no flow: what a body without one binds
 /// (its shader never reads it).
-pub fn blank_body_map(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
+pub(crate) fn blank_body_map(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
     let one = [0.0f32, 0.0, 0.0, 1.0].map(half::f16::from_f32);
     upload(
         device,
