@@ -233,13 +233,7 @@ impl WaterApp {
 
     /// The same, and which body's water it is (`None`: the frame's own plane).
     pub fn water_hit(&self, rect: egui::Rect, pos: egui::Pos2) -> Option<(glam::Vec2, Option<usize>)> {
-        let camera = self.orbit.camera(&self.bounds);
-        let m = camera.clip_from_world(rect.width() / rect.height().max(1.0)).inverse();
-        let ndc_x = 2.0 * (pos.x - rect.min.x) / rect.width() - 1.0;
-        let ndc_y = 1.0 - 2.0 * (pos.y - rect.min.y) / rect.height();
-        let near = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 0.0));
-        let far = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 1.0));
-        let dir = far - near;
+        let (near, dir) = self.view_ray(rect, pos);
         if dir.y.abs() < 1e-9 {
             return None;
         }
@@ -265,13 +259,20 @@ impl WaterApp {
 
     /// Where the ray through a point of the 3D view meets the plane `y = level`.
     fn point_at_level(&self, rect: egui::Rect, pos: egui::Pos2, level: f32) -> Option<glam::Vec2> {
+        let (near, dir) = self.view_ray(rect, pos);
+        Self::ray_hit(near, dir, level).map(|(_, p)| glam::Vec2::new(p.x, p.z))
+    }
+
+    /// The ray through a point of the 3D view: its start on the near plane
+    /// and its direction to the far plane.
+    fn view_ray(&self, rect: egui::Rect, pos: egui::Pos2) -> (glam::Vec3, glam::Vec3) {
         let camera = self.orbit.camera(&self.bounds);
         let m = camera.clip_from_world(rect.width() / rect.height().max(1.0)).inverse();
         let ndc_x = 2.0 * (pos.x - rect.min.x) / rect.width() - 1.0;
         let ndc_y = 1.0 - 2.0 * (pos.y - rect.min.y) / rect.height();
         let near = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 0.0));
         let far = m.project_point3(glam::Vec3::new(ndc_x, ndc_y, 1.0));
-        Self::ray_hit(near, far - near, level).map(|(_, p)| glam::Vec2::new(p.x, p.z))
+        (near, far - near)
     }
 
     /// The selected body's points that can be dragged: a circle's centre, a

@@ -166,9 +166,10 @@ impl WaterBodies {
                 }
                 Err(e) => {
                     // Nothing changes: the renderers made for this list go.
+                    let failed = self.renderers.len();
                     self.renderers.truncate(had);
                     return Err(BodyError {
-                        body: bodies[self.renderers.len()].name.clone(),
+                        body: bodies[failed].name.clone(),
                         field: "(renderer)".into(),
                         problem: e.to_string(),
                     });
