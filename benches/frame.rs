@@ -469,28 +469,33 @@ fn levels(ctx: &GpuContext, frames: usize) {
             },
         )
     };
+    let four = vec![
+        lake.clone(),
+        pool("pool a", -0.2, 0.1, 0.15),
+        pool("pool b", 0.2, 0.1, 0.25),
+        pool("pool c", 0.0, -0.15, 0.35),
+    ];
+    // A pool sunk into the ground at the terrain's centre (a cave's): in
+    // the frustum, hidden by the terrain and the lake over it.
+    let sunk = pool("sunk pool", 0.0, 0.0, -0.3);
     let sets: Vec<(&str, Vec<WaterBody>)> = vec![
         ("today's one plane (no bodies)", vec![]),
         ("1 level (the lake as a body)", vec![lake.clone()]),
         ("2 levels", vec![lake.clone(), pool("pool a", -0.2, 0.1, 0.15)]),
-        (
-            "4 levels",
-            vec![
-                lake.clone(),
-                pool("pool a", -0.2, 0.1, 0.15),
-                pool("pool b", 0.2, 0.1, 0.25),
-                pool("pool c", 0.0, -0.15, 0.35),
-            ],
-        ),
+        ("4 levels", four.clone()),
+        ("4 levels, occlusion culling on", four),
+        ("2 levels, one sunk into the ground", vec![lake.clone(), sunk.clone()]),
+        ("the same, occlusion culling on", vec![lake.clone(), sunk]),
     ];
     let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, size);
     let target = water_core::create_target(&ctx.device, descriptor.color_format, size);
     let view = target.create_view(&Default::default());
     let mut runs: Vec<(WaterBodies, MeshScene)> = sets
         .iter()
-        .map(|(_, bodies)| {
+        .map(|(name, bodies)| {
             let mut w = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor).expect("bodies");
             w.set_bodies(&ctx.device, &ctx.queue, bodies.clone()).expect("bodies");
+            w.set_occlusion_culling(&ctx.device, name.contains("occlusion culling on"));
             let m = MeshScene::new(&ctx.device, &ctx.queue, w.main_renderer(), &scene).expect("scene");
             (w, m)
         })

@@ -853,3 +853,121 @@ fn shared_levels_share_views_and_the_eye_keeps_its_pond() {
     let _ = app.water.main_renderer().size();
     app.render(&ctx, &frame(far_view, calm_params(), DebugView::Final));
 }
+
+/// A lake in front of a ridge, and a pond on a shelf behind it at 3 m.
+fn pond_behind_a_ridge() -> (Scene, Vec<WaterBody>) {
+    let mut s = box_scene(
+        &[
+            (Vec3::new(-40.0, -4.0, -2.0), Vec3::new(40.0, 14.0, 2.0), YELLOW),
+            (Vec3::new(-20.0, -4.0, -40.0), Vec3::new(20.0, 2.0, -5.0), GREEN),
+        ],
+        true,
+    );
+    s.water_height = None;
+    let lake = WaterBody::new("lake", 0.0, WaterShape::Rect([-40.0, 5.0, 40.0, 50.0]));
+    let pond = WaterBody::new("pond", 3.0, WaterShape::Rect([-10.0, -30.0, 10.0, -10.0])).with_look(WaterParams {
+        water_tint: BLUE,
+        tint_strength: 0.6,
+        ..calm_params()
+    });
+    (s, vec![lake, pond])
+}
+
+/// With occlusion culling on, a pond behind a ridge runs no pass once its
+/// query answers (two frames later when each frame is waited for), and the
+/// frame is still the one without culling; seen over the ridge, it has its
+/// passes again within two frames, and the frame is again the same.
+#[test]
+fn a_pond_hidden_behind_a_ridge_runs_no_pass() {
+    let Some(ctx) = gpu() else { return };
+    let (scene, bodies) = pond_behind_a_ridge();
+    let low = Camera {
+        eye: Vec3::new(0.0, 5.0, 30.0),
+        target: Vec3::new(0.0, 3.0, -20.0),
+        fov_y_degrees: 60.0,
+        near: 0.5,
+        far: 300.0,
+    };
+    let high = Camera {
+        eye: Vec3::new(0.0, 40.0, 40.0),
+        target: Vec3::new(0.0, 0.0, -20.0),
+        ..low
+    };
+    for descriptor in [
+        WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (W, H)),
+        WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (W, H))
+            .with_depth(wgpu::TextureFormat::Depth32Float, water_core::DepthConvention::Reversed)
+            .with_sample_count(4),
+    ] {
+        let mut plain = App::with_descriptor(&ctx, &scene, &descriptor);
+        plain.water.set_bodies(&ctx.device, &ctx.queue, bodies.clone()).unwrap();
+        let mut culled = App::with_descriptor(&ctx, &scene, &descriptor);
+        culled
+            .water
+            .set_bodies(&ctx.device, &ctx.queue, bodies.clone())
+            .unwrap();
+        assert!(!culled.water.occlusion_culling(), "on by default");
+        culled.water.set_occlusion_culling(&ctx.device, true);
+        let f = frame(low, calm_params(), DebugView::Final);
+        let expected = plain.render(&ctx, &f);
+        assert_eq!(plain.water.stats().offscreen_pairs, 2, "without culling");
+        expected.save(out_dir().join("bodies-behind-the-ridge.png")).unwrap();
+        let mut got = Vec::new();
+        for _ in 0..3 {
+            let image = culled.render(&ctx, &f);
+            got.push((culled.water.stats().clone(), image));
+        }
+        for (s, _) in &got[..2] {
+            assert_eq!(
+                s.bodies,
+                vec![BodyDraw::Passes, BodyDraw::Passes],
+                "before the answer: {s:?}"
+            );
+        }
+        let (s, image) = &got[2];
+        assert_eq!(s.bodies, vec![BodyDraw::Passes, BodyDraw::Occluded], "{s:?}");
+        assert_eq!(s.offscreen_pairs, 1, "{s:?}");
+        assert_eq!(s.levels.len(), 1, "{s:?}");
+        assert!(culled.water.renderer(1).unwrap().offscreen_passes().next().is_none());
+        let (mean, off) = difference(&expected, image);
+        assert!(
+            mean == 0.0 && off == 0.0,
+            "the hidden pond changed the frame: {mean}, {off}"
+        );
+
+        // Over the ridge: the first frame still has the old answer; its
+        // own query brings the pond's passes back.
+        let f = frame(high, calm_params(), DebugView::Final);
+        let expected = plain.render(&ctx, &f);
+        let (px, py) = pixel(&high, Vec3::new(0.0, 3.0, -25.0), (W, H));
+        assert!(
+            expected.get_pixel(px, py)[2] > expected.get_pixel(px, py)[1],
+            "the pond is not in view from above"
+        );
+        let first = culled.render(&ctx, &f);
+        assert_eq!(culled.water.stats().bodies[1], BodyDraw::Occluded);
+        assert_ne!(
+            first.get_pixel(px, py),
+            expected.get_pixel(px, py),
+            "drawn with its passes"
+        );
+        let mut frames = 1;
+        let image = loop {
+            let image = culled.render(&ctx, &f);
+            frames += 1;
+            if culled.water.stats().bodies[1] == BodyDraw::Passes || frames > 3 {
+                break image;
+            }
+        };
+        image.save(out_dir().join("bodies-over-the-ridge.png")).unwrap();
+        assert_eq!(
+            culled.water.stats().bodies[1],
+            BodyDraw::Passes,
+            "after {frames} frames"
+        );
+        assert!(frames <= 3, "{frames} frames to come back");
+        assert_eq!(culled.water.stats().offscreen_pairs, 2);
+        let (mean, off) = difference(&expected, &image);
+        assert!(mean == 0.0 && off == 0.0, "{mean}, {off}");
+    }
+}

@@ -530,6 +530,11 @@ impl WaterRenderer {
         self.convention
     }
 
+    /// The renderer's own main depth (what `render` draws into).
+    pub(crate) fn main_depth_view(&self) -> &wgpu::TextureView {
+        &self.targets.main_depth_view
+    }
+
     /// Samples per pixel of the main pass (the offscreen passes have one).
     pub fn sample_count(&self) -> u32 {
         self.main_formats.sample_count

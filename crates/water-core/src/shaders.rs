@@ -86,6 +86,8 @@ pub const SIM_GROUND: &str = wgsl!("sim_common.wgsl", "sim_ground.wgsl");
 /// Compute: the height, slope and curvature texture the water and the scene
 /// sample, once a frame from the latest state.
 pub const SIM_SURFACE: &str = wgsl!("sim_common.wgsl", "sim_surface.wgsl");
+/// The boxes of bodies of water, depth-tested with an occlusion query each.
+pub const OCCLUSION: &str = include_str!("../shaders/occlusion.wgsl");
 
 /// Every composed shader with its name.
 pub const ALL: &[(&str, &str)] = &[
@@ -100,6 +102,7 @@ pub const ALL: &[(&str, &str)] = &[
     ("sim_push", SIM_PUSH),
     ("sim_ground", SIM_GROUND),
     ("sim_surface", SIM_SURFACE),
+    ("occlusion", OCCLUSION),
 ];
 
 #[cfg(test)]
@@ -222,6 +225,11 @@ mod tests {
         assert_eq!(
             struct_size(&module, "MeshShading") as usize,
             std::mem::size_of::<GpuMeshShading>()
+        );
+        let (module, _) = validate("occlusion", OCCLUSION);
+        assert_eq!(
+            struct_size(&module, "OcclusionBoxes") as usize,
+            std::mem::size_of::<GpuOcclusionBoxes>()
         );
         // The vertex: every attribute fits the stride in order.
         let end = GpuVertex::ATTRIBUTES

@@ -77,6 +77,10 @@ pub struct WaterApp {
     pub bodies: Vec<WaterBody>,
     /// The body the panel edits.
     pub selected_body: usize,
+    /// Levels a frame gives their own passes.
+    pub level_budget: usize,
+    /// Bodies hidden behind the scene skip their passes.
+    pub occlusion_culling: bool,
     /// Where "Save bodies" and "Load bodies" go.
     pub bodies_path: String,
     /// What `water_extent: "auto"` means for the scene shown.
@@ -182,6 +186,8 @@ impl WaterApp {
             button_rects: Vec::new(),
             bodies: Vec::new(),
             selected_body: 0,
+            level_budget: water_core::DEFAULT_LEVEL_BUDGET,
+            occlusion_culling: false,
             bodies_path: "water-bodies.json".into(),
             auto_extent: scene.auto_water_extent,
             edit_points: false,
@@ -665,6 +671,20 @@ impl WaterApp {
                         s.levels.len(),
                         s.offscreen_pairs
                     ));
+                }
+                let budget = ui
+                    .add(egui::Slider::new(&mut self.level_budget, 1..=8).text("Levels with their own passes"))
+                    .on_hover_text("Farther levels are drawn without a mirror pass");
+                let occlusion = ui
+                    .checkbox(&mut self.occlusion_culling, "Skip bodies hidden behind the scene")
+                    .on_hover_text(
+                        "Occlusion queries: a body whose box showed no pixel last frame runs no pass \
+                         (it is drawn plain for a frame or two when it comes out)",
+                    );
+                if (budget.changed() || occlusion.changed())
+                    && let Ok(mut inbox) = self.inbox.lock()
+                {
+                    inbox.pass_limits = Some((self.level_budget, self.occlusion_culling));
                 }
                 ui.horizontal(|ui| {
                     let target = self.orbit.target;

@@ -54,6 +54,9 @@ pub struct WaterInbox {
     pub reset: bool,
     /// New bodies of water (an empty list: the frame's own water).
     pub bodies: Option<Vec<WaterBody>>,
+    /// A new level budget, and whether bodies hidden behind the scene skip
+    /// their passes.
+    pub pass_limits: Option<(usize, bool)>,
 }
 
 /// Lives in egui-wgpu's callback resources for the whole run.
@@ -177,14 +180,19 @@ impl CallbackTrait for WaterCallback {
         if (res.target.width(), res.target.height()) != self.size {
             result = res.resize(device, self.size);
         }
-        let (pushes, reset, bodies) = match res.inbox.lock() {
+        let (pushes, reset, bodies, limits) = match res.inbox.lock() {
             Ok(mut inbox) => (
                 std::mem::take(&mut inbox.pushes),
                 std::mem::take(&mut inbox.reset),
                 inbox.bodies.take(),
+                inbox.pass_limits.take(),
             ),
-            Err(_) => (Vec::new(), false, None),
+            Err(_) => (Vec::new(), false, None, None),
         };
+        if let Some((budget, occlusion)) = limits {
+            res.water.set_level_budget(budget);
+            res.water.set_occlusion_culling(device, occlusion);
+        }
         if let Some(bodies) = bodies
             && let Err(e) = res.water.set_bodies(device, queue, bodies)
         {

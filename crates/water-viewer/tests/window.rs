@@ -328,6 +328,17 @@ fn bodies_are_added_drawn_and_removed_from_the_panel() {
         reddish(&red),
         reddish(&before)
     );
+    // Occlusion culling on: both bodies are in sight, so both keep their
+    // passes once the queries answer, and the picture stays.
+    press(&mut h, None, "Skip bodies hidden behind the scene");
+    assert!(h.state().occlusion_culling);
+    for _ in 0..3 {
+        view_pixels(&mut h);
+    }
+    let culled = view_pixels(&mut h);
+    let stats = h.state().status().bodies.expect("bodies drawn");
+    assert_eq!(stats.bodies, vec![water_core::BodyDraw::Passes; 2], "{stats:?}");
+    assert!(mean_diff(&culled, &red) < 0.5, "culling changed a frame in full view");
     // Remove the pond (selected), then the lake: the frame's own water again.
     press(&mut h, Some(Role::Button), "Remove body");
     press(&mut h, Some(Role::Button), "Remove body");

@@ -3,5 +3,6 @@
 
 pub mod body_map;
 pub mod from_mesh;
+mod occlusion;
 pub mod shape;
 pub mod world;

@@ -3,6 +3,7 @@
 //! per distinct visible level (the bodies at a level share the first one's).
 
 use crate::bodies::body_map::BodyMap;
+use crate::bodies::occlusion::OcclusionQueries;
 use crate::bodies::shape::{BodyError, WaterBody, WaterShape};
 use crate::renderer::{REFLECTION_CLEAR, REFRACTION_CLEAR, SharedOffscreen, WaterRenderer, WaterRendererDescriptor};
 use crate::simulation::Disturbance;
@@ -35,6 +36,11 @@ pub enum BodyDraw {
     /// Beyond the level budget: drawn without a mirror pass, reflecting the
     /// sky's horizon colour over the deep colour, as open water far away.
     Fallback,
+    /// In view but hidden behind the scene in the latest occlusion answer
+    /// ([`WaterBodies::set_occlusion_culling`]): no pass, and drawn as
+    /// `Fallback` is (so it shows in the frames until the next answer if it
+    /// comes out).
+    Occluded,
 }
 
 /// One distinct visible level of the prepared frame.
@@ -94,6 +100,8 @@ pub struct WaterBodies {
     maps: [Option<image::RgbaImage>; 2],
     /// The simulation's step budget, for every body.
     step_budget: Option<u32>,
+    /// Occlusion queries of the bodies' boxes, when culling is on.
+    occlusion: Option<OcclusionQueries>,
 }
 
 impl WaterBodies {
@@ -122,6 +130,7 @@ impl WaterBodies {
             drawn: Vec::new(),
             maps: [None, None],
             step_budget: None,
+            occlusion: None,
         })
     }
 
@@ -198,8 +207,48 @@ impl WaterBodies {
                 r.clear_disturbances();
             }
         }
+        if let Some(o) = &mut self.occlusion {
+            let moved = self.bodies.len() != bodies.len()
+                || self
+                    .bodies
+                    .iter()
+                    .zip(&bodies)
+                    .any(|(a, b)| a.shape != b.shape || a.level != b.level);
+            if moved {
+                o.reset(bodies.len());
+            }
+        }
         self.bodies = bodies;
         Ok(())
+    }
+
+    /// Skips the passes of bodies hidden behind the scene (off by default).
+    /// After each frame drawn with [`WaterBodies::render`] or
+    /// [`WaterBodies::render_to`], the box of each bounded body in view is
+    /// tested against the frame's depth with an occlusion query; a body
+    /// whose box showed no sample runs no pass in the frames after the
+    /// answer comes back (one to two frames later: it is mapped, never
+    /// waited for), and is drawn as [`BodyDraw::Occluded`] until a later
+    /// answer shows it again. With it on, a frame depends on the frames
+    /// before it: a body coming out from behind a hill is drawn with the
+    /// fallback look for a frame or two. Frames drawn with
+    /// [`WaterBodies::draw_water`] (the app's pass) record no queries.
+    pub fn set_occlusion_culling(&mut self, device: &wgpu::Device, on: bool) {
+        match (on, self.occlusion.is_some()) {
+            (true, false) => {
+                let r = &self.renderers[0];
+                let mut o = OcclusionQueries::new(device, r.depth_format(), r.sample_count(), r.depth_convention());
+                o.reset(self.bodies.len());
+                self.occlusion = Some(o);
+            }
+            (false, true) => self.occlusion = None,
+            _ => {}
+        }
+    }
+
+    /// Whether bodies hidden behind the scene skip their passes.
+    pub fn occlusion_culling(&self) -> bool {
+        self.occlusion.is_some()
     }
 
     /// Replaces the DU/DV map of every body (as [`WaterRenderer::set_dudv_map`]).
@@ -403,18 +452,42 @@ impl WaterBodies {
             .zip(&params)
             .map(|(r, p)| r.simulated_crest_at(p, frame.time_seconds) + p.max_wave_height())
             .collect();
-        let visible: Vec<bool> = self
+        let boxes: Vec<Option<(Vec3, Vec3)>> = self
             .bodies
             .iter()
             .zip(&crests)
-            .map(|(b, &crest)| match BodyMap::extent_of(b) {
-                None => true,
-                Some(e) => frustum.intersects(&Aabb::new(
-                    Vec3::new(e[0], b.level - crest - 0.01, e[1]),
-                    Vec3::new(e[2], b.level + crest + 0.01, e[3]),
-                )),
+            .map(|(b, &crest)| {
+                BodyMap::extent_of(b).map(|e| {
+                    (
+                        Vec3::new(e[0], b.level - crest - 0.01, e[1]),
+                        Vec3::new(e[2], b.level + crest + 0.01, e[3]),
+                    )
+                })
             })
             .collect();
+        let visible: Vec<bool> = boxes
+            .iter()
+            .map(|b| b.is_none_or(|(lo, hi)| frustum.intersects(&Aabb::new(lo, hi))))
+            .collect();
+        // Hidden behind the scene in the latest occlusion answer; this
+        // frame's boxes are queried again (all bounded bodies in view but a
+        // box the near plane may cut: the eye within reach of it).
+        let mut hidden = vec![false; self.bodies.len()];
+        let mut queried = Vec::new();
+        if let Some(o) = &mut self.occlusion {
+            o.begin_frame(device);
+            let c = &frame.camera;
+            let t = (c.fov_y_degrees.to_radians() * 0.5).tan();
+            let aspect = w as f32 / h.max(1) as f32;
+            let reach = c.near * (1.0 + t * t * (1.0 + aspect * aspect)).sqrt() + 0.01;
+            for (i, b) in boxes.iter().enumerate() {
+                let far = b.is_some_and(|(lo, hi)| (lo - eye).max(eye - hi).max(Vec3::ZERO).length() > reach);
+                if visible[i] && far {
+                    queried.push(i);
+                    hidden[i] = o.hidden(i);
+                }
+            }
+        }
         // Distinct visible levels, nearest to the eye first.
         let distance = |b: &WaterBody| match b.bounds() {
             None => (eye.y - b.level).abs(),
@@ -424,7 +497,12 @@ impl WaterBodies {
             }
         };
         let mut levels: Vec<(f32, f32, Vec<usize>)> = Vec::new();
-        for (i, b) in self.bodies.iter().enumerate().filter(|&(i, _)| visible[i]) {
+        for (i, b) in self
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| visible[i] && !hidden[i])
+        {
             let d = distance(b);
             match levels.iter_mut().find(|l| (l.0 - b.level).abs() < SAME_LEVEL) {
                 Some(l) => {
@@ -466,6 +544,11 @@ impl WaterBodies {
                 bodies: members.clone(),
                 passes: own,
             });
+        }
+        // Hidden bodies: drawn as the fallback, no pass.
+        for i in (0..self.bodies.len()).filter(|&i| hidden[i]) {
+            plan.push((i, Source::Fallback));
+            stats.bodies[i] = BodyDraw::Occluded;
         }
         let main = inside.or_else(|| plan.first().map(|p| p.0)).unwrap_or(0);
         // Culled bodies are prepared too (their simulation keeps time; they
@@ -531,6 +614,15 @@ impl WaterBodies {
                 self.drawn.push(i);
             }
         }
+        if let Some(o) = &mut self.occlusion {
+            // Through the main view's own projection (reversed, jittered).
+            let clip_from_world = self.renderers[main].main_view().clip_from_world;
+            o.set_boxes(
+                queue,
+                clip_from_world,
+                queried.iter().filter_map(|&i| boxes[i].map(|(lo, hi)| (i, lo, hi))),
+            );
+        }
         self.main = main;
         self.stats = stats;
         // The debug views of an offscreen target show the main view's.
@@ -556,7 +648,11 @@ impl WaterBodies {
             return first.render(encoder, scene, target);
         }
         // Into the first renderer's main targets, the scene with the main view.
-        first.render_with(encoder, scene, target, Some((&self.surfaces(), self.main_renderer())))
+        first.render_with(encoder, scene, target, Some((&self.surfaces(), self.main_renderer())))?;
+        if let Some(o) = &self.occlusion {
+            o.record(encoder, first.main_depth_view());
+        }
+        Ok(())
     }
 
     /// The same into the app's own colour and depth targets (as
@@ -578,7 +674,11 @@ impl WaterBodies {
             color,
             depth,
             Some((&self.surfaces(), self.main_renderer())),
-        )
+        )?;
+        if let Some(o) = &self.occlusion {
+            o.record(encoder, depth);
+        }
+        Ok(())
     }
 
     /// Records every drawn body's water into the app's own main pass (as

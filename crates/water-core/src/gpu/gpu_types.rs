@@ -126,6 +126,16 @@ pub struct GpuMeshShading {
     pub fog: [f32; 4],
 }
 
+/// Twin of `OcclusionBoxes` in `occlusion.wgsl`: the boxes of the bodies
+/// of water an occlusion query each tests.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuOcclusionBoxes {
+    pub clip_from_world: [[f32; 4]; 4],
+    /// Box `i`: its least corner at `2i`, its greatest at `2i + 1` (w unused).
+    pub corners: [[f32; 4]; 2 * crate::bodies::world::MAX_BODIES],
+}
+
 /// Twin of `Sim` in `sim_common.wgsl` and `WaterSim` in `sim_sample.wgsl`:
 /// the wave simulation's grid and parameters.
 #[repr(C)]
