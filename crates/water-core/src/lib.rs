@@ -65,6 +65,7 @@ pub use wgpu;
 mod bodies;
 mod gpu;
 mod headless;
+mod interact;
 mod loaders;
 mod mesh;
 mod readback;
@@ -85,6 +86,8 @@ pub use gpu::maps::{TextureError, decode_image, load_image};
 pub use headless::{
     GpuContext, HEADLESS_FORMAT, HeadlessOptions, HeadlessRenderer, read_texture, render_image, render_scene,
 };
+pub use interact::query::{MAX_QUERY_POINTS, QueryError, SurfaceAnswer, SurfaceQuery};
+pub use interact::surface::{SurfaceSample, wave_surface};
 pub use loaders::loader::{
     FsResources, MemoryResources, NoResources, ResourceReader, SceneError, load_scene, load_scene_bytes,
 };

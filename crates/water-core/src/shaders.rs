@@ -86,6 +86,8 @@ pub const SIM_GROUND: &str = wgsl!("sim_common.wgsl", "sim_ground.wgsl");
 /// Compute: the height, slope and curvature texture the water and the scene
 /// sample, once a frame from the latest state.
 pub const SIM_SURFACE: &str = wgsl!("sim_common.wgsl", "sim_surface.wgsl");
+/// Compute: the simulation's height, slope and velocity at points (`SurfaceQuery`).
+pub const SIM_QUERY: &str = wgsl!("sim_common.wgsl", "sim_query.wgsl");
 /// The boxes of bodies of water, depth-tested with an occlusion query each.
 pub const OCCLUSION: &str = include_str!("../shaders/occlusion.wgsl");
 
@@ -103,6 +105,7 @@ pub const ALL: &[(&str, &str)] = &[
     ("sim_ground", SIM_GROUND),
     ("sim_surface", SIM_SURFACE),
     ("occlusion", OCCLUSION),
+    ("sim_query", SIM_QUERY),
 ];
 
 #[cfg(test)]

@@ -676,6 +676,17 @@ impl WaterSimulation {
         &self.render_group
     }
 
+    /// The grid's uniform and its latest state, for reading the surface at
+    /// points (`SurfaceQuery`); `None` until the water has moved (the
+    /// surface is then the unsimulated one).
+    pub(crate) fn query_source(&self) -> Option<(&wgpu::Buffer, &wgpu::TextureView)> {
+        if !self.moved {
+            return None;
+        }
+        let g = self.grid.as_ref()?;
+        Some((&self.uniform, &g.state_views[self.current]))
+    }
+
     /// Whether the water has moved since the last reset (pushes or rain
     /// reached): until then the surface is exactly the unsimulated one.
     pub fn moved(&self) -> bool {

@@ -359,20 +359,28 @@ impl WaterBodies {
     /// its own simulation makes the rings, which no other body sees. Returns
     /// the body's index, or `None` when no water lies there.
     pub fn push_disturbance(&mut self, d: Disturbance) -> Result<Option<usize>, RenderError> {
-        let under = if self.bodies.is_empty() {
-            Some(0)
-        } else {
-            self.bodies
-                .iter()
-                .enumerate()
-                .filter(|(_, b)| b.contains(d.x, d.z))
-                .max_by(|a, b| a.1.level.total_cmp(&b.1.level))
-                .map(|(i, _)| i)
-        };
+        let under = self.body_at(d.x, d.z);
         if let Some(i) = under {
             self.renderers[i].push_disturbance(d)?;
         }
         Ok(under)
+    }
+
+    /// The body whose water lies over the point `(x, z)`: the highest whose
+    /// outline holds it (with no bodies: 0, the frame's own water). Its
+    /// renderer ([`WaterBodies::renderer`]) and parameters
+    /// ([`WaterBodies::body_params`]) are what a [`crate::SurfaceQuery`]
+    /// asks about the point.
+    pub fn body_at(&self, x: f32, z: f32) -> Option<usize> {
+        if self.bodies.is_empty() {
+            return Some(0);
+        }
+        self.bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.contains(x, z))
+            .max_by(|a, b| a.1.level.total_cmp(&b.1.level))
+            .map(|(i, _)| i)
     }
 
     /// Pushes body `i`'s water (a viewer pushing the body its cursor ray

@@ -1,0 +1,5 @@
+//! The water touching the world: where its surface is (queries), things
+//! that float on it and push it.
+
+pub mod query;
+pub mod surface;
