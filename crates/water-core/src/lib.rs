@@ -86,6 +86,9 @@ pub use gpu::maps::{TextureError, decode_image, load_image};
 pub use headless::{
     GpuContext, HEADLESS_FORMAT, HeadlessOptions, HeadlessRenderer, read_texture, render_image, render_scene,
 };
+pub use interact::floater::{
+    BodiesSurface, FLOAT_STEP, FloatSurface, Floater, FloaterDesc, FloaterError, Floaters, Hull, MAX_FLOATERS, Pose,
+};
 pub use interact::query::{MAX_QUERY_POINTS, QueryError, SurfaceAnswer, SurfaceQuery};
 pub use interact::surface::{SurfaceSample, wave_surface};
 pub use loaders::loader::{
