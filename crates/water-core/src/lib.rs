@@ -87,10 +87,12 @@ pub use headless::{
     GpuContext, HEADLESS_FORMAT, HeadlessOptions, HeadlessRenderer, read_texture, render_image, render_scene,
 };
 pub use interact::floater::{
-    BodiesSurface, FLOAT_STEP, FloatSurface, Floater, FloaterDesc, FloaterError, Floaters, Hull, MAX_FLOATERS, Pose,
+    BodiesSurface, FLOAT_STEP, FloatSurface, Floater, FloaterDesc, FloaterError, Floaters, Hull, MAX_FLOATERS, Path,
+    Pose,
 };
 pub use interact::query::{MAX_QUERY_POINTS, QueryError, SurfaceAnswer, SurfaceQuery};
 pub use interact::surface::{SurfaceSample, wave_surface};
+pub use interact::wake::{BUMP_VOLUME, WakeTarget};
 pub use loaders::loader::{
     FsResources, MemoryResources, NoResources, ResourceReader, SceneError, load_scene, load_scene_bytes,
 };

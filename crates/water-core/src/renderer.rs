@@ -632,6 +632,33 @@ impl WaterRenderer {
         Ok(())
     }
 
+    /// Removes the pushes equal to any of `pushes` (a floater's wake that
+    /// time going back undid); the simulation starts over when one had
+    /// already moved the water. Returns how many went.
+    pub fn remove_disturbances(&mut self, pushes: &[Disturbance]) -> usize {
+        if pushes.is_empty() {
+            return 0;
+        }
+        let gone = |d: &Disturbance| {
+            pushes.iter().any(|p| {
+                let bits = |d: &Disturbance| [d.x, d.z, d.radius, d.strength, d.time_seconds].map(f32::to_bits);
+                bits(p) == bits(d)
+            })
+        };
+        let before = self.pushes.len();
+        let earliest = self
+            .pushes
+            .iter()
+            .filter(|d| gone(d))
+            .map(|d| d.time_seconds)
+            .fold(f32::INFINITY, f32::min);
+        self.pushes.retain(|d| !gone(d));
+        if earliest < self.time_seconds {
+            self.sim.reset();
+        }
+        before - self.pushes.len()
+    }
+
     /// Forgets every push and the simulated state: calm water again.
     pub fn clear_disturbances(&mut self) {
         self.pushes.clear();

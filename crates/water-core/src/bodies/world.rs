@@ -383,6 +383,12 @@ impl WaterBodies {
             .map(|(i, _)| i)
     }
 
+    /// Removes the pushes equal to any of `pushes` from every body (as
+    /// [`WaterRenderer::remove_disturbances`]).
+    pub fn remove_disturbances(&mut self, pushes: &[Disturbance]) -> usize {
+        self.renderers.iter_mut().map(|r| r.remove_disturbances(pushes)).sum()
+    }
+
     /// Pushes body `i`'s water (a viewer pushing the body its cursor ray
     /// met first, where outlines overlap at different levels).
     pub fn push_disturbance_on(&mut self, i: usize, d: Disturbance) -> Result<(), RenderError> {

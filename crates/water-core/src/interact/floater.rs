@@ -64,6 +64,9 @@ pub struct FloaterDesc {
     pub linear_drag: f32,
     /// Drag against its spin, per second.
     pub angular_drag: f32,
+    /// How much water it pushes aside as its volume under the surface
+    /// changes (1: that volume, as physics has it; 0: no wake).
+    pub wake: f32,
 }
 
 impl FloaterDesc {
@@ -77,6 +80,7 @@ impl FloaterDesc {
             density,
             linear_drag: 4.0,
             angular_drag: 4.0,
+            wake: 1.0,
         }
     }
 
@@ -116,7 +120,11 @@ impl FloaterDesc {
         if !(self.density.is_finite() && (0.01..=100.0).contains(&self.density)) {
             return bad("density", format!("{} is out of range 0.01..=100", self.density));
         }
-        for (field, v) in [("linear_drag", self.linear_drag), ("angular_drag", self.angular_drag)] {
+        for (field, v) in [
+            ("linear_drag", self.linear_drag),
+            ("angular_drag", self.angular_drag),
+            ("wake", self.wake),
+        ] {
             if !(v.is_finite() && (0.0..=100.0).contains(&v)) {
                 return bad(field, format!("{v} is out of range 0..=100"));
             }
@@ -202,10 +210,26 @@ struct Element {
     half: Vec3,
 }
 
+/// A path in time for an object the app moves ([`Floaters::add_moving`]).
+#[derive(Clone)]
+pub struct Path(pub std::sync::Arc<dyn Fn(f32) -> Pose + Send + Sync>);
+
+impl std::fmt::Debug for Path {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Path(..)")
+    }
+}
+
 /// A floater and its state.
 #[derive(Clone, Debug)]
 pub struct Floater {
     desc: FloaterDesc,
+    /// Moved by the app along this, not by the water (its wake only).
+    path: Option<Path>,
+    /// Where its wake was pushed last: the centre (x, z) and the volume under water then.
+    last_wake: Option<(Vec2, f32)>,
+    /// The centre (x, z) its submerged volume was last measured at.
+    pub(crate) wet_at: Vec2,
     start: Pose,
     pose: Pose,
     velocity: Vec3,
@@ -303,6 +327,9 @@ impl Floater {
         let mass = desc.density * WATER_DENSITY * volume;
         Self {
             desc,
+            path: None,
+            last_wake: None,
+            wet_at: Vec2::new(pose.position.x, pose.position.z),
             start: pose,
             pose,
             velocity: Vec3::ZERO,
@@ -343,6 +370,15 @@ impl Floater {
     /// Its volume under the surface over each element's point at `t`, and
     /// the forces on it; the submerged volume's centre.
     fn step(&mut self, water: &dyn FloatSurface, t: f32, dt: f32) {
+        if let Some(path) = &self.path {
+            // Moved by the app: its pose at the step's end, and what lies under water.
+            let before = self.pose.position;
+            self.pose = path.0(t + dt);
+            self.velocity = (self.pose.position - before) / dt;
+            self.submerged = self.volume_under(water, t + dt);
+            self.wet_at = Vec2::new(self.pose.position.x, self.pose.position.z);
+            return;
+        }
         let rot = Mat3::from_quat(self.pose.orientation);
         let abs = Mat3::from_cols(rot.x_axis.abs(), rot.y_axis.abs(), rot.z_axis.abs());
         let mut force = Vec3::new(0.0, -GRAVITY * self.mass, 0.0);
@@ -372,6 +408,7 @@ impl Floater {
             torque += r.cross(f);
         }
         self.submerged = submerged;
+        self.wet_at = Vec2::new(self.pose.position.x, self.pose.position.z);
         let wet = (submerged / self.volume).min(1.0);
         // Semi-implicit Euler: velocities first, then the pose.
         self.velocity += force / self.mass * dt;
@@ -390,7 +427,42 @@ impl Floater {
         self.pose.orientation = (spin * self.pose.orientation).normalize();
     }
 
+    /// Its volume under the surface at `t` where it is now.
+    fn volume_under(&self, water: &dyn FloatSurface, t: f32) -> f32 {
+        let rot = Mat3::from_quat(self.pose.orientation);
+        let abs = Mat3::from_cols(rot.x_axis.abs(), rot.y_axis.abs(), rot.z_axis.abs());
+        self.elements
+            .iter()
+            .filter_map(|e| {
+                let p = self.pose.position + rot * e.centre;
+                let (s, _) = water.surface(Vec2::new(p.x, p.z), t)?;
+                let half_y = (abs * e.half).y.max(1e-6);
+                Some(((s.height - (p.y - half_y)) / (2.0 * half_y)).clamp(0.0, 1.0) * e.volume)
+            })
+            .sum()
+    }
+
+    pub(crate) fn last_wake_state(&self) -> Option<(Vec2, f32)> {
+        self.last_wake
+    }
+
+    pub(crate) fn set_last_wake(&mut self, at: Vec2, volume: f32) {
+        self.last_wake = Some((at, volume));
+    }
+
+    /// Its horizontal reach from its centre: the radius its wake is pushed over.
+    pub fn reach(&self) -> f32 {
+        self.elements
+            .iter()
+            .map(|e| Vec2::new(e.centre.x, e.centre.z).length() + Vec2::new(e.half.x, e.half.z).length())
+            .fold(0.0, f32::max)
+    }
+
     fn reset(&mut self) {
+        self.last_wake = None;
+        if let Some(path) = &self.path {
+            self.start = path.0(0.0);
+        }
         self.pose = self.start;
         self.velocity = Vec3::ZERO;
         self.angular_velocity = Vec3::ZERO;
@@ -404,6 +476,12 @@ pub struct Floaters {
     floaters: Vec<Floater>,
     /// Steps done since time 0.
     steps: u64,
+    /// Wake pushes made since [`Floaters::push_wakes`] last ran.
+    pub(crate) wakes_new: Vec<crate::Disturbance>,
+    /// Wake pushes handed over, for time going back to take away.
+    pub(crate) wakes_sent: Vec<crate::Disturbance>,
+    /// Wake pushes to take away at the next [`Floaters::push_wakes`].
+    pub(crate) wakes_undone: Vec<crate::Disturbance>,
 }
 
 impl Floaters {
@@ -438,10 +516,27 @@ impl Floaters {
         Ok(self.floaters.len() - 1)
     }
 
+    /// Adds an object the app moves along `path` (its pose at each time):
+    /// the water does not move it, but it pushes the water as a floater
+    /// does (a hull along a course, a paddle, a swimmer). Its density is
+    /// not used.
+    pub fn add_moving(
+        &mut self,
+        desc: FloaterDesc,
+        path: impl Fn(f32) -> Pose + Send + Sync + 'static,
+    ) -> Result<usize, FloaterError> {
+        let path = Path(std::sync::Arc::new(path));
+        let start = path.0(0.0);
+        let i = self.add(desc, start)?;
+        self.floaters[i].path = Some(path);
+        self.restart();
+        Ok(i)
+    }
+
     /// Removes every floater.
     pub fn clear(&mut self) {
         self.floaters.clear();
-        self.steps = 0;
+        self.restart();
     }
 
     /// The floaters, in the order added.
@@ -460,6 +555,9 @@ impl Floaters {
             f.reset();
         }
         self.steps = 0;
+        // Their wakes are made again as they step again.
+        self.wakes_undone.append(&mut self.wakes_sent);
+        self.wakes_new.clear();
     }
 
     /// Steps every floater on `water` to `time_seconds` (the last whole
@@ -478,11 +576,13 @@ impl Floaters {
         }
         while self.steps < target {
             let t = (self.steps as f64 * f64::from(FLOAT_STEP)) as f32;
+            let end = ((self.steps + 1) as f64 * f64::from(FLOAT_STEP)) as f32;
             for f in &mut self.floaters {
                 f.step(water, t, FLOAT_STEP);
+                crate::interact::wake::wake_of_step(f, end, &mut self.wakes_new);
             }
             self.steps += 1;
-            on_step((self.steps as f64 * f64::from(FLOAT_STEP)) as f32, &self.floaters);
+            on_step(end, &self.floaters);
         }
     }
 }

@@ -4,3 +4,4 @@
 pub mod floater;
 pub mod query;
 pub mod surface;
+pub mod wake;
