@@ -10,6 +10,10 @@ struct Sim {
     waves: vec4<f32>,
     // x, y: the ground pass's top and bottom heights (depth 0 and 1), zw: unused.
     ground: vec4<f32>,
+    // x: the crest height (m) at which the water foams, y: foam kept per
+    // step (a tenth after the decay time), z: foam made per step by a crest
+    // twice that height, w: unused.
+    foam: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> sim: Sim;

@@ -18,12 +18,16 @@ struct WaterSim {
     // x, y: ground pass top and bottom, z: height shown as white by the
     // height view, w: 1 when the simulation has moved.
     ground: vec4<f32>,
+    // x: foam crest height, y: foam kept per step, z: foam made per step, w: unused.
+    foam: vec4<f32>,
 };
 
 @group(2) @binding(0) var water_sim_surface: texture_2d<f32>;
 @group(2) @binding(1) var<uniform> water_sim: WaterSim;
 // Bilinear, clamped to the edge.
 @group(2) @binding(2) var water_sim_sampler: sampler;
+// The simulated foam per cell (r, 0..1; sim_surface.wgsl from the state's w).
+@group(2) @binding(3) var water_sim_foam: texture_2d<f32>;
 
 // Fades to 0 over the last 8 cells of the simulated rectangle (no seam at
 // its edge), and is 0 outside it.
@@ -42,6 +46,12 @@ fn water_sim_fade(xz: vec2<f32>) -> f32 {
 fn water_sim_surface_at(xz: vec2<f32>) -> vec4<f32> {
     let uv = (xz - water_sim.rect.xy) / (water_sim.rect.zw - water_sim.rect.xy);
     return textureSampleLevel(water_sim_surface, water_sim_sampler, uv, 0.0) * water_sim_fade(xz);
+}
+
+// The simulated foam at a point (0..1), faded as the height is.
+fn water_sim_foam_at(xz: vec2<f32>) -> f32 {
+    let uv = (xz - water_sim.rect.xy) / (water_sim.rect.zw - water_sim.rect.xy);
+    return textureSampleLevel(water_sim_foam, water_sim_sampler, uv, 0.0).r * water_sim_fade(xz);
 }
 
 // Height (m) at a point. (What the vertex stage displaces by.)

@@ -17,6 +17,10 @@
 // step before, `p - u` with `u` the flow in cells per step (speed.ba, from
 // the body's map), each of its five heights interpolated between cells.
 //
+// Foam (w): kept per step by `sim.foam.y`, carried with the water, and made
+// where a crest stands above `sim.foam.x` (rings meeting, a wave striking a
+// wall or the shore, a wake), saturating at 1.
+//
 // No branch here has a condition made only of uniforms (lavapipe would
 // recompile the shader at each bind).
 
@@ -56,6 +60,19 @@ fn state_at(x: vec2<f32>, n: i32) -> vec2<f32> {
     return mix(mix(s00, s10, f.x), mix(s01, s11, f.x), f.y);
 }
 
+// The foam at a point between cells (bilinear, clamped to the grid).
+fn foam_at(x: vec2<f32>, n: i32) -> f32 {
+    let base = floor(x);
+    let f = x - base;
+    let b = vec2<i32>(base);
+    let m = vec2<i32>(n - 1);
+    let s00 = textureLoad(state_in, clamp(b, vec2<i32>(0), m), 0).w;
+    let s10 = textureLoad(state_in, clamp(b + vec2<i32>(1, 0), vec2<i32>(0), m), 0).w;
+    let s01 = textureLoad(state_in, clamp(b + vec2<i32>(0, 1), vec2<i32>(0), m), 0).w;
+    let s11 = textureLoad(state_in, clamp(b + vec2<i32>(1, 1), vec2<i32>(0), m), 0).w;
+    return mix(mix(s00, s10, f.x), mix(s01, s11, f.x), f.y);
+}
+
 @compute @workgroup_size(8, 8)
 fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     let n = i32(sim.grid.x);
@@ -69,8 +86,10 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
         upstream -= textureLoad(speed, p, 0).ba;
     }
     var here = state(p);
+    var foam = textureLoad(state_in, p, 0).w;
     if (ADVECTION) {
         here = state_at(upstream, n);
+        foam = foam_at(upstream, n);
     }
     let ki = k(p, n);
     let dt = sim.grid.w;
@@ -100,10 +119,12 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     let h = here.x + dt * v - push;
     // Walls hold no water that moves.
     let wall = ki == 0.0;
+    let crest = clamp((h - sim.foam.x) / sim.foam.x, 0.0, 1.0);
+    let foamed = clamp(foam * sim.foam.y + crest * sim.foam.z, 0.0, 1.0);
     textureStore(
         state_out,
         p,
-        vec4<f32>(select(h, 0.0, wall), select(v, 0.0, wall), select(laplacian, 0.0, wall), 0.0),
+        vec4<f32>(select(h, 0.0, wall), select(v, 0.0, wall), select(laplacian, 0.0, wall), select(foamed, 0.0, wall)),
     );
 }
 

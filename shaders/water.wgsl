@@ -47,6 +47,10 @@ override SHAPED: bool = false;
 // phases blended so the pattern never visibly resets (Vlachos, "Water Flow
 // in Portal 2", 2010).
 override FLOW: bool = false;
+// Foam (foam_strength > 0): on the simulation's crests, on folding Gerstner
+// crests, in shallow water along the shore and a river's banks (off: none,
+// and the frame is as without it).
+override FOAM: bool = false;
 
 // How much the simulated slope shifts the reflection and refraction lookups.
 const SIM_DISTORTION: f32 = 0.12;
@@ -147,6 +151,56 @@ fn gerstner(xz: vec2<f32>, t: f32) -> Displaced {
         n -= vec3<f32>(d.x * k * a * c, q * k * a * s, d.y * k * a * c);
     }
     return Displaced(p, normalize(n));
+}
+
+// How much the waves fold the surface sideways at the plane point `xz`: the
+// Jacobian of the horizontal displacement (1 where flat, falling towards 0
+// and below where crests sharpen and fold; Tessendorf 2001).
+fn gerstner_fold(xz: vec2<f32>, t: f32) -> f32 {
+    let amplitude = water.waves.x;
+    var jxx = 1.0;
+    var jzz = 1.0;
+    var jxz = 0.0;
+    for (var i = 0u; i < 4u; i++) {
+        let w = WAVES[i];
+        let d = normalize(w.xy);
+        let k = 6.2831853 / (water.waves.y * w.z);
+        let a = amplitude * w.w;
+        let omega = sqrt(9.81 * k);
+        let phase = k * dot(d, xz) - omega * t;
+        let q = water.waves.z / max(k * a * 4.0, 1e-6);
+        let s = sin(phase) * q * a * k;
+        jxx -= d.x * d.x * s;
+        jzz -= d.y * d.y * s;
+        jxz -= d.x * d.y * s;
+    }
+    return jxx * jzz - jxz * jxz;
+}
+
+// Value noise in 0..1 (a hash of the lattice, smoothly blended).
+fn foam_hash(p: vec2<f32>) -> f32 {
+    let q = fract(p * vec2<f32>(0.1031, 0.1030));
+    let r = q + dot(q, q.yx + 33.33);
+    return fract((r.x + r.y) * r.x);
+}
+
+fn foam_noise(p: vec2<f32>) -> f32 {
+    let i = floor(p);
+    let f = p - i;
+    let u = f * f * (3.0 - 2.0 * f);
+    let a = foam_hash(i);
+    let b = foam_hash(i + vec2<f32>(1.0, 0.0));
+    let c = foam_hash(i + vec2<f32>(0.0, 1.0));
+    let d = foam_hash(i + vec2<f32>(1.0, 1.0));
+    return mix(mix(a, b, u.x), mix(c, d, u.x), u.y);
+}
+
+// Foam's texture at a point (0..1): bubbly cells over broad patches,
+// drifting slowly.
+fn foam_pattern(xz: vec2<f32>, t: f32) -> f32 {
+    let broad = foam_noise(xz * 0.9 + vec2<f32>(t * 0.05, -t * 0.03));
+    let fine = foam_noise(xz * 4.3 - vec2<f32>(t * 0.11, t * 0.07));
+    return clamp(0.45 * broad + 0.55 * fine, 0.0, 1.0);
 }
 
 // Where the eye ray through `ndc` meets the water plane, in (x, z): the
@@ -331,6 +385,8 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     // The waves' normal per pixel (the grid's cells are far larger than
     // the shortest wave on screen).
     var wave_normal = vec3<f32>(0.0, 1.0, 0.0);
+    // The waves' fold at this pixel (1: none).
+    var fold = 1.0;
     if (GERSTNER) {
         // The plane point whose waves move onto this pixel's: the blend of
         // the grid's corners, corrected by one fixed-point step at the pixel
@@ -338,6 +394,9 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
         let t = water_view.eye_time.w;
         let plane = in.plane + (in.world.xz - gerstner(in.plane, t).position.xz);
         wave_normal = gerstner(plane, t).normal;
+        if (FOAM) {
+            fold = gerstner_fold(plane, t);
+        }
     }
     if (SIMULATION) {
         sim = water_sim_sample(in.world.xz);
@@ -431,6 +490,55 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     }
     var color = select(from_above, from_below, below);
 
+    // Foam: how much of it lies here (the simulation's, the waves' folds,
+    // the shallows and a river's banks), shown through its texture as
+    // white, lit by the sun and the sky.
+    var foam = 0.0;
+    if (FOAM) {
+        // (The foam view shows it at a strength of at least 1.)
+        let foam_strength = select(water.shading.y, max(water.shading.y, 1.0), water.mode.x > 4.5);
+        var amount = 0.0;
+        if (SIMULATION) {
+            amount = max(amount, water_sim_foam_at(in.world.xz));
+        }
+        if (GERSTNER) {
+            amount = max(amount, smoothstep(water.shading.z, water.shading.z - 0.5, fold));
+        }
+        let shore = water.shading.w;
+        // (No branch on the uniforms alone: lavapipe would recompile.)
+        let shore_on = select(0.0, 1.0, shore > 0.0);
+        if (DEPTH_EFFECTS) {
+            let vertical = water_depth * abs(v.y);
+            let shallows = 1.0 - smoothstep(0.0, max(shore, 1e-6), vertical);
+            amount = max(amount, shallows * shore_on * select(1.0, 0.0, below));
+        }
+        if (SHAPED & FLOW) {
+            // Along a river's banks, as fast as it flows there.
+            let e = water.extent;
+            let cover = textureSampleLevel(body_map, screen_sampler, (in.plane - e.xy) / (e.zw - e.xy), 0.0).a;
+            amount = max(amount, (1.0 - smoothstep(0.5, 0.95, cover)) * min(length(flow), 1.0) * shore_on);
+        }
+        let t = water_view.eye_time.w;
+        var pattern = foam_pattern(in.world.xz, t);
+        if (FLOW) {
+            // Carried with the river, in the ripples' two phases.
+            let phase = fract(t / FLOW_PERIOD);
+            let travelled = vec2<f32>(phase, fract(phase + 0.5)) * FLOW_PERIOD;
+            pattern = mix(
+                foam_pattern(in.world.xz - flow * travelled.x, 0.0),
+                foam_pattern(in.world.xz - flow * travelled.y + vec2<f32>(7.1, 3.3), 0.0),
+                abs(2.0 * phase - 1.0),
+            );
+        }
+        // Thin foam shows only its brightest cells; thick foam is solid.
+        foam = smoothstep(0.0, 1.0, (amount * 1.3 - (1.0 - pattern)) * 2.0) * min(foam_strength, 1.0);
+        foam = min(foam * max(foam_strength, 1.0), 1.0);
+        let sun = max(dot(wave_normal, l), 0.0) * sun_up;
+        let foam_color = vec3<f32>(0.92, 0.95, 0.97) * (0.35 + 0.65 * sun) * water_view.sun_color_haze.rgb
+            + sky_color(vec3<f32>(0.0, 1.0, 0.0)) * 0.25;
+        color = select(mix(color, foam_color, foam), color, below);
+    }
+
     // Debug views (0 final, 1 Fresnel, 2 depth, 3 normals, 4 height).
     let view_mode = water.mode.x;
     color = select(color, vec3<f32>(f), (view_mode > 0.5) & (view_mode < 1.5));
@@ -438,6 +546,7 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
     color = select(color, n * 0.5 + 0.5, (view_mode > 2.5) & (view_mode < 3.5));
     let height_grey = clamp(0.5 + 0.5 * sim.x / max(water_sim.ground.z, 1e-6), 0.0, 1.0);
     // (ground.z: a quarter of the strongest push, so spreading rings still show.)
-    color = select(color, vec3<f32>(height_grey), view_mode > 3.5);
+    color = select(color, vec3<f32>(height_grey), (view_mode > 3.5) & (view_mode < 4.5));
+    color = select(color, vec3<f32>(foam), view_mode > 4.5);
     return vec4<f32>(encode_output(color), 1.0);
 }

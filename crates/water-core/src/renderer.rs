@@ -908,14 +908,17 @@ impl WaterRenderer {
                 water: false,
                 blit: None,
             },
-            DebugView::Final | DebugView::Fresnel | DebugView::Depth | DebugView::Normals | DebugView::Height => {
-                Passes {
-                    offscreen: water,
-                    main: true,
-                    water,
-                    blit: None,
-                }
-            }
+            DebugView::Final
+            | DebugView::Fresnel
+            | DebugView::Depth
+            | DebugView::Normals
+            | DebugView::Height
+            | DebugView::Foam => Passes {
+                offscreen: water,
+                main: true,
+                water,
+                blit: None,
+            },
         }
     }
 
@@ -952,7 +955,7 @@ impl WaterRenderer {
                 p.wave_steepness,
                 grid_reach(self.area.extent, eye),
             ],
-            shading: Vec4::new(p.normal_map_strength, 0.0, 0.0, 0.0).to_array(),
+            shading: Vec4::new(p.normal_map_strength, p.foam_strength, p.foam_fold, p.foam_shore).to_array(),
             refraction_depth_row: depth_row(ScenePass::Refraction),
             reflection_depth_row: depth_row(ScenePass::Reflection),
             grid: self.water.grid().uniform(self.targets.output_size),
@@ -977,10 +980,12 @@ impl WaterRenderer {
             depth_effects: p.shore_softness > 0.0
                 || p.absorption.iter().any(|&a| a > 0.0)
                 || self.debug_view == DebugView::Depth
+                || (p.foam_strength > 0.0 && p.foam_shore > 0.0)
                 || generic,
             rejection: p.foreground_rejection || generic,
             shaped: self.body_map.0,
             flow: self.body_map.1,
+            foam: p.foam_strength > 0.0 || self.debug_view == DebugView::Foam || generic,
         };
         if self.passes.water {
             self.water.ensure(device, self.water_variant);

@@ -57,6 +57,9 @@ const CHUNK: usize = 256;
 pub const MAX_PUSHES_PER_STEP: usize = 4096;
 /// A raindrop's depression at its centre, metres.
 pub const RAIN_STRENGTH: f32 = 0.03;
+/// Foam made per second where a crest stands twice the foam threshold above
+/// the level (it saturates at 1).
+pub const FOAM_RATE: f32 = 20.0;
 /// A raindrop's radius: this many metres, or 1.5 cells where cells are larger.
 pub const RAIN_RADIUS: f32 = 0.3;
 /// Slot of one step's push range in the step buffer (the dynamic-offset alignment).
@@ -181,6 +184,8 @@ struct SimKey {
     rain_seed: u32,
     scene_revision: u64,
     scene_bounds: Option<[f32; 6]>,
+    foam_threshold: f32,
+    foam_decay: f32,
 }
 
 /// The rectangle the simulation covers for these parameters and scene.
@@ -267,6 +272,8 @@ struct Grid {
     /// What the drawing shaders read (`sim_surface.wgsl`): height, slope
     /// and curvature per cell, made from `state[current]` after the steps.
     surface_view: wgpu::TextureView,
+    /// The foam the water draws (r), made with the surface from the state's w.
+    foam_view: wgpu::TextureView,
     speed: wgpu::Texture,
     speed_view: wgpu::TextureView,
     pushed: wgpu::Buffer,
@@ -302,6 +309,7 @@ impl Grid {
         ];
         let speed = texture("water::sim speed", wgpu::TextureFormat::Rgba32Float, state_usage);
         let surface = texture("water::sim surface", SURFACE_FORMAT, state_usage);
+        let foam = texture("water::sim foam", SURFACE_FORMAT, state_usage);
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let ground_depth = texture("water::sim ground depth", formats.depth, attachment);
@@ -310,6 +318,7 @@ impl Grid {
             state_views: [view(&state[0]), view(&state[1])],
             state,
             surface_view: view(&surface),
+            foam_view: view(&foam),
             speed_view: view(&speed),
             speed,
             pushed: device.create_buffer(&wgpu::BufferDescriptor {
@@ -423,6 +432,7 @@ impl Kernels {
                 compute_uniform_entry(),
                 float_texture_entry(1, wgpu::ShaderStages::COMPUTE),
                 storage_texture_entry(2, SURFACE_FORMAT),
+                storage_texture_entry(3, SURFACE_FORMAT),
             ],
         );
         let ground_layout = layout(
@@ -589,6 +599,10 @@ impl WaterSimulation {
                     visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                     ..sampler_entry(2, true)
                 },
+                wgpu::BindGroupLayoutEntry {
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ..texture_entry(3)
+                },
             ],
         });
         let surface_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -604,7 +618,7 @@ impl WaterSimulation {
             mapped_at_creation: false,
         });
         let dummy = dummy_state(device);
-        let render_group = render_group(device, &render_layout, &dummy, &uniform, &surface_sampler);
+        let render_group = render_group(device, &render_layout, [&dummy, &dummy], &uniform, &surface_sampler);
         let buffer = |label, size, usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -785,6 +799,8 @@ impl WaterSimulation {
             rain_seed: params.rain_seed,
             scene_revision,
             scene_bounds: scene_bounds.map(|b| [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z]),
+            foam_threshold: params.foam_threshold,
+            foam_decay: params.foam_decay,
         };
         if self.key == Some(key) {
             return !self.ground_ready;
@@ -832,6 +848,12 @@ impl WaterSimulation {
                 params.water_height,
             ],
             ground: [top, bottom, 1.0, 0.0],
+            foam: [
+                params.foam_threshold,
+                0.1f32.powf(dt / params.foam_decay),
+                FOAM_RATE * dt,
+                0.0,
+            ],
         };
         self.rebuild_groups(device);
         self.needs_clear = true;
@@ -862,7 +884,12 @@ impl WaterSimulation {
             device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("water::sim surface"),
                 layout: &k.surface_layout,
-                entries: &entries(vec![uniform(), tex(&g.state_views[from]), tex(&g.surface_view)]),
+                entries: &entries(vec![
+                    uniform(),
+                    tex(&g.state_views[from]),
+                    tex(&g.surface_view),
+                    tex(&g.foam_view),
+                ]),
             })
         }));
         self.push_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -899,7 +926,7 @@ impl WaterSimulation {
         self.render_group = render_group(
             device,
             &self.render_layout,
-            &g.surface_view,
+            [&g.surface_view, &g.foam_view],
             &self.uniform,
             &self.surface_sampler,
         );
@@ -1186,6 +1213,14 @@ impl WaterSimulation {
         Some(texels.into_iter().map(|t| [t[0], t[1]]).collect())
     }
 
+    /// Reads the foam per cell back (0..1; blocking, for tests and tools),
+    /// row by row along +z.
+    pub fn read_foam(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<Vec<f32>> {
+        let g = self.grid.as_ref()?;
+        let texels = crate::readback::read_texture_floats(device, queue, &g.state[self.current]).ok()?;
+        Some(texels.into_iter().map(|t| t[3]).collect())
+    }
+
     /// Reads the wave speed squared and water depth per cell back (blocking;
     /// for tests): `c^2` is 0 on walls.
     pub fn read_speeds(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<Vec<[f32; 2]>> {
@@ -1209,7 +1244,7 @@ fn entries(list: Vec<wgpu::BindingResource<'_>>) -> Vec<wgpu::BindGroupEntry<'_>
 fn render_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
-    state: &wgpu::TextureView,
+    [state, foam]: [&wgpu::TextureView; 2],
     uniform: &wgpu::Buffer,
     sampler: &wgpu::Sampler,
 ) -> wgpu::BindGroup {
@@ -1228,6 +1263,10 @@ fn render_group(
             wgpu::BindGroupEntry {
                 binding: 2,
                 resource: wgpu::BindingResource::Sampler(sampler),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: wgpu::BindingResource::TextureView(foam),
             },
         ],
     })

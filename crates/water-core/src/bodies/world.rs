@@ -752,6 +752,9 @@ pub fn body_params(frame: &WaterParams, b: &WaterBody) -> WaterParams {
         p.wave_length = l.wave_length;
         p.wave_steepness = l.wave_steepness;
         p.underwater_fog = l.underwater_fog;
+        p.foam_strength = l.foam_strength;
+        p.foam_fold = l.foam_fold;
+        p.foam_shore = l.foam_shore;
     }
     p.water_height = b.level;
     match (&b.shape, BodyMap::extent_of(b)) {

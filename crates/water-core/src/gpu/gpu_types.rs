@@ -152,6 +152,9 @@ pub struct GpuSim {
     /// height view shows as white (a quarter of the strongest push), w: 1
     /// when the simulation has moved.
     pub ground: [f32; 4],
+    /// x: the crest height (m) at which the water foams, y: foam kept per
+    /// step, z: foam made per step by a crest twice that height, w: unused.
+    pub foam: [f32; 4],
 }
 
 /// Uniform offsets must be multiples of this (the WebGPU minimum, which every

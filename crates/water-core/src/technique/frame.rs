@@ -24,11 +24,14 @@ pub enum DebugView {
     /// The simulated height as grey: mid grey is the calm surface, white and
     /// black a quarter of the strongest push above and below it.
     Height,
+    /// The foam on the water as grey (white: solid foam), as the final
+    /// frame draws it at this `foam_strength` (at least 1).
+    Foam,
 }
 
 impl DebugView {
     /// Every view, in the order of the enum (`Final` first).
-    pub const ALL: [DebugView; 8] = [
+    pub const ALL: [DebugView; 9] = [
         DebugView::Final,
         DebugView::Scene,
         DebugView::Reflection,
@@ -37,6 +40,7 @@ impl DebugView {
         DebugView::Depth,
         DebugView::Normals,
         DebugView::Height,
+        DebugView::Foam,
     ];
 
     /// The view's lower-case name (`"final"`, `"depth"`, ...), as
@@ -51,6 +55,7 @@ impl DebugView {
             DebugView::Depth => "depth",
             DebugView::Normals => "normals",
             DebugView::Height => "height",
+            DebugView::Foam => "foam",
         }
     }
 
@@ -67,6 +72,7 @@ impl DebugView {
             DebugView::Depth => 2.0,
             DebugView::Normals => 3.0,
             DebugView::Height => 4.0,
+            DebugView::Foam => 5.0,
             _ => 0.0,
         }
     }

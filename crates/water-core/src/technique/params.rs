@@ -282,6 +282,22 @@ pub struct WaterParams {
     pub rain_rate: f32,
     /// Seed of the rain's drops (the same seed, the same rain).
     pub rain_seed: u32,
+    /// How white the foam is drawn (0: no foam, and the frame is as without
+    /// it). Range 0..=2.
+    pub foam_strength: f32,
+    /// Height of a simulated crest above the level (m) at which the water
+    /// starts to foam (where rings meet, where waves strike a wall or the
+    /// shore). Range 0.01..=5.
+    pub foam_threshold: f32,
+    /// Seconds the simulated foam takes to fall to a tenth. Range 0.1..=60.
+    pub foam_decay: f32,
+    /// Gerstner crests foam where the surface folds: where the Jacobian of
+    /// the waves' sideways displacement falls below this (1: flat water).
+    /// Range 0..=1.
+    pub foam_fold: f32,
+    /// Water shallower than this (m, straight down) foams along the shore
+    /// and around what stands in the water (0: none). Range 0..=10.
+    pub foam_shore: f32,
 }
 
 impl Default for WaterParams {
@@ -327,6 +343,11 @@ impl Default for WaterParams {
             sim_shallow_water: true,
             rain_rate: 0.0,
             rain_seed: 1,
+            foam_strength: 0.0,
+            foam_threshold: 0.12,
+            foam_decay: 4.0,
+            foam_fold: 0.7,
+            foam_shore: 0.5,
         }
     }
 }
@@ -446,6 +467,11 @@ pub const RANGES: &[(&str, f32, f32)] = &[
     ("sim_damping", 0.0, 10.0),
     ("sim_resolution", 64.0, 1024.0),
     ("rain_rate", 0.0, 20.0),
+    ("foam_strength", 0.0, 2.0),
+    ("foam_threshold", 0.01, 5.0),
+    ("foam_decay", 0.1, 60.0),
+    ("foam_fold", 0.0, 1.0),
+    ("foam_shore", 0.0, 10.0),
 ];
 
 /// The documented `(min, max)` of a field of [`WaterParams`] (vectors: of each component).
@@ -498,7 +524,7 @@ fn check(field: &'static str, value: f32) -> Result<(), ParamsError> {
 impl WaterParams {
     /// Checks every field against its documented range; the error names the field.
     pub fn validate(&self) -> Result<(), ParamsError> {
-        let scalars: [(&'static str, f32); 27] = [
+        let scalars: [(&'static str, f32); 32] = [
             ("water_height", self.water_height),
             ("distortion_strength", self.distortion_strength),
             ("wave_speed", self.wave_speed),
@@ -526,6 +552,11 @@ impl WaterParams {
             ("sim_damping", self.sim_damping),
             ("sim_resolution", self.sim_resolution as f32),
             ("rain_rate", self.rain_rate),
+            ("foam_strength", self.foam_strength),
+            ("foam_threshold", self.foam_threshold),
+            ("foam_decay", self.foam_decay),
+            ("foam_fold", self.foam_fold),
+            ("foam_shore", self.foam_shore),
         ];
         for (field, value) in scalars {
             check(field, value)?;

@@ -81,10 +81,12 @@ pub(crate) struct WaterVariant {
     pub shaped: bool,
     /// A flowing body: the ripples move along its map's velocity.
     pub flow: bool,
+    /// Foam is drawn.
+    pub foam: bool,
 }
 
 #[cfg(test)]
-const WATER_VARIANTS: usize = 4096;
+const WATER_VARIANTS: usize = 8192;
 
 impl WaterVariant {
     fn index(self) -> usize {
@@ -101,6 +103,7 @@ impl WaterVariant {
             self.waves,
             self.shaped,
             self.flow,
+            self.foam,
         ]
         .iter()
         .enumerate()
@@ -108,7 +111,7 @@ impl WaterVariant {
         .sum()
     }
 
-    fn constants(self) -> [(&'static str, f64); 12] {
+    fn constants(self) -> [(&'static str, f64); 13] {
         let f = |on: bool| f64::from(u8::from(on));
         [
             ("GERSTNER", f(self.waves)),
@@ -123,6 +126,7 @@ impl WaterVariant {
             ("REJECTION", f(self.rejection)),
             ("SHAPED", f(self.shaped)),
             ("FLOW", f(self.flow)),
+            ("FOAM", f(self.foam)),
         ]
     }
 }
@@ -529,6 +533,7 @@ mod tests {
                 waves: on(9),
                 shaped: on(10),
                 flow: on(11),
+                foam: on(12),
             };
             assert!(seen.insert(v.index()) && v.index() < WATER_VARIANTS);
         }
