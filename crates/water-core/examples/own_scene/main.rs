@@ -7,8 +7,9 @@
 //! cargo run -p water-core --example own_scene -- --window --frames 60  # ... closing after 60 frames
 //! ```
 //!
-//! Each frame: `renderer.prepare` (views, uniforms; our scene moves its
-//! buoy), `renderer.render_offscreen` (our scene drawn into the reflection
+//! Each frame: the floaters stepped to the frame's time and their wakes
+//! pushed, `renderer.prepare` (views, uniforms; our scene places its buoy
+//! and crate where they float), `renderer.render_offscreen` (our scene drawn into the reflection
 //! and refraction), then our own main pass: our scene, the water
 //! (depth-tested against what we drew, writing depth), the sky.
 
@@ -35,6 +36,9 @@ fn camera() -> Camera {
 fn params() -> WaterParams {
     WaterParams {
         water_height: 0.0,
+        // Low swell, for the buoy and the crate to ride.
+        wave_amplitude: 0.12,
+        wave_length: 9.0,
         ..WaterParams::default()
     }
 }
@@ -75,6 +79,11 @@ fn draw_frame(
         time_seconds,
         view: DebugView::Final,
     };
+    // The buoy and the crate float: stepped to this frame's time on its
+    // water (the same poses however many frames led here), their wakes
+    // pushed into the water's simulation; our `prepare` places them.
+    scene.floaters.advance_to(&frame.params, time_seconds, |_, _| {});
+    scene.floaters.push_wakes(renderer)?;
     renderer.prepare(device, queue, &frame, scene)?;
     let mut encoder = device.create_command_encoder(&Default::default());
     renderer.render_offscreen(&mut encoder, scene);

@@ -191,14 +191,16 @@ struct Object {
     culled: bool,
     world_from_local: Mat4,
     tint_pattern: [f32; 4],
-    /// Moves with time.
-    bobbing: bool,
+    /// Floats: placed each frame where its floater is (`floaters`, in order).
+    floating: bool,
 }
 
 /// The app's scene: a sandy island in a bay, a striped lighthouse and rocks
-/// through the waterline, a bobbing buoy, and a floating crate drawn
-/// one-sided with back faces culled.
+/// through the waterline, a buoy and a crate that float on the waves (the
+/// crate drawn one-sided with back faces culled).
 pub struct OwnScene {
+    /// The buoy and the crate, moved by the water (water-core's floaters).
+    pub floaters: water_core::Floaters,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     objects: Vec<Object>,
@@ -223,7 +225,7 @@ impl OwnScene {
                         culled: bool,
                         world_from_local: Mat4,
                         tint_pattern: [f32; 4],
-                        bobbing: bool| {
+                        floating: bool| {
             let start = mesh.indices.len() as u32;
             build(mesh);
             objects.push(Object {
@@ -231,7 +233,7 @@ impl OwnScene {
                 culled,
                 world_from_local,
                 tint_pattern,
-                bobbing,
+                floating,
             });
         };
         let island = |x: f32, z: f32| {
@@ -280,7 +282,7 @@ impl OwnScene {
                 false,
             );
         }
-        // The buoy: moved every frame in `prepare`.
+        // The buoy: a ball 1.4 m across, floating.
         push(
             &mut mesh,
             &|m| m.ball(0.7, [1.0, 0.42, 0.05]),
@@ -289,7 +291,7 @@ impl OwnScene {
             [1.0, 1.0, 1.0, 0.0],
             true,
         );
-        // The crate: one-sided, half under water, checkered.
+        // The crate: one-sided, checkered, floating.
         push(
             &mut mesh,
             &|m| m.cuboid(Vec3::new(1.2, 1.0, 1.2), [0.62, 0.42, 0.22]),
@@ -407,7 +409,27 @@ impl OwnScene {
             }
         }
         let staging = vec![bytemuck::Zeroable::zeroed(); objects.len()];
+        // Their floaters, in the order of the floating objects: the buoy a
+        // third as dense as water, the crate 0.45 (its 2 m height 0.9 m under).
+        let mut floaters = water_core::Floaters::new();
+        let ball = water_core::FloaterDesc {
+            hull: water_core::Hull::Sphere { radius: 0.7 },
+            ..water_core::FloaterDesc::cube(Vec3::splat(1.4), 0.33)
+        };
+        floaters
+            .add(ball, water_core::Pose::at(Vec3::new(-5.0, 0.0, 3.0)))
+            .expect("a valid buoy");
+        floaters
+            .add(
+                water_core::FloaterDesc::cube(Vec3::new(2.4, 2.0, 2.4), 0.45),
+                water_core::Pose {
+                    position: Vec3::new(3.5, 0.1, 2.0),
+                    orientation: Quat::from_rotation_y(0.5),
+                },
+            )
+            .expect("a valid crate");
         Self {
+            floaters,
             vertices,
             indices,
             objects,
@@ -438,19 +460,17 @@ impl SceneDrawer for OwnScene {
         ClipSupport::OBLIQUE_ONLY
     }
 
-    /// Once per frame: move the buoy, write every object's uniform.
-    fn prepare(&mut self, _device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameViews<'_>) {
-        let t = frame.time_seconds;
+    /// Once per frame: place the floating objects where their floaters are
+    /// (stepped by the app before), write every object's uniform.
+    fn prepare(&mut self, _device: &wgpu::Device, queue: &wgpu::Queue, _frame: &FrameViews<'_>) {
+        let mut floaters = self.floaters.list().iter();
         for (slot, o) in self.staging.iter_mut().zip(&self.objects) {
-            let world = if o.bobbing {
-                let around = Vec3::new(
-                    6.0 * (t * 0.4).cos() - 2.0,
-                    0.15 * (t * 2.1).sin(),
-                    6.0 * (t * 0.4).sin() + 1.0,
-                );
-                Mat4::from_rotation_translation(Quat::from_rotation_z(0.12 * (t * 1.7).sin()), around)
-            } else {
-                o.world_from_local
+            let world = match (o.floating, o.floating.then(|| floaters.next()).flatten()) {
+                (true, Some(f)) => {
+                    let p = f.pose();
+                    Mat4::from_rotation_translation(p.orientation, p.position)
+                }
+                _ => o.world_from_local,
             };
             slot.world_from_local = world.to_cols_array_2d();
             slot.tint_pattern = o.tint_pattern;
