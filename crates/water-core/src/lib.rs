@@ -98,6 +98,7 @@ pub use loaders::loader::{
 };
 pub use loaders::obj::{load_obj, load_obj_bytes};
 pub use mesh::mesh_scene::{MeshScene, MeshTuning};
+pub use mesh::props::{MAX_PROPS, Prop, PropShape, Props, SceneLayers};
 pub use mesh::scene::{Chunk, Material, Scene, WrapMode};
 pub use mesh::terrain::{TerrainOptions, builtin_scene, terrain_scene};
 pub use readback::{create_target, read_texture_floats};

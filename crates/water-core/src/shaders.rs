@@ -88,6 +88,8 @@ pub const SIM_GROUND: &str = wgsl!("sim_common.wgsl", "sim_ground.wgsl");
 pub const SIM_SURFACE: &str = wgsl!("sim_common.wgsl", "sim_surface.wgsl");
 /// Compute: the simulation's height, slope and velocity at points (`SurfaceQuery`).
 pub const SIM_QUERY: &str = wgsl!("sim_common.wgsl", "sim_query.wgsl");
+/// Props (boxes and balls an app moves, `Props`).
+pub const PROPS: &str = wgsl!("water_view.wgsl", "props.wgsl");
 /// The boxes of bodies of water, depth-tested with an occlusion query each.
 pub const OCCLUSION: &str = include_str!("../shaders/occlusion.wgsl");
 
@@ -106,6 +108,7 @@ pub const ALL: &[(&str, &str)] = &[
     ("sim_surface", SIM_SURFACE),
     ("occlusion", OCCLUSION),
     ("sim_query", SIM_QUERY),
+    ("props", PROPS),
 ];
 
 #[cfg(test)]

@@ -67,6 +67,53 @@ pub struct RenderArgs {
     pub rain: Option<f32>,
     /// `--flow-map PATH.png[,SPEED]`: the flow of every bounded body of water.
     pub flow_map: Option<(PathBuf, f32)>,
+    /// `--float`: crates dropped on the water.
+    pub floats: Vec<FloatArg>,
+}
+
+/// `--float X,Z,SIZE[,DENSITY[,TIME]]`: a crate of SIZE metres dropped at
+/// (X, Z) at TIME seconds, DENSITY times as dense as water.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FloatArg {
+    pub x: f32,
+    pub z: f32,
+    pub size: f32,
+    pub density: f32,
+    pub time: f32,
+}
+
+/// `X,Z,SIZE[,DENSITY[,TIME]]`.
+pub fn parse_float(s: &str) -> Result<FloatArg, CliError> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if !(3..=5).contains(&parts.len()) {
+        return Err(CliError::Input(format!(
+            "--float: expected X,Z,SIZE or X,Z,SIZE,DENSITY or X,Z,SIZE,DENSITY,TIME, got `{s}`"
+        )));
+    }
+    let n = |i: usize| number("--float", parts[i]);
+    let f = FloatArg {
+        x: n(0)?,
+        z: n(1)?,
+        size: n(2)?,
+        density: if parts.len() >= 4 { n(3)? } else { 0.5 },
+        time: if parts.len() == 5 { n(4)? } else { 0.0 },
+    };
+    if !(f.size > 0.0 && f.size <= 100.0) {
+        return Err(CliError::Input(format!(
+            "--float: SIZE {} is out of range (0, 100] metres",
+            f.size
+        )));
+    }
+    if f.time < 0.0 {
+        return Err(CliError::Input(format!(
+            "--float: TIME {} must not be negative",
+            f.time
+        )));
+    }
+    water_core::FloaterDesc::cube(glam::Vec3::splat(f.size), f.density)
+        .validate()
+        .map_err(|e| CliError::Input(format!("--float: {e}")))?;
+    Ok(f)
 }
 
 pub const RENDER_HELP: &str = "\
@@ -84,13 +131,19 @@ OPTIONS:
     --eye X,Y,Z         camera position (default: framed from the scene)
     --target X,Y,Z      point the camera looks at (default: framed from the scene)
     --fov-deg DEGREES   vertical field of view, 1..170 (default: 55)
-    --view VIEW         final | scene | reflection | refraction | fresnel | depth | normals | height
-                        (default: final; height: the simulated surface as grey)
+    --view VIEW         final | scene | reflection | refraction | fresnel | depth | normals | height | foam
+                        (default: final; height: the simulated surface as grey; foam: the
+                        foam as grey, at foam_strength 1 or more)
     --drop X,Z[,RADIUS,STRENGTH[,TIME]]
                         push the water at (X, Z): RADIUS metres wide (default 3),
                         STRENGTH metres deep (default 0.5), at TIME seconds (default 0);
                         repeatable. The frame at --time is the simulation stepped
                         from 0 with every push
+    --float X,Z,SIZE[,DENSITY[,TIME]]
+                        drop a crate SIZE metres wide at (X, Z) at TIME seconds
+                        (default 0), DENSITY times as dense as water (default 0.5);
+                        repeatable. It floats on the waves and the flow, and its wake
+                        rings the water
     --rain RATE         raindrops per second per square metre (default: the parameters')
     --water PATH.json   bodies of water, each at its own level with its own look
                         (docs/bodies.md); replaces the parameters' one plane
@@ -206,6 +259,7 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
         drops: Vec::new(),
         rain: None,
         flow_map: None,
+        floats: Vec::new(),
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
@@ -229,6 +283,7 @@ pub fn parse_render(args: &[String]) -> Result<Option<RenderArgs>, CliError> {
                 })?;
             }
             "--drop" => r.drops.push(parse_drop(value(flag, &mut it)?)?),
+            "--float" => r.floats.push(parse_float(value(flag, &mut it)?)?),
             "--flow-map" => {
                 let v = value(flag, &mut it)?;
                 let (path, speed) = match v.rsplit_once(',') {

@@ -4,9 +4,12 @@ use crate::cli::{CliError, RenderArgs};
 use crate::setup;
 use std::time::Instant;
 use water_core::{
-    Frame, GpuContext, HEADLESS_FORMAT, HeadlessOptions, MeshScene, WaterBodies, WaterRendererDescriptor,
-    create_target, read_texture,
+    BodiesSurface, FloatSurface, FloaterDesc, Floaters, Frame, GpuContext, HEADLESS_FORMAT, HeadlessOptions, MeshScene,
+    Pose, Prop, Props, SceneLayers, WaterBodies, WaterRendererDescriptor, create_target, read_texture,
 };
+
+/// The crates' colour.
+pub const CRATE_COLOR: [f32; 3] = [0.55, 0.36, 0.18];
 
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let scene = setup::load_scene(&args.common)?;
@@ -22,7 +25,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let ctx = GpuContext::new(&HeadlessOptions::default())?;
     let (w, h) = args.size;
     let descriptor = WaterRendererDescriptor::new(HEADLESS_FORMAT, (w, h));
-    let (mut water, mut mesh, target) = ctx.checked(|| {
+    let (mut water, mesh, target) = ctx.checked(|| {
         let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor)?;
         water
             .set_bodies(&ctx.device, &ctx.queue, bodies)
@@ -64,6 +67,30 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             );
         }
     }
+    // Crates dropped on the water: held a quarter of their size above it
+    // until their time, then floating; drawn as props beside the scene.
+    let bodies = water.bodies().to_vec();
+    let surface = BodiesSurface {
+        bodies: &bodies,
+        frame: &params,
+    };
+    let mut floaters = Floaters::new();
+    for f in &args.floats {
+        let Some((s, _)) = surface.surface(glam::Vec2::new(f.x, f.z), f.time) else {
+            eprintln!("warning: --float {},{} lies on no water; it is not dropped", f.x, f.z);
+            continue;
+        };
+        let pose = Pose::at(glam::Vec3::new(f.x, s.height + 0.75 * f.size, f.z));
+        floaters
+            .add_released(FloaterDesc::cube(glam::Vec3::splat(f.size), f.density), pose, f.time)
+            .map_err(|e| CliError::Input(format!("--float: {e}")))?;
+    }
+    let props = Props::new(&ctx.device, water.main_renderer());
+    let mut scene = SceneLayers {
+        base: mesh,
+        over: props,
+    };
+    let mut shown = Vec::new();
     let target_view = target.create_view(&Default::default());
     let frames = args.frames.unwrap_or(1);
     let mut times_ms = Vec::with_capacity(frames as usize);
@@ -76,9 +103,18 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         };
         let start = Instant::now();
         ctx.checked(|| {
-            water.prepare(&ctx.device, &ctx.queue, &frame, &mut mesh)?;
+            if !args.floats.is_empty() {
+                floaters.advance_to(&surface, frame.time_seconds, |_, _| {});
+                floaters.push_wakes(&mut water)?;
+                shown.clear();
+                for f in floaters.list() {
+                    Prop::of_floater(f, CRATE_COLOR, 1.0, &mut shown);
+                }
+                scene.over.set(&ctx.queue, &shown);
+            }
+            water.prepare(&ctx.device, &ctx.queue, &frame, &mut scene)?;
             let mut encoder = ctx.device.create_command_encoder(&Default::default());
-            water.render(&mut encoder, &mesh, &target_view)?;
+            water.render(&mut encoder, &scene, &target_view)?;
             ctx.queue.submit([encoder.finish()]);
             ctx.wait()
         })?;

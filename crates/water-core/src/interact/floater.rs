@@ -230,6 +230,8 @@ pub struct Floater {
     last_wake: Option<(Vec2, f32)>,
     /// The centre (x, z) its submerged volume was last measured at.
     pub(crate) wet_at: Vec2,
+    /// Held where it starts until this time (s): dropped then.
+    release: f32,
     start: Pose,
     pose: Pose,
     velocity: Vec3,
@@ -330,6 +332,7 @@ impl Floater {
             path: None,
             last_wake: None,
             wet_at: Vec2::new(pose.position.x, pose.position.z),
+            release: 0.0,
             start: pose,
             pose,
             velocity: Vec3::ZERO,
@@ -370,6 +373,11 @@ impl Floater {
     /// Its volume under the surface over each element's point at `t`, and
     /// the forces on it; the submerged volume's centre.
     fn step(&mut self, water: &dyn FloatSurface, t: f32, dt: f32) {
+        if t + dt <= self.release {
+            // Held, as it was placed.
+            self.submerged = self.volume_under(water, t + dt);
+            return;
+        }
         if let Some(path) = &self.path {
             // Moved by the app: its pose at the step's end, and what lies under water.
             let before = self.pose.position;
@@ -514,6 +522,20 @@ impl Floaters {
         self.floaters.push(Floater::new(desc, pose));
         self.restart();
         Ok(self.floaters.len() - 1)
+    }
+
+    /// Adds a floater held at `pose` until `release_seconds`, then let go (a
+    /// crate dropped at that time).
+    pub fn add_released(&mut self, desc: FloaterDesc, pose: Pose, release_seconds: f32) -> Result<usize, FloaterError> {
+        if !(release_seconds.is_finite() && release_seconds >= 0.0) {
+            return Err(FloaterError {
+                field: "release",
+                problem: format!("{release_seconds} s must be finite and not negative"),
+            });
+        }
+        let i = self.add(desc, pose)?;
+        self.floaters[i].release = release_seconds;
+        Ok(i)
     }
 
     /// Adds an object the app moves along `path` (its pose at each time):

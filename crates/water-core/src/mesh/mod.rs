@@ -5,6 +5,7 @@
 pub(crate) mod lod;
 pub(crate) mod mesh_pipelines;
 pub(crate) mod mesh_scene;
+pub(crate) mod props;
 pub(crate) mod scene;
 pub(crate) mod terrain;
 // meshoptimizer's C++ needs operator new/delete on wasm32 (the LOD builder).
