@@ -502,7 +502,7 @@ fn fs_water(in: WaterOut) -> @location(0) vec4<f32> {
             amount = max(amount, water_sim_foam_at(in.world.xz));
         }
         if (GERSTNER) {
-            amount = max(amount, smoothstep(water.shading.z, water.shading.z - 0.5, fold));
+            amount = max(amount, 1.0 - smoothstep(water.shading.z - 0.5, water.shading.z, fold));
         }
         let shore = water.shading.w;
         // (No branch on the uniforms alone: lavapipe would recompile.)

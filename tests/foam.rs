@@ -185,17 +185,43 @@ fn foam_is_drawn_white_and_zero_strength_changes_nothing() {
         foam_strength: 0.0,
         ..params()
     };
-    let plain = draw(
-        WaterParams {
-            ..calm_params_in_rect()
-        },
-        DebugView::Final,
-    );
+    // At strength 0 the foam's shader code is compiled out; compiled in
+    // (every feature in one shader, `specialize_shaders: false`) it adds
+    // nothing either, whatever the other foam fields say.
+    let plain = draw(calm_params_in_rect(), DebugView::Final);
     let zero = draw(off, DebugView::Final);
     let (mean, px) = difference(&plain, &zero);
     assert!(
         mean == 0.0 && px == 0.0,
         "foam_strength 0 changed the frame: {mean} {px}"
+    );
+    let generic = {
+        let mut r = HeadlessRenderer::new(&ctx, &island(), 240, 160).unwrap();
+        r.renderer.set_tuning(water_core::RenderTuning {
+            specialize_shaders: false,
+            ..Default::default()
+        });
+        for x in [-10.0, 2.0] {
+            r.renderer
+                .push_disturbance(Disturbance {
+                    radius: 1.5,
+                    strength: 0.5,
+                    ..Disturbance::at(x, -12.0, 0.1)
+                })
+                .unwrap();
+        }
+        let f = water_core::Frame {
+            time_seconds: 1.5,
+            ..frame(near_camera, off, DebugView::Final)
+        };
+        r.render(&ctx, &f).unwrap();
+        r.read_image(&ctx).unwrap()
+    };
+    let (mean, px) = difference(&zero, &generic);
+    println!("foam compiled in at strength 0: mean difference {mean}, {px} of pixels");
+    assert!(
+        mean < 0.05,
+        "the foam code at strength 0 changes the frame: {mean} {px}"
     );
     let foamy = draw(params(), DebugView::Final);
     let view = draw(params(), DebugView::Foam);

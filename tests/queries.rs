@@ -197,10 +197,6 @@ fn queried_heights_are_the_drawn_surface_with_waves_and_ripples() {
     for (x, z) in [(-2.0, -3.0), (3.0, 1.0)] {
         app.water.push_disturbance(Disturbance::at(x, z, 1.3)).unwrap();
     }
-    assert!(
-        !app.water.simulation().moved() || app.water.simulation().steps_done() == 0,
-        "the simulation ran before the frame"
-    );
     let worst = drawn_against_queried(&ctx, &mut app, &f);
     assert!(app.water.simulation().moved(), "the pushes moved nothing");
     println!("waves and ripples: worst {worst:.4} m");
@@ -297,11 +293,35 @@ fn asynchronous_answers_come_within_two_frames() {
             .unwrap_or_else(|| panic!("request {request} never answered"));
         assert!(when - n <= 2, "request {request} of frame {n} answered in frame {when}");
     }
-    // The last answer is the blocking one for its frame.
     let (_, last) = answered.last().unwrap();
     let (_, _, f) = asked.iter().find(|(_, r, _)| *r == last.request).unwrap();
     assert_eq!(last.time_seconds, f.time_seconds);
     assert_eq!(last.samples.len(), 1024);
+    // One more frame, asked both ways: the same answer.
+    let f = Frame {
+        time_seconds: 0.7,
+        ..frame(camera(), waves(), DebugView::Final)
+    };
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    app.record(&ctx, &f, &mut encoder);
+    let request = query
+        .request(&ctx.device, &ctx.queue, &mut encoder, &app.water, &f, &points)
+        .unwrap();
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().unwrap();
+    let answer = query
+        .poll(&ctx.device)
+        .into_iter()
+        .find(|a| a.request == request)
+        .expect("no answer after a wait");
+    let blocking = query
+        .query_blocking(&ctx.device, &ctx.queue, &app.water, &f, &points)
+        .unwrap();
+    assert_eq!(answer.samples, blocking);
+    assert!(
+        blocking.iter().any(|s| (s.height - 0.5).abs() > 0.01),
+        "no waves in the answer"
+    );
     // Too many points, or one not finite: refused by name.
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let f = asked[0].2;

@@ -639,12 +639,9 @@ impl WaterRenderer {
         if pushes.is_empty() {
             return 0;
         }
-        let gone = |d: &Disturbance| {
-            pushes.iter().any(|p| {
-                let bits = |d: &Disturbance| [d.x, d.z, d.radius, d.strength, d.time_seconds].map(f32::to_bits);
-                bits(p) == bits(d)
-            })
-        };
+        let bits = |d: &Disturbance| [d.x, d.z, d.radius, d.strength, d.time_seconds].map(f32::to_bits);
+        let removed: std::collections::HashSet<[u32; 5]> = pushes.iter().map(bits).collect();
+        let gone = |d: &Disturbance| removed.contains(&bits(d));
         let before = self.pushes.len();
         let earliest = self
             .pushes

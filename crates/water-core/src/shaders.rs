@@ -232,6 +232,11 @@ mod tests {
             struct_size(&module, "MeshShading") as usize,
             std::mem::size_of::<GpuMeshShading>()
         );
+        // The simulation's uniform, as its kernels and the drawing shaders read it.
+        let (module, _) = validate("sim_step", SIM_STEP);
+        assert_eq!(struct_size(&module, "Sim") as usize, std::mem::size_of::<GpuSim>());
+        let (module, _) = validate("water", WATER);
+        assert_eq!(struct_size(&module, "WaterSim") as usize, std::mem::size_of::<GpuSim>());
         let (module, _) = validate("occlusion", OCCLUSION);
         assert_eq!(
             struct_size(&module, "OcclusionBoxes") as usize,

@@ -1061,7 +1061,9 @@ impl WaterSimulation {
             for s in 0..count as u64 {
                 let step = self.steps_done + s;
                 let first = self.scratch_drops.len();
-                for p in pushes.iter().filter(|p| step_of(p.time_seconds) == step) {
+                // (The pushes are sorted by time: this step's are a run of them.)
+                let from = pushes.partition_point(|p| step_of(p.time_seconds) < step);
+                for p in pushes[from..].iter().take_while(|p| step_of(p.time_seconds) == step) {
                     if self.scratch_drops.len() - first < MAX_PUSHES_PER_STEP {
                         self.scratch_drops
                             .push([p.x, p.z, p.radius.max(0.5 * cell), p.strength]);

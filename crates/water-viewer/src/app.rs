@@ -81,6 +81,13 @@ pub struct WaterApp {
     pub level_budget: usize,
     /// Bodies hidden behind the scene skip their passes.
     pub occlusion_culling: bool,
+    /// A click on the water drops a crate there (instead of pushing it).
+    pub drop_crates: bool,
+    /// The next crate's size (m) and density (over water's).
+    pub crate_size: f32,
+    pub crate_density: f32,
+    /// The crates dropped so far.
+    pub crates: Vec<crate::view3d::CrateDrop>,
     /// Where "Save bodies" and "Load bodies" go.
     pub bodies_path: String,
     /// What `water_extent: "auto"` means for the scene shown.
@@ -188,6 +195,10 @@ impl WaterApp {
             selected_body: 0,
             level_budget: water_core::DEFAULT_LEVEL_BUDGET,
             occlusion_culling: false,
+            drop_crates: false,
+            crate_size: 1.0,
+            crate_density: 0.5,
+            crates: Vec::new(),
             bodies_path: "water-bodies.json".into(),
             auto_extent: scene.auto_water_extent,
             edit_points: false,
@@ -371,6 +382,30 @@ impl WaterApp {
             inbox.pushes.push((body, d));
         }
         self.last_push = Some((at, self.time));
+    }
+
+    /// Drops a crate of the chosen size and density over a point of the water
+    /// now: held a quarter of its size above the water there, then let go.
+    pub fn drop_crate(&mut self, at: glam::Vec2, level: f32) {
+        self.crates.push(crate::view3d::CrateDrop {
+            at: glam::Vec3::new(at.x, level + 0.75 * self.crate_size, at.y),
+            size: self.crate_size,
+            density: self.crate_density,
+            time: self.time as f32,
+        });
+        self.send_crates();
+    }
+
+    /// Takes every crate away with the next frame.
+    pub fn remove_crates(&mut self) {
+        self.crates.clear();
+        self.send_crates();
+    }
+
+    fn send_crates(&self) {
+        if let Ok(mut inbox) = self.inbox.lock() {
+            inbox.crates = Some(self.crates.clone());
+        }
     }
 
     /// Clears the pushes and the simulated water with the next frame.
@@ -910,6 +945,37 @@ impl WaterApp {
             Self::slider(ui, &mut p.wave_length, "wave_length", "Wave length", " m");
             Self::slider(ui, &mut p.wave_steepness, "wave_steepness", "Wave steepness", "");
         });
+        egui::CollapsingHeader::new("Foam").default_open(false).show(ui, |ui| {
+            let p = &mut self.params;
+            Self::slider(ui, &mut p.foam_strength, "foam_strength", "Foam strength", "");
+            Self::slider(
+                ui,
+                &mut p.foam_threshold,
+                "foam_threshold",
+                "Foaming crest height",
+                " m",
+            );
+            Self::slider(ui, &mut p.foam_decay, "foam_decay", "Foam decay (to a tenth)", " s");
+            Self::slider(ui, &mut p.foam_fold, "foam_fold", "Wave fold foam below", "");
+            Self::slider(ui, &mut p.foam_shore, "foam_shore", "Shore foam depth", " m");
+        });
+        egui::CollapsingHeader::new("Floating crates")
+            .default_open(false)
+            .show(ui, |ui| {
+                ui.checkbox(&mut self.drop_crates, "Clicks drop crates");
+                ui.add(
+                    Slider::new(&mut self.crate_size, 0.2..=5.0)
+                        .text("Crate size")
+                        .suffix(" m"),
+                );
+                ui.add(Slider::new(&mut self.crate_density, 0.05..=2.0).text("Crate density (water: 1)"));
+                ui.horizontal(|ui| {
+                    ui.label(format!("{} floating", status.crates));
+                    if ui.button("Remove crates").clicked() {
+                        self.remove_crates();
+                    }
+                });
+            });
         egui::CollapsingHeader::new("Simulation")
             .default_open(true)
             .show(ui, |ui| {
@@ -1274,8 +1340,16 @@ impl WaterApp {
         } else if response.is_pointer_button_down_on() && primary_down && !shift {
             let on_water = pointer.and_then(|p| self.water_hit(rect, p));
             if ui.input(|i| i.pointer.primary_pressed()) {
-                self.pushing = on_water.is_some();
+                self.pushing = on_water.is_some() && !self.drop_crates;
                 self.last_push = None;
+                if self.drop_crates
+                    && let Some((at, body)) = on_water
+                {
+                    let level = body
+                        .and_then(|i| self.bodies.get(i))
+                        .map_or(self.params.water_height, |b| b.level);
+                    self.drop_crate(at, level);
+                }
             }
             if self.pushing
                 && let Some((at, body)) = on_water

@@ -8,9 +8,6 @@ use water_core::{
     Pose, Prop, Props, SceneLayers, WaterBodies, WaterRendererDescriptor, create_target, read_texture,
 };
 
-/// The crates' colour.
-pub const CRATE_COLOR: [f32; 3] = [0.55, 0.36, 0.18];
-
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let scene = setup::load_scene(&args.common)?;
     let mut params = setup::load_params(&args.common, &scene)?;
@@ -108,7 +105,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
                 floaters.push_wakes(&mut water)?;
                 shown.clear();
                 for f in floaters.list() {
-                    Prop::of_floater(f, CRATE_COLOR, 1.0, &mut shown);
+                    Prop::of_floater(f, crate::view3d::CRATE_COLOR, 1.0, &mut shown);
                 }
                 scene.over.set(&ctx.queue, &shown);
             }

@@ -7,8 +7,14 @@ use std::sync::{Arc, Mutex};
 // std::time::Instant panics on wasm32-unknown-unknown; web_time's is std's
 // on native and performance.now() in a browser.
 use water_core::Blitter;
-use water_core::{ClipMode, Frame, MeshScene, Scene, WaterBodies, WaterBody, WaterRendererDescriptor};
+use water_core::{
+    BodiesSurface, ClipMode, FloaterDesc, Floaters, Frame, MeshScene, Pose, Prop, Props, Scene, SceneLayers,
+    WaterBodies, WaterBody, WaterRendererDescriptor,
+};
 use web_time::Instant;
+
+/// The crates' colour (linear RGB), here and in `render --float`.
+pub const CRATE_COLOR: [f32; 3] = [0.55, 0.36, 0.18];
 
 /// Format of the 3D view's own target (what screenshots read back).
 pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -42,6 +48,18 @@ pub struct ViewStatus {
     pub sim_behind_s: f32,
     /// What the bodies of water got in the last frame (`None`: the frame's own water).
     pub bodies: Option<water_core::BodiesStats>,
+    /// Crates floating.
+    pub crates: usize,
+}
+
+/// A crate dropped from the viewer: where it is held, its size (m) and
+/// density (over water's), and when it is let go (s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrateDrop {
+    pub at: glam::Vec3,
+    pub size: f32,
+    pub density: f32,
+    pub time: f32,
 }
 
 /// What the UI asks of the water besides the frame: pushes made since the
@@ -57,12 +75,19 @@ pub struct WaterInbox {
     /// A new level budget, and whether bodies hidden behind the scene skip
     /// their passes.
     pub pass_limits: Option<(usize, bool)>,
+    /// The crates dropped so far (all of them, when they change).
+    pub crates: Option<Vec<CrateDrop>>,
 }
 
 /// Lives in egui-wgpu's callback resources for the whole run.
 pub struct ViewResources {
     water: WaterBodies,
-    scene: MeshScene,
+    /// The scene, and the crates drawn beside it.
+    scene: SceneLayers<MeshScene, Props>,
+    /// The crates, floating on the bodies (a copy of their list).
+    floaters: Floaters,
+    float_bodies: Vec<WaterBody>,
+    shown: Vec<Prop>,
     blitter: Blitter,
     target: wgpu::Texture,
     target_view: wgpu::TextureView,
@@ -117,9 +142,16 @@ impl ViewResources {
             s.hardware_clip_available = water.main_renderer().hardware_clip_available();
             s.simulation_available = water.main_renderer().simulation().available();
         }
+        let props = Props::new(device, water.main_renderer());
         Ok(Self {
             water,
-            scene: gpu_scene,
+            scene: SceneLayers {
+                base: gpu_scene,
+                over: props,
+            },
+            floaters: Floaters::new(),
+            float_bodies: Vec::new(),
+            shown: Vec::new(),
             blitter,
             target,
             target_view,
@@ -173,31 +205,59 @@ impl CallbackTrait for WaterCallback {
         let mut result = Ok(());
         if let Some(scene) = res.pending_scene.take() {
             match MeshScene::new(device, queue, res.water.main_renderer(), &scene) {
-                Ok(s) => res.scene = s,
+                Ok(s) => res.scene.base = s,
                 Err(e) => result = Err(e),
             }
         }
         if (res.target.width(), res.target.height()) != self.size {
             result = res.resize(device, self.size);
         }
-        let (pushes, reset, bodies, limits) = match res.inbox.lock() {
+        let (pushes, reset, bodies, limits, crates) = match res.inbox.lock() {
             Ok(mut inbox) => (
                 std::mem::take(&mut inbox.pushes),
                 std::mem::take(&mut inbox.reset),
                 inbox.bodies.take(),
                 inbox.pass_limits.take(),
+                inbox.crates.take(),
             ),
-            Err(_) => (Vec::new(), false, None, None),
+            Err(_) => (Vec::new(), false, None, None, None),
         };
+        if let Some(crates) = crates {
+            res.floaters.clear();
+            for c in crates {
+                let desc = FloaterDesc::cube(glam::Vec3::splat(c.size), c.density);
+                if let Err(e) = res.floaters.add_released(desc, Pose::at(c.at), c.time) {
+                    log::warn!("crate not dropped: {e}");
+                }
+            }
+        }
         if let Some((budget, occlusion)) = limits {
             res.water.set_level_budget(budget);
             res.water.set_occlusion_culling(device, occlusion);
         }
-        if let Some(bodies) = bodies
-            && let Err(e) = res.water.set_bodies(device, queue, bodies)
-        {
-            result = result.and(Err(water_core::RenderError::Body(e)));
+        if let Some(bodies) = bodies {
+            match res.water.set_bodies(device, queue, bodies) {
+                Ok(()) => res.float_bodies = res.water.bodies().to_vec(),
+                Err(e) => result = result.and(Err(water_core::RenderError::Body(e))),
+            }
         }
+        // The crates float to this frame's time on the bodies (or the
+        // frame's own water), their wakes pushed into it.
+        if !res.floaters.list().is_empty() {
+            let surface = BodiesSurface {
+                bodies: &res.float_bodies,
+                frame: &self.frame.params,
+            };
+            res.floaters.advance_to(&surface, self.frame.time_seconds, |_, _| {});
+            if let Err(e) = res.floaters.push_wakes(&mut res.water) {
+                result = result.and(Err(e));
+            }
+        }
+        res.shown.clear();
+        for f in res.floaters.list() {
+            Prop::of_floater(f, CRATE_COLOR, 1.0, &mut res.shown);
+        }
+        res.scene.over.set(queue, &res.shown);
         if reset {
             res.water.clear_disturbances();
         }
@@ -235,10 +295,11 @@ impl CallbackTrait for WaterCallback {
                 s.size = self.size;
                 // (The first renderer records the main pass and its timestamps.)
                 s.gpu = res.water.renderer(0).and_then(|r| r.pass_timings());
-                s.stats = Some(main.frame_stats(|p| res.scene.pass_stats(p)));
+                s.stats = Some(main.frame_stats(|p| res.scene.base.pass_stats(p)));
                 s.pushes = res.water.disturbance_count();
                 s.sim_steps = main.simulation_steps_last_frame();
                 s.bodies = (!res.water.bodies().is_empty()).then(|| res.water.stats().clone());
+                s.crates = res.floaters.list().len();
                 let sim = main.simulation();
                 s.sim_behind_s = sim.steps_behind() as f32 / sim.steps_per_second().max(1) as f32;
             }

@@ -389,3 +389,50 @@ fn a_ponds_centre_is_dragged_in_the_3d_view() {
     assert_eq!(h.state().orbit, orbit, "the drag orbited the camera");
     assert_eq!(h.state().status().pushes, 0, "the drag pushed the water");
 }
+
+/// With "Clicks drop crates" on, a click on the lake drops a crate there
+/// (not a push): it floats, is drawn, and its wake rings the water;
+/// "Remove crates" takes it away.
+#[test]
+fn a_click_drops_a_crate_that_floats_and_rings_the_water() {
+    let Some(mut h) = harness() else { return };
+    let before = view_pixels(&mut h);
+    press(&mut h, None, "Floating crates");
+    press(&mut h, None, "Clicks drop crates");
+    assert!(h.state().drop_crates);
+    h.state_mut().crate_size = 3.0;
+    let at = egui::pos2(SIZE[0] - 120.0, SIZE[1] * 0.82);
+    h.hover_at(at);
+    h.drag_at(at);
+    h.run_steps(2);
+    h.drop_at(at);
+    h.run_steps(2);
+    assert_eq!(h.state().crates.len(), 1, "the click dropped no crate");
+    assert_eq!(h.state().status().pushes, 0, "the click pushed the water too");
+    h.state_mut().time += 1.0;
+    let after = view_pixels(&mut h);
+    let status = h.state().status();
+    assert_eq!(status.crates, 1);
+    assert!(status.pushes > 0, "the crate's wake pushed nothing");
+    after
+        .save(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("window-crate.png"))
+        .unwrap();
+    // The crate's brown where it floats.
+    let brown = |img: &image::RgbaImage| {
+        img.pixels()
+            .filter(|p| {
+                let [r, g, b] = [p[0], p[1], p[2]].map(i32::from);
+                r > b + 30 && g > b + 10 && r > 60
+            })
+            .count()
+    };
+    assert!(
+        brown(&after) > 30 && brown(&before) < 5,
+        "{} / {}",
+        brown(&after),
+        brown(&before)
+    );
+    press(&mut h, Some(Role::Button), "Remove crates");
+    view_pixels(&mut h);
+    assert_eq!(h.state().status().crates, 0);
+}

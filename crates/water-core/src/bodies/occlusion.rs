@@ -13,7 +13,15 @@ use crate::shaders;
 use bytemuck::Zeroable;
 use glam::{Mat4, Vec3};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+
+/// A slot's readback: not mapped yet, mapped, or failed.
+const WAITING: u8 = 0;
+const MAPPED: u8 = 1;
+const FAILED: u8 = 2;
+/// Frames a recorded slot waits for its mapping before it is taken as lost
+/// (its encoder dropped unsubmitted).
+const LOST_AFTER_FRAMES: u32 = 120;
 
 use super::world::MAX_BODIES;
 
@@ -25,14 +33,16 @@ enum SlotState {
     Free,
     /// Picked by the frame being prepared (written if that frame records).
     Current,
-    /// `map_async` called; waiting for the callback.
+    /// Recorded, mapped when its encoder is submitted (`map_buffer_on_submit`).
     Mapping,
 }
 
 struct Slot {
     buffer: wgpu::Buffer,
     state: SlotState,
-    mapped: Arc<AtomicBool>,
+    mapped: Arc<AtomicU8>,
+    /// Frames it has waited in `Mapping`.
+    waited: u32,
     /// The body each query of this slot tested.
     bodies: [u8; MAX_BODIES],
     count: usize,
@@ -137,7 +147,8 @@ impl OcclusionQueries {
                     mapped_at_creation: false,
                 }),
                 state: SlotState::Free,
-                mapped: Arc::new(AtomicBool::new(false)),
+                mapped: Arc::new(AtomicU8::new(WAITING)),
+                waited: 0,
                 bodies: [0; MAX_BODIES],
                 count: 0,
                 generation: 0,
@@ -177,40 +188,63 @@ impl OcclusionQueries {
     pub(crate) fn begin_frame(&mut self, device: &wgpu::Device) {
         let _ = device.poll(wgpu::PollType::Poll);
         for slot in &mut self.slots {
-            if slot.state != SlotState::Mapping || !slot.mapped.load(Ordering::Acquire) {
+            if slot.state != SlotState::Mapping {
                 continue;
             }
-            if slot.generation == self.generation
-                && let Ok(data) = slot.buffer.slice(..).get_mapped_range()
-            {
-                let samples: &[u64] = bytemuck::cast_slice(&data[..slot.count * 8]);
-                for (k, &n) in samples.iter().enumerate() {
-                    if let Some(h) = self.hidden.get_mut(slot.bodies[k] as usize) {
-                        *h = n == 0;
+            match slot.mapped.load(Ordering::Acquire) {
+                MAPPED => {
+                    if slot.generation == self.generation
+                        && let Ok(data) = slot.buffer.slice(..slot.count as u64 * 8).get_mapped_range()
+                    {
+                        let samples: &[u64] = bytemuck::cast_slice(&data);
+                        for (k, &n) in samples.iter().enumerate() {
+                            if let Some(h) = self.hidden.get_mut(slot.bodies[k] as usize) {
+                                *h = n == 0;
+                            }
+                        }
+                    }
+                    slot.buffer.unmap();
+                    slot.state = SlotState::Free;
+                }
+                FAILED => slot.state = SlotState::Free,
+                _ => {
+                    slot.waited += 1;
+                    if slot.waited > LOST_AFTER_FRAMES {
+                        slot.state = SlotState::Free;
                     }
                 }
             }
-            slot.buffer.unmap();
-            slot.mapped.store(false, Ordering::Release);
-            slot.state = SlotState::Free;
         }
         if let Some(i) = self.current.take() {
             let slot = &mut self.slots[i];
             if self.recorded.swap(false, Ordering::AcqRel) && slot.count > 0 {
                 slot.state = SlotState::Mapping;
-                let flag = slot.mapped.clone();
-                slot.buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-                    flag.store(r.is_ok(), Ordering::Release);
-                });
+                slot.waited = 0;
             } else {
+                // The last frame asked nothing (drawn with `draw_water`, or
+                // nothing in view): no body stays hidden on an old answer.
                 slot.state = SlotState::Free;
+                self.hidden.fill(false);
             }
         }
         self.current = self.slots.iter().position(|s| s.state == SlotState::Free);
         if let Some(i) = self.current {
-            self.slots[i].state = SlotState::Current;
-            self.slots[i].count = 0;
-            self.slots[i].generation = self.generation;
+            let slot = &mut self.slots[i];
+            slot.state = SlotState::Current;
+            slot.count = 0;
+            slot.generation = self.generation;
+            slot.mapped.store(WAITING, Ordering::Release);
+        }
+    }
+
+    /// Forgets the answers of bodies this frame does not ask about (near
+    /// the eye, or out of view): when they are asked again, they are drawn
+    /// until answered.
+    pub(crate) fn forget_all_but(&mut self, asked: &[usize]) {
+        for (i, h) in self.hidden.iter_mut().enumerate() {
+            if !asked.contains(&i) {
+                *h = false;
+            }
         }
     }
 
@@ -242,7 +276,9 @@ impl OcclusionQueries {
     pub(crate) fn record(&self, encoder: &mut wgpu::CommandEncoder, depth: &wgpu::TextureView) {
         let Some(i) = self.current else { return };
         let count = self.slots[i].count;
-        if count == 0 {
+        // Once a frame: a second recording would copy into a buffer the
+        // first one's submission maps.
+        if count == 0 || self.recorded.swap(true, Ordering::AcqRel) {
             return;
         }
         {
@@ -270,13 +306,13 @@ impl OcclusionQueries {
             }
         }
         encoder.resolve_query_set(&self.query_set, 0..count as u32, &self.resolve, 0);
-        encoder.copy_buffer_to_buffer(
-            &self.resolve,
-            0,
-            &self.slots[i].buffer,
-            0,
-            count as u64 * wgpu::QUERY_SIZE as u64,
-        );
-        self.recorded.store(true, Ordering::Release);
+        let bytes = count as u64 * wgpu::QUERY_SIZE as u64;
+        let slot = &self.slots[i];
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &slot.buffer, 0, bytes);
+        // Mapped once this encoder is submitted, never before.
+        let flag = slot.mapped.clone();
+        encoder.map_buffer_on_submit(&slot.buffer, wgpu::MapMode::Read, ..bytes, move |r| {
+            flag.store(if r.is_ok() { MAPPED } else { FAILED }, Ordering::Release);
+        });
     }
 }

@@ -501,6 +501,7 @@ impl WaterBodies {
                     hidden[i] = o.hidden(i);
                 }
             }
+            o.forget_all_but(&queried);
         }
         // Distinct visible levels, nearest to the eye first.
         let distance = |b: &WaterBody| match b.bounds() {

@@ -20,8 +20,15 @@ use glam::{Mat3, Quat, Vec2, Vec3};
 pub const WATER_DENSITY: f32 = 1000.0;
 /// Gravity, m/s².
 pub const GRAVITY: f32 = 9.81;
+/// The floaters' fixed steps per second.
+pub const FLOAT_STEPS_PER_SECOND: u32 = 120;
 /// The floaters' fixed step, seconds.
-pub const FLOAT_STEP: f32 = 1.0 / 120.0;
+pub const FLOAT_STEP: f32 = 1.0 / FLOAT_STEPS_PER_SECOND as f32;
+
+/// The time of step `n` (s), from whole steps (no drift of summed f32s).
+fn step_time(n: u64) -> f32 {
+    (n as f64 / f64::from(FLOAT_STEPS_PER_SECOND)) as f32
+}
 /// Most floaters one [`Floaters`] moves.
 pub const MAX_FLOATERS: usize = 256;
 /// Most probe points of one hull.
@@ -42,9 +49,10 @@ pub enum Hull {
         radius: f32,
     },
     /// Balls of one radius at points (a hull of any shape: a boat's keel
-    /// line, a raft's corners).
+    /// line, a raft's corners), of equal mass: the floater's centre of mass
+    /// (its pose's position) is their mean.
     Probes {
-        /// Centres, in the floater's frame.
+        /// Centres, in the floater's frame (taken about their mean).
         points: Vec<Vec3>,
         /// Radius of each (m).
         radius: f32,
@@ -232,6 +240,8 @@ pub struct Floater {
     pub(crate) wet_at: Vec2,
     /// Held where it starts until this time (s): dropped then.
     release: f32,
+    /// Steps done since time 0.
+    steps: u64,
     start: Pose,
     pose: Pose,
     velocity: Vec3,
@@ -333,6 +343,7 @@ impl Floater {
             last_wake: None,
             wet_at: Vec2::new(pose.position.x, pose.position.z),
             release: 0.0,
+            steps: 0,
             start: pose,
             pose,
             velocity: Vec3::ZERO,
@@ -468,6 +479,7 @@ impl Floater {
 
     fn reset(&mut self) {
         self.last_wake = None;
+        self.steps = 0;
         if let Some(path) = &self.path {
             self.start = path.0(0.0);
         }
@@ -503,7 +515,7 @@ impl Floaters {
     /// The floaters start over (every pose from time 0).
     pub fn add(&mut self, desc: FloaterDesc, pose: Pose) -> Result<usize, FloaterError> {
         desc.validate()?;
-        if !pose.position.is_finite() || !pose.orientation.is_finite() {
+        if !pose.position.is_finite() || !pose.orientation.is_finite() || pose.orientation.length() < 1e-6 {
             return Err(FloaterError {
                 field: "pose",
                 problem: format!("{pose:?} is not finite"),
@@ -519,8 +531,9 @@ impl Floaters {
             orientation: pose.orientation.normalize(),
             ..pose
         };
+        // It starts at time 0 too, and catches up with the others at the
+        // next `advance_to` (the others keep their poses).
         self.floaters.push(Floater::new(desc, pose));
-        self.restart();
         Ok(self.floaters.len() - 1)
     }
 
@@ -551,7 +564,6 @@ impl Floaters {
         let start = path.0(0.0);
         let i = self.add(desc, start)?;
         self.floaters[i].path = Some(path);
-        self.restart();
         Ok(i)
     }
 
@@ -592,15 +604,25 @@ impl Floaters {
         time_seconds: f32,
         mut on_step: impl FnMut(f32, &[Floater]),
     ) {
-        let target = (f64::from(time_seconds.max(0.0)) / f64::from(FLOAT_STEP) + 1e-9).floor() as u64;
+        // Whole steps, from the time in f64 (1.0 s is 120 steps, not 119).
+        let target = (f64::from(time_seconds.max(0.0)) * f64::from(FLOAT_STEPS_PER_SECOND) + 1e-6).floor() as u64;
         if target < self.steps {
             self.restart();
         }
+        // Floaters added since: stepped from 0 up to the others first.
+        let now = self.steps.min(target);
+        for f in &mut self.floaters {
+            while f.steps < now {
+                f.step(water, step_time(f.steps), FLOAT_STEP);
+                f.steps += 1;
+                crate::interact::wake::wake_of_step(f, step_time(f.steps), &mut self.wakes_new);
+            }
+        }
         while self.steps < target {
-            let t = (self.steps as f64 * f64::from(FLOAT_STEP)) as f32;
-            let end = ((self.steps + 1) as f64 * f64::from(FLOAT_STEP)) as f32;
+            let (t, end) = (step_time(self.steps), step_time(self.steps + 1));
             for f in &mut self.floaters {
                 f.step(water, t, FLOAT_STEP);
+                f.steps += 1;
                 crate::interact::wake::wake_of_step(f, end, &mut self.wakes_new);
             }
             self.steps += 1;

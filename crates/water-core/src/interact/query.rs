@@ -11,7 +11,12 @@ use crate::technique::frame::Frame;
 use crate::technique::params::WaterParams;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicU8, Ordering};
+
+/// A slot's mapping: not yet, mapped, or failed.
+const WAITING: u8 = 0;
+const MAPPED: u8 = 1;
+const FAILED: u8 = 2;
 
 /// Most points one request asks about.
 pub const MAX_QUERY_POINTS: usize = 1024;
@@ -60,10 +65,9 @@ pub struct SurfaceAnswer {
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum SlotState {
     Free,
-    /// Recorded into the app's encoder (mapped at the next poll, once
-    /// submitted), or answered from the CPU alone.
-    Recorded,
-    Mapping,
+    /// Recorded into the app's encoder, its readback mapped when that is
+    /// submitted (`map_buffer_on_submit`); or answered from the CPU alone.
+    Pending,
 }
 
 struct Slot {
@@ -72,7 +76,7 @@ struct Slot {
     answers: wgpu::Buffer,
     readback: wgpu::Buffer,
     count_uniform: wgpu::Buffer,
-    mapped: Arc<AtomicBool>,
+    mapped: Arc<AtomicU8>,
     /// The last bind groups made (state texture and uniform they bind).
     groups: Vec<(wgpu::TextureView, wgpu::Buffer, wgpu::BindGroup)>,
     request: u64,
@@ -93,8 +97,9 @@ struct Slot {
 /// mapped, never waited for). [`SurfaceQuery::query_blocking`] waits, for
 /// tests and headless tools.
 pub struct SurfaceQuery {
-    pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
+    /// The simulation's sampler (`None` without compute shaders, as on
+    /// WebGL2, where no simulation runs either).
+    gpu: Option<(wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
     slots: Vec<Slot>,
     next_request: u64,
     /// Answers complete and not yet taken, oldest first.
@@ -131,6 +136,59 @@ impl SurfaceQuery {
     /// part; without them, as on WebGL2, the answers are the level and the
     /// waves alone, and the simulation does not run there either).
     pub fn new(device: &wgpu::Device) -> Self {
+        let limits = device.limits();
+        let compute = limits.max_compute_workgroups_per_dimension > 0
+            && limits.max_storage_buffers_per_shader_stage >= 2
+            && limits.max_compute_invocations_per_workgroup >= 64;
+        let gpu = compute.then(|| Self::sampler(device));
+        let buffer = |label: &str, size: u64, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let n = if compute { MAX_QUERY_POINTS as u64 } else { 1 };
+        let storage = if compute {
+            wgpu::BufferUsages::STORAGE
+        } else {
+            wgpu::BufferUsages::empty()
+        };
+        let slots = (0..SLOTS)
+            .map(|_| Slot {
+                state: SlotState::Free,
+                points: buffer("water::query points", n * 8, storage | wgpu::BufferUsages::COPY_DST),
+                answers: buffer("water::query answers", n * 16, storage | wgpu::BufferUsages::COPY_SRC),
+                readback: buffer(
+                    "water::query readback",
+                    n * 16,
+                    wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                ),
+                count_uniform: buffer(
+                    "water::query count",
+                    16,
+                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                ),
+                mapped: Arc::new(AtomicU8::new(WAITING)),
+                groups: Vec::new(),
+                request: 0,
+                params: WaterParams::default(),
+                time_seconds: 0.0,
+                xz: Vec::with_capacity(MAX_QUERY_POINTS),
+                simulated: false,
+            })
+            .collect();
+        Self {
+            gpu,
+            slots,
+            next_request: 0,
+            done: Vec::new(),
+        }
+    }
+
+    /// The compute pipeline reading the simulation at points, and its layout.
+    fn sampler(device: &wgpu::Device) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("water::surface query"),
             entries: &[
@@ -161,54 +219,7 @@ impl SurfaceQuery {
             compilation_options: Default::default(),
             cache: None,
         });
-        let buffer = |label: &str, size: u64, usage| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage,
-                mapped_at_creation: false,
-            })
-        };
-        let n = MAX_QUERY_POINTS as u64;
-        let slots = (0..SLOTS)
-            .map(|_| Slot {
-                state: SlotState::Free,
-                points: buffer(
-                    "water::query points",
-                    n * 8,
-                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                ),
-                answers: buffer(
-                    "water::query answers",
-                    n * 16,
-                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                ),
-                readback: buffer(
-                    "water::query readback",
-                    n * 16,
-                    wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                ),
-                count_uniform: buffer(
-                    "water::query count",
-                    16,
-                    wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                ),
-                mapped: Arc::new(AtomicBool::new(false)),
-                groups: Vec::new(),
-                request: 0,
-                params: WaterParams::default(),
-                time_seconds: 0.0,
-                xz: Vec::with_capacity(MAX_QUERY_POINTS),
-                simulated: false,
-            })
-            .collect();
-        Self {
-            pipeline,
-            layout,
-            slots,
-            next_request: 0,
-            done: Vec::new(),
-        }
+        (pipeline, layout)
     }
 
     /// Asks where the surface of `renderer`'s water is over `points` (x, z)
@@ -238,17 +249,21 @@ impl SurfaceQuery {
         let request = self.next_request;
         self.next_request += 1;
         let slot = &mut self.slots[i];
-        slot.state = SlotState::Recorded;
+        slot.state = SlotState::Pending;
         slot.request = request;
         slot.params = frame.params;
         slot.time_seconds = frame.time_seconds;
         slot.xz.clear();
         slot.xz.extend_from_slice(points);
         let source = renderer.simulation().query_source();
-        slot.simulated = source.is_some() && !points.is_empty();
-        let Some((sim_uniform, state)) = source.filter(|_| slot.simulated) else {
+        let Some(((sim_uniform, state), (pipeline, layout))) =
+            source.zip(self.gpu.as_ref()).filter(|_| !points.is_empty())
+        else {
+            // The level and the waves alone (calm simulation, or none).
+            slot.simulated = false;
             return Ok(request);
         };
+        slot.simulated = true;
         queue.write_buffer(&slot.points, 0, bytemuck::cast_slice(points));
         queue.write_buffer(
             &slot.count_uniform,
@@ -266,7 +281,7 @@ impl SurfaceQuery {
                 }
                 let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("water::surface query"),
-                    layout: &self.layout,
+                    layout,
                     entries: &[
                         wgpu::BindGroupEntry {
                             binding: 0,
@@ -299,17 +314,22 @@ impl SurfaceQuery {
                 label: Some("water::surface query"),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(&self.pipeline);
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &slot.groups[group].2, &[]);
             pass.dispatch_workgroups(points.len().div_ceil(64) as u32, 1, 1);
         }
         let bytes = points.len() as u64 * 16;
         encoder.copy_buffer_to_buffer(&slot.answers, 0, &slot.readback, 0, bytes);
+        // Mapped once this encoder is submitted (never before).
+        slot.mapped.store(WAITING, Ordering::Release);
+        let flag = slot.mapped.clone();
+        encoder.map_buffer_on_submit(&slot.readback, wgpu::MapMode::Read, ..bytes, move |r| {
+            flag.store(if r.is_ok() { MAPPED } else { FAILED }, Ordering::Release);
+        });
         Ok(request)
     }
 
-    /// Takes the answers that have come back (oldest first), and maps the
-    /// requests submitted since the last poll. Never waits.
+    /// Takes the answers that have come back (oldest first). Never waits.
     pub fn poll(&mut self, device: &wgpu::Device) -> Vec<SurfaceAnswer> {
         let _ = device.poll(wgpu::PollType::Poll);
         self.collect();
@@ -325,17 +345,16 @@ impl SurfaceQuery {
     fn collect(&mut self) {
         let mut finished: Vec<usize> = Vec::new();
         for (i, slot) in self.slots.iter_mut().enumerate() {
-            match slot.state {
-                SlotState::Recorded if !slot.simulated => finished.push(i),
-                SlotState::Recorded => {
-                    slot.state = SlotState::Mapping;
-                    let flag = slot.mapped.clone();
-                    let bytes = slot.xz.len() as u64 * 16;
-                    slot.readback.slice(..bytes).map_async(wgpu::MapMode::Read, move |r| {
-                        flag.store(r.is_ok(), Ordering::Release);
-                    });
+            if slot.state != SlotState::Pending {
+                continue;
+            }
+            match (slot.simulated, slot.mapped.load(Ordering::Acquire)) {
+                (false, _) | (true, MAPPED) => finished.push(i),
+                (true, FAILED) => {
+                    // No answer can be given: the request is dropped.
+                    log::warn!("surface query {}: its readback failed", slot.request);
+                    slot.state = SlotState::Free;
                 }
-                SlotState::Mapping if slot.mapped.load(Ordering::Acquire) => finished.push(i),
                 _ => {}
             }
         }
@@ -357,7 +376,7 @@ impl SurfaceQuery {
                     }
                 }
                 slot.readback.unmap();
-                slot.mapped.store(false, Ordering::Release);
+                slot.mapped.store(WAITING, Ordering::Release);
             }
             slot.state = SlotState::Free;
             self.done.push(SurfaceAnswer {
@@ -385,7 +404,6 @@ impl SurfaceQuery {
         });
         let request = self.request(device, queue, &mut encoder, renderer, frame, points)?;
         queue.submit([encoder.finish()]);
-        self.collect();
         device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| QueryError::Readback(e.to_string()))?;

@@ -41,8 +41,9 @@ pub fn gerstner(params: &WaterParams, xz: Vec2, t: f32) -> (Vec3, Vec3) {
 }
 
 /// The undisplaced plane point whose waves carry it over `xz` (the waves
-/// move points sideways too): fixed-point steps, to well under a millimetre
-/// for every steepness the parameters allow.
+/// move points sideways too): fixed-point steps until a step moves it less
+/// than 0.01 mm, at most 12 (they contract while the crests do not fold:
+/// steepness under 1).
 fn plane_point(params: &WaterParams, xz: Vec2, t: f32) -> Vec2 {
     let mut p = xz;
     if params.wave_amplitude <= 0.0 {
@@ -50,9 +51,47 @@ fn plane_point(params: &WaterParams, xz: Vec2, t: f32) -> Vec2 {
     }
     for _ in 0..12 {
         let (d, _) = gerstner(params, p, t);
-        p = xz - (Vec2::new(d.x, d.z) - p);
+        let next = xz - (Vec2::new(d.x, d.z) - p);
+        let moved = (next - p).length_squared();
+        p = next;
+        if moved < 1e-10 {
+            break;
+        }
     }
     p
+}
+
+/// How fast the height over a fixed world point rises (m/s), at the plane
+/// point `p` carried over it: the height's own rate plus its slope along
+/// the plane point's drift, `dp/dt = -(I + J)^-1 dD/dt` (J: the Jacobian of
+/// the sideways displacement D).
+fn gerstner_rise(params: &WaterParams, p: Vec2, t: f32) -> f32 {
+    let amplitude = params.wave_amplitude;
+    let (mut rate, mut slope, mut drift) = (0.0, Vec2::ZERO, Vec2::ZERO);
+    let (mut jxx, mut jzz, mut jxz) = (1.0, 1.0, 0.0);
+    for w in WAVES {
+        let d = Vec2::new(w[0], w[1]).normalize();
+        let k = std::f32::consts::TAU / (params.wave_length * w[2]);
+        let a = amplitude * w[3];
+        let omega = (9.81 * k).sqrt();
+        let phase = k * d.dot(p) - omega * t;
+        let q = params.wave_steepness / (k * a * 4.0).max(1e-6);
+        let (s, c) = phase.sin_cos();
+        rate -= a * omega * c;
+        slope += d * (a * k * c);
+        drift += d * (q * a * omega * s);
+        let fold = q * a * k * s;
+        jxx -= fold * d.x * d.x;
+        jzz -= fold * d.y * d.y;
+        jxz -= fold * d.x * d.y;
+    }
+    let det = jxx * jzz - jxz * jxz;
+    if det.abs() < 1e-6 {
+        // A folding crest: the plane point does not follow.
+        return rate;
+    }
+    let dp = -Vec2::new(jzz * drift.x - jxz * drift.y, jxx * drift.y - jxz * drift.x) / det;
+    rate + slope.dot(dp)
 }
 
 /// The level and the Gerstner waves over the world point `xz` at time `t`
@@ -62,11 +101,7 @@ pub fn wave_surface(params: &WaterParams, xz: Vec2, t: f32) -> SurfaceSample {
     let p = plane_point(params, xz, t);
     let (d, normal) = gerstner(params, p, t);
     let vertical_velocity = if params.wave_amplitude > 0.0 {
-        // Over the fixed world point: a central difference of the height
-        // there (the plane point under it moves as the waves do).
-        let e = 1e-3;
-        let h = |t: f32| gerstner(params, plane_point(params, xz, t), t).0.y;
-        (h(t + e) - h(t - e)) / (2.0 * e)
+        gerstner_rise(params, p, t)
     } else {
         0.0
     };

@@ -17,8 +17,9 @@ use glam::Vec2;
 /// of `(1 + cos(pi r)) / 2` over the unit disc, `pi (1/2 - 2/pi^2)`.
 pub const BUMP_VOLUME: f32 = std::f32::consts::PI * (0.5 - 2.0 / (std::f32::consts::PI * std::f32::consts::PI));
 
-/// Changes of volume under this (m³) wait for the next step's.
-const SMALLEST_CHANGE: f32 = 1e-6;
+/// A change of volume whose push would be shallower than this (m) waits
+/// for more: the simulation sums pushes per cell in whole micrometres.
+const SHALLOWEST_PUSH: f32 = 1e-5;
 
 /// The pushes of one floater's step, ending at `t`, into `out`.
 pub(crate) fn wake_of_step(f: &mut Floater, t: f32, out: &mut Vec<Disturbance>) {
@@ -40,7 +41,7 @@ pub(crate) fn wake_of_step(f: &mut Floater, t: f32, out: &mut Vec<Disturbance>) 
         // In place (within a twentieth of its reach of where its volume was
         // pushed): the change alone (a bob), kept until it is worth a push.
         let change = volume - was;
-        if change.abs() < SMALLEST_CHANGE {
+        if (change / (BUMP_VOLUME * r * r)).abs() < SHALLOWEST_PUSH {
             return;
         }
         out.push(push(was_at, change));
