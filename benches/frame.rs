@@ -134,6 +134,27 @@ fn variants() -> Vec<Variant> {
             on,
             mesh,
         ),
+        v(
+            "  Gerstner waves 0.4 m, foam on (strength 1)",
+            DebugView::Final,
+            WaterParams {
+                wave_amplitude: 0.4,
+                foam_strength: 1.0,
+                ..p
+            },
+            on,
+            mesh,
+        ),
+        v(
+            "  foam on (strength 1: the shallows)",
+            DebugView::Final,
+            WaterParams {
+                foam_strength: 1.0,
+                ..p
+            },
+            on,
+            mesh,
+        ),
         v("  paper's look", DebugView::Final, WaterParams::paper(), on, mesh),
         v(
             "  paper's look, every feature compiled in",

@@ -26,6 +26,8 @@
 
 // The water flows (a river): its waves drift downstream with it.
 override ADVECTION: bool = false;
+// The water draws foam: it is simulated (off: w stays 0, as it did).
+override FOAM: bool = false;
 
 @group(0) @binding(1) var state_in: texture_2d<f32>;
 @group(0) @binding(2) var state_out: texture_storage_2d<rgba32float, write>;
@@ -85,8 +87,10 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     if (ADVECTION) {
         upstream -= textureLoad(speed, p, 0).ba;
     }
-    var here = state(p);
-    var foam = textureLoad(state_in, p, 0).w;
+    // One load of the cell: its height, velocity and foam.
+    let cell = textureLoad(state_in, p, 0);
+    var here = cell.xy;
+    var foam = cell.w;
     if (ADVECTION) {
         here = state_at(upstream, n);
         foam = foam_at(upstream, n);
@@ -119,8 +123,11 @@ fn step(@builtin(global_invocation_id) id: vec3<u32>) {
     let h = here.x + dt * v - push;
     // Walls hold no water that moves.
     let wall = ki == 0.0;
-    let crest = clamp((h - sim.foam.x) / sim.foam.x, 0.0, 1.0);
-    let foamed = clamp(foam * sim.foam.y + crest * sim.foam.z, 0.0, 1.0);
+    var foamed = 0.0;
+    if (FOAM) {
+        let crest = clamp((h - sim.foam.x) / sim.foam.x, 0.0, 1.0);
+        foamed = clamp(foam * sim.foam.y + crest * sim.foam.z, 0.0, 1.0);
+    }
     textureStore(
         state_out,
         p,

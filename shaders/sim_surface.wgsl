@@ -8,8 +8,10 @@
 
 @group(0) @binding(1) var state_in: texture_2d<f32>;
 @group(0) @binding(2) var surface_out: texture_storage_2d<rgba16float, write>;
-// The foam the water draws (r), from the state's w.
+// The foam the water draws (r), from the state's w; written only while the
+// water draws foam (FOAM: a storage write per cell costs on lavapipe).
 @group(0) @binding(3) var foam_out: texture_storage_2d<rgba16float, write>;
+override FOAM: bool = false;
 
 fn height_at(p: vec2<i32>, n: i32) -> f32 {
     return textureLoad(state_in, clamp(p, vec2<i32>(0), vec2<i32>(n - 1)), 0).x;
@@ -27,5 +29,7 @@ fn surface(@builtin(global_invocation_id) id: vec3<u32>) {
     let dz = height_at(p + vec2<i32>(0, 1), n) - height_at(p - vec2<i32>(0, 1), n);
     let slope = vec2<f32>(dx, dz) / (2.0 * sim.grid.yz);
     textureStore(surface_out, p, vec4<f32>(here.x, slope, here.z));
-    textureStore(foam_out, p, vec4<f32>(here.w, 0.0, 0.0, 0.0));
+    if (FOAM) {
+        textureStore(foam_out, p, vec4<f32>(here.w, 0.0, 0.0, 0.0));
+    }
 }

@@ -235,3 +235,46 @@ fn bad_floaters_are_refused_by_field() {
     assert_eq!(e.field, "pose");
     assert!(f.list().is_empty());
 }
+
+/// A floater added later catches up: at any time it is where it would be had
+/// it been added first, and the others keep their poses. One released at
+/// 1 s is held where it was placed until then.
+#[test]
+fn a_floater_added_later_or_released_later_is_where_its_inputs_say() {
+    let water = WaterParams {
+        wave_amplitude: 0.3,
+        ..still(0.0)
+    };
+    let a = FloaterDesc::cube(Vec3::new(1.0, 0.6, 1.4), 0.5);
+    let b = FloaterDesc::cube(Vec3::splat(0.8), 0.7);
+    let mut together = Floaters::new();
+    together.add(a.clone(), Pose::at(Vec3::new(0.0, 0.3, 0.0))).unwrap();
+    together.add(b.clone(), Pose::at(Vec3::new(5.0, 0.4, 2.0))).unwrap();
+    together.advance_to(&water, 6.0, |_, _| {});
+    let mut later = Floaters::new();
+    later.add(a, Pose::at(Vec3::new(0.0, 0.3, 0.0))).unwrap();
+    later.advance_to(&water, 3.0, |_, _| {});
+    let first_at_3 = later.list()[0].pose();
+    later.add(b, Pose::at(Vec3::new(5.0, 0.4, 2.0))).unwrap();
+    assert_eq!(later.list()[0].pose(), first_at_3, "adding one moved another");
+    later.advance_to(&water, 6.0, |_, _| {});
+    assert_eq!(together.list()[0].pose(), later.list()[0].pose());
+    assert_eq!(together.list()[1].pose(), later.list()[1].pose());
+
+    let mut dropped = Floaters::new();
+    let held = Pose::at(Vec3::new(0.0, 2.0, 0.0));
+    dropped
+        .add_released(FloaterDesc::cube(Vec3::ONE, 0.5), held, 1.0)
+        .unwrap();
+    dropped.advance_to(&water, 0.99, |_, _| {});
+    assert_eq!(dropped.list()[0].pose(), held, "it moved before its release");
+    dropped.advance_to(&water, 1.5, |_, _| {});
+    assert!(dropped.list()[0].pose().position.y < 1.0, "it did not fall when let go");
+    // 120 whole steps in a second, not 119.
+    assert_eq!(dropped.time_seconds(), 1.5);
+    assert!(
+        dropped
+            .add_released(FloaterDesc::cube(Vec3::ONE, 0.5), held, -1.0)
+            .is_err()
+    );
+}

@@ -283,3 +283,67 @@ fn steep_gerstner_crests_foam_and_gentle_ones_do_not() {
     assert!(steep > 100, "{steep}");
     assert_eq!(gentle, 0);
 }
+
+/// On a river the foam is carried downstream with the water: a push's foam
+/// lies 6 m further down a river at 3 m/s after 2 s than on still water.
+#[test]
+fn a_rivers_foam_drifts_downstream_with_it() {
+    use water_core::{MeshScene, RiverPoint, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
+    let Some(ctx) = gpu() else { return };
+    let mut scene = box_scene(&[], true);
+    scene.water_height = None;
+    let p = |x: f32, speed: f32| RiverPoint {
+        position: [x, 0.0],
+        width: 60.0,
+        speed,
+    };
+    let params = WaterParams {
+        foam_strength: 1.0,
+        foam_threshold: 0.05,
+        foam_decay: 20.0,
+        ..calm_params()
+    };
+    let mut centres = Vec::new();
+    for speed in [3.0, 0.0] {
+        let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (96, 64));
+        let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
+        let mut mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene).unwrap();
+        let target = water_core::create_target(&ctx.device, descriptor.color_format, (96, 64));
+        let view = target.create_view(&Default::default());
+        let river = WaterBody::new("river", 0.0, WaterShape::River(vec![p(-60.0, speed), p(60.0, speed)]));
+        water.set_bodies(&ctx.device, &ctx.queue, vec![river]).unwrap();
+        water.push_disturbance(Disturbance::at(-10.0, 0.0, 0.0)).unwrap();
+        let f = water_core::Frame {
+            time_seconds: 2.0,
+            ..frame(camera(), params, DebugView::Final)
+        };
+        ctx.checked(|| {
+            water.prepare(&ctx.device, &ctx.queue, &f, &mut mesh)?;
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            water.render(&mut encoder, &mesh, &view)?;
+            ctx.queue.submit([encoder.finish()]);
+            ctx.wait()
+        })
+        .unwrap();
+        let sim = water.renderer(0).unwrap().simulation();
+        let foam = sim.read_foam(&ctx.device, &ctx.queue).unwrap();
+        let n = sim.resolution() as usize;
+        let [x0, _, x1, _] = sim.rect();
+        let (mut sum, mut weight) = (0.0f64, 0.0f64);
+        for j in 0..n {
+            for i in 0..n {
+                let f = f64::from(foam[j * n + i]);
+                sum += f * f64::from(x0 + (i as f32 + 0.5) / n as f32 * (x1 - x0));
+                weight += f;
+            }
+        }
+        assert!(weight > 1.0, "no foam at {speed} m/s: {weight}");
+        centres.push(sum / weight);
+    }
+    let drift = centres[0] - centres[1];
+    println!("the foam's centre drifted {drift:.2} m (centres {centres:?})");
+    assert!(
+        (drift - 6.0).abs() < 0.6,
+        "the foam drifted {drift:.2} m, the river carries it 6 m"
+    );
+}

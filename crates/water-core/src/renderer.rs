@@ -756,9 +756,22 @@ impl WaterRenderer {
         self.debug_view = frame.view;
         self.time_seconds = frame.time_seconds;
         self.area = water_area(p, scene.auto_water_extent(), scene.bounds(), &frame.camera);
-        let ground_needed = self
-            .sim
-            .configure(device, p, scene.bounds(), self.area.open_water, scene.revision());
+        // The foam view shows the foam at strength 1 or more: it is simulated then too.
+        let sim_params = WaterParams {
+            foam_strength: if frame.view == DebugView::Foam {
+                p.foam_strength.max(1.0)
+            } else {
+                p.foam_strength
+            },
+            ..*p
+        };
+        let ground_needed = self.sim.configure(
+            device,
+            &sim_params,
+            scene.bounds(),
+            self.area.open_water,
+            scene.revision(),
+        );
         let crest = self.simulated_crest(p).max(self.crest_floor);
         let (reflection_size, refraction_size) = self.offscreen_sizes();
         self.view_data = compute_views(&ViewSetup {
@@ -820,9 +833,9 @@ impl WaterRenderer {
             .as_ref()
             .filter(|_| self.tuning.gpu_timestamps)
             .and_then(|t| t.query_indices(Pass::Simulation));
-        self.sim_steps_last = self
-            .sim
-            .advance(device, queue, p, frame.time_seconds, &self.pushes, timestamps);
+        self.sim_steps_last =
+            self.sim
+                .advance(device, queue, &sim_params, frame.time_seconds, &self.pushes, timestamps);
         if let Some(timer) = &mut self.timer {
             timer.set_ran(Pass::Simulation, self.sim_steps_last > 0);
         }

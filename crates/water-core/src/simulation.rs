@@ -184,6 +184,8 @@ struct SimKey {
     rain_seed: u32,
     scene_revision: u64,
     scene_bounds: Option<[f32; 6]>,
+    /// Foam is simulated (its history starts over when it is switched on).
+    foam: bool,
     foam_threshold: f32,
     foam_decay: f32,
 }
@@ -341,6 +343,10 @@ struct Kernels {
     push: wgpu::ComputePipeline,
     ground: wgpu::ComputePipeline,
     surface: wgpu::ComputePipeline,
+    /// The same, writing the foam texture too.
+    surface_foam: wgpu::ComputePipeline,
+    /// A step that simulates the foam too.
+    step_foam: wgpu::ComputePipeline,
     step_layout: wgpu::BindGroupLayout,
     surface_layout: wgpu::BindGroupLayout,
     push_layout: wgpu::BindGroupLayout,
@@ -454,7 +460,11 @@ impl Kernels {
                 float_texture_entry(3, wgpu::ShaderStages::COMPUTE),
             ],
         );
-        let pipeline = |label: &str, source: &str, entry: &str, layouts: &[&wgpu::BindGroupLayout]| {
+        let pipeline_with = |label: &str,
+                             source: &str,
+                             entry: &str,
+                             layouts: &[&wgpu::BindGroupLayout],
+                             extra: &[(&'static str, f64)]| {
             let module = crate::gpu::gpu_util::shader_module(device, label, source);
             let layout = crate::gpu::gpu_util::pipeline_layout(device, label, layouts);
             // The ground's depth runs as the scene's pipelines write it; a
@@ -464,6 +474,7 @@ impl Kernels {
                 ("ADVECTION", f64::from(u8::from(advect))),
             ]
             .into_iter()
+            .chain(extra.iter().copied())
             .filter(|(name, _)| source.contains(&format!("override {name}")))
             .collect();
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -478,8 +489,18 @@ impl Kernels {
                 cache: None,
             })
         };
+        let pipeline = |label: &str, source: &str, entry: &str, layouts: &[&wgpu::BindGroupLayout]| {
+            pipeline_with(label, source, entry, layouts, &[])
+        };
         Self {
             step: pipeline("water::sim step", shaders::SIM_STEP, "step", &[&step_layout]),
+            step_foam: pipeline_with(
+                "water::sim step with foam",
+                shaders::SIM_STEP,
+                "step",
+                &[&step_layout],
+                &[("FOAM", 1.0)],
+            ),
             clear: pipeline("water::sim clear", shaders::SIM_STEP, "clear", &[&step_layout]),
             push: pipeline(
                 "water::sim push",
@@ -493,6 +514,13 @@ impl Kernels {
                 shaders::SIM_SURFACE,
                 "surface",
                 &[&surface_layout],
+            ),
+            surface_foam: pipeline_with(
+                "water::sim surface and foam",
+                shaders::SIM_SURFACE,
+                "surface",
+                &[&surface_layout],
+                &[("FOAM", 1.0)],
             ),
             step_layout,
             surface_layout,
@@ -552,6 +580,8 @@ pub struct WaterSimulation {
     step_budget: Option<u64>,
     /// Steps the last `advance` left for later frames.
     behind: u64,
+    /// The foam texture holds the latest state's foam.
+    foam_fresh: bool,
 }
 
 fn dummy_state(device: &wgpu::Device) -> wgpu::TextureView {
@@ -663,6 +693,7 @@ impl WaterSimulation {
             written: None,
             step_budget: None,
             behind: 0,
+            foam_fresh: false,
         }
     }
 
@@ -799,6 +830,7 @@ impl WaterSimulation {
             rain_seed: params.rain_seed,
             scene_revision,
             scene_bounds: scene_bounds.map(|b| [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z]),
+            foam: params.foam_strength > 0.0,
             foam_threshold: params.foam_threshold,
             foam_decay: params.foam_decay,
         };
@@ -1030,6 +1062,8 @@ impl WaterSimulation {
         let step_of = |t: f32| (f64::from(t.max(0.0)) * f64::from(f)).floor() as u64;
         let target = step_of(time_seconds);
         let rain = params.rain_rate > 0.0;
+        // The water draws foam: the surface pass writes its texture too.
+        let foam = params.foam_strength > 0.0;
         if target < self.steps_done {
             self.needs_clear = true;
         }
@@ -1128,14 +1162,14 @@ impl WaterSimulation {
                         pass.set_bind_group(1, range, &[(s as u64 * STEP_SLOT) as u32]);
                         pass.dispatch_workgroups(n, 1, 1);
                     }
-                    pass.set_pipeline(&k.step);
+                    pass.set_pipeline(if foam { &k.step_foam } else { &k.step });
                     pass.set_bind_group(0, &steps[self.current], &[]);
                     pass.dispatch_workgroups(groups, groups, 1);
                     self.current = 1 - self.current;
                 }
                 if last {
                     // What the water and the scene draw with: once a frame.
-                    pass.set_pipeline(&k.surface);
+                    pass.set_pipeline(if foam { &k.surface_foam } else { &k.surface });
                     pass.set_bind_group(0, &surface[self.current], &[]);
                     pass.dispatch_workgroups(groups, groups, 1);
                 }
@@ -1145,6 +1179,12 @@ impl WaterSimulation {
             self.steps_done += count as u64;
             ran += count as u64;
             self.moved = true;
+        }
+        if ran > 0 {
+            self.foam_fresh = foam;
+        } else if foam && !self.foam_fresh {
+            // Foam switched on with no step to run: its texture from the state.
+            self.refresh_surface(device, queue, true);
         }
         self.behind = target.saturating_sub(self.steps_done);
         let mut gpu = self.gpu;
@@ -1157,6 +1197,25 @@ impl WaterSimulation {
                 .fold(if rain { RAIN_STRENGTH } else { 0.0 }, f32::max);
         self.write_uniform(queue, gpu);
         ran
+    }
+
+    /// Makes the surface (and with `foam`, the foam texture) from the latest state.
+    fn refresh_surface(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, foam: bool) {
+        let (Some(k), Some(g), Some(surface)) = (&self.kernels, &self.grid, &self.surface_groups) else {
+            return;
+        };
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("water::sim surface"),
+        });
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(if foam { &k.surface_foam } else { &k.surface });
+            pass.set_bind_group(0, &surface[self.current], &[]);
+            let groups = g.resolution.div_ceil(8);
+            pass.dispatch_workgroups(groups, groups, 1);
+        }
+        queue.submit([encoder.finish()]);
+        self.foam_fresh = foam;
     }
 
     fn ensure_drop_capacity(&mut self, device: &wgpu::Device, needed: u64) {
@@ -1195,12 +1254,13 @@ impl WaterSimulation {
                 pass.set_bind_group(0, group, &[]);
                 pass.dispatch_workgroups(groups, groups, 1);
             }
-            // The surface of the zeroed state.
-            pass.set_pipeline(&k.surface);
+            // The surface (and foam) of the zeroed state.
+            pass.set_pipeline(&k.surface_foam);
             pass.set_bind_group(0, &surface[0], &[]);
             pass.dispatch_workgroups(groups, groups, 1);
         }
         queue.submit([encoder.finish()]);
+        self.foam_fresh = true;
         self.steps_done = 0;
         self.current = 0;
         self.moved = false;

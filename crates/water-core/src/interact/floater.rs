@@ -512,7 +512,8 @@ impl Floaters {
 
     /// Adds a floater released at `pose` at time 0; its index. Refused by
     /// field when it cannot float, or when there are [`MAX_FLOATERS`].
-    /// The floaters start over (every pose from time 0).
+    /// It is stepped from time 0 up to the others at the next
+    /// [`Floaters::advance_to`]; they keep their poses.
     pub fn add(&mut self, desc: FloaterDesc, pose: Pose) -> Result<usize, FloaterError> {
         desc.validate()?;
         if !pose.position.is_finite() || !pose.orientation.is_finite() || pose.orientation.length() < 1e-6 {
@@ -580,7 +581,7 @@ impl Floaters {
 
     /// The time the poses are at (a whole number of steps).
     pub fn time_seconds(&self) -> f64 {
-        self.steps as f64 * f64::from(FLOAT_STEP)
+        self.steps as f64 / f64::from(FLOAT_STEPS_PER_SECOND)
     }
 
     /// Every floater back at its start, at time 0.
