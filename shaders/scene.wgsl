@@ -17,6 +17,8 @@ struct MeshShading {
     deep_color_caustics: vec4<f32>,
     // rgb: underwater fog colour; w: underwater fog per metre.
     fog: vec4<f32>,
+    // Where the model is: the identity, or a floating model's pose.
+    world_from_model: mat4x4<f32>,
 };
 
 @group(1) @binding(0) var<uniform> shading: MeshShading;
@@ -50,12 +52,14 @@ struct FragmentIn {
 
 fn scene_vertex(v: VertexIn) -> VertexOut {
     var out: VertexOut;
-    out.position = water_view.clip_from_world * vec4<f32>(v.position, 1.0);
-    out.world = v.position;
-    out.normal = v.normal.xyz;
+    // (The identity leaves every position exactly as it is.)
+    let world = (shading.world_from_model * vec4<f32>(v.position, 1.0)).xyz;
+    out.position = water_view.clip_from_world * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.normal = (shading.world_from_model * vec4<f32>(v.normal.xyz, 0.0)).xyz;
     out.color = vec4<f32>(srgb_to_linear(v.color.rgb), v.color.a);
     out.uv = v.uv;
-    out.clip_distance = water_clip_distance(v.position);
+    out.clip_distance = water_clip_distance(world);
     return out;
 }
 

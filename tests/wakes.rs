@@ -199,3 +199,59 @@ fn time_going_back_takes_the_wakes_back_and_makes_them_again() {
     run_to(&ctx, &mut r, &mut floaters, &p, 1.0);
     assert_eq!(r.renderer.disturbances(), &forward[..], "not the same wake again");
 }
+
+/// A loaded model can float as a whole: `MeshScene::set_pose` draws it
+/// where its floater is, and a floating model is no wall of the simulation
+/// (its ground pass leaves it out).
+#[test]
+fn a_floating_model_is_drawn_at_its_pose_and_is_no_wall() {
+    let Some(ctx) = gpu() else { return };
+    // A red block standing through the water, no floor.
+    let scene = box_scene(&[(Vec3::new(-1.5, -1.0, -1.5), Vec3::new(1.5, 1.0, 1.5), RED)], false);
+    let mut r = HeadlessRenderer::new(&ctx, &scene, 160, 120).unwrap();
+    let p = params(6.0);
+    let mut draw = |r: &mut HeadlessRenderer| {
+        let f = water_core::Frame {
+            time_seconds: 0.5,
+            ..frame(camera(), p, DebugView::Final)
+        };
+        r.render(&ctx, &f).unwrap();
+        let walls = r
+            .renderer
+            .simulation()
+            .read_speeds(&ctx.device, &ctx.queue)
+            .map_or(0, |s| s.iter().filter(|c| c[0] == 0.0).count());
+        (r.read_image(&ctx).unwrap(), walls)
+    };
+    // A push, so the simulation runs and reads its ground.
+    r.renderer
+        .push_disturbance(water_core::Disturbance::at(-8.0, 0.0, 0.1))
+        .unwrap();
+    let (standing, walls_standing) = draw(&mut r);
+    r.scene
+        .set_pose(Some(glam::Mat4::from_translation(Vec3::new(8.0, 0.0, 0.0))));
+    let (moved, walls_moved) = draw(&mut r);
+    moved.save(out_dir().join("wake-floating-model.png")).unwrap();
+    let red_centre = |img: &image::RgbaImage| {
+        let (mut sum, mut n) = (0.0f64, 0.0f64);
+        for (x, _, px) in img.enumerate_pixels() {
+            if is_red([px[0], px[1], px[2]]) {
+                sum += f64::from(x);
+                n += 1.0;
+            }
+        }
+        assert!(n > 20.0, "no red block drawn");
+        sum / n
+    };
+    let (a, b) = (red_centre(&standing), red_centre(&moved));
+    println!(
+        "the block's red centre: x {a:.1} px standing, {b:.1} px moved; wall cells {walls_standing} / {walls_moved}"
+    );
+    assert!(b > a + 10.0, "the block did not move: {a} -> {b}");
+    assert!(walls_standing > 100, "the standing block is no wall: {walls_standing}");
+    assert_eq!(walls_moved, 0, "the floating block is a wall");
+    r.scene.set_pose(None);
+    let (back, _) = draw(&mut r);
+    let (mean, _) = difference(&standing, &back);
+    assert!(mean < 0.5, "not back where it stood: {mean}");
+}

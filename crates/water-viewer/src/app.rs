@@ -88,6 +88,8 @@ pub struct WaterApp {
     pub crate_density: f32,
     /// The crates dropped so far.
     pub crates: Vec<crate::view3d::CrateDrop>,
+    /// The loaded model floats on the water.
+    pub float_model: bool,
     /// Where "Save bodies" and "Load bodies" go.
     pub bodies_path: String,
     /// What `water_extent: "auto"` means for the scene shown.
@@ -199,6 +201,7 @@ impl WaterApp {
             crate_size: 1.0,
             crate_density: 0.5,
             crates: Vec::new(),
+            float_model: false,
             bodies_path: "water-bodies.json".into(),
             auto_extent: scene.auto_water_extent,
             edit_points: false,
@@ -975,6 +978,16 @@ impl WaterApp {
                         self.remove_crates();
                     }
                 });
+                let floats = ui
+                    .checkbox(&mut self.float_model, "The model floats")
+                    .on_hover_text(
+                        "The scene as a whole rides the water, as a box of its bounds as dense as the share of its height under the water (a loaded model: the Duck)",
+                    );
+                if floats.changed()
+                    && let Ok(mut inbox) = self.inbox.lock()
+                {
+                    inbox.float_model = Some(self.float_model);
+                }
             });
         egui::CollapsingHeader::new("Simulation")
             .default_open(true)

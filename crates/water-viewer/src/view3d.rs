@@ -8,8 +8,8 @@ use std::sync::{Arc, Mutex};
 // on native and performance.now() in a browser.
 use water_core::Blitter;
 use water_core::{
-    BodiesSurface, ClipMode, FloaterDesc, Floaters, Frame, MeshScene, Pose, Prop, Props, Scene, SceneLayers,
-    WaterBodies, WaterBody, WaterRendererDescriptor,
+    BodiesSurface, ClipMode, FloatSurface, FloaterDesc, Floaters, Frame, MeshScene, Pose, Prop, Props, Scene,
+    SceneDrawer, SceneLayers, WaterBodies, WaterBody, WaterRendererDescriptor,
 };
 use web_time::Instant;
 
@@ -77,6 +77,8 @@ pub struct WaterInbox {
     pub pass_limits: Option<(usize, bool)>,
     /// The crates dropped so far (all of them, when they change).
     pub crates: Option<Vec<CrateDrop>>,
+    /// The loaded model floats (as a box of its bounds), or stands.
+    pub float_model: Option<bool>,
 }
 
 /// Lives in egui-wgpu's callback resources for the whole run.
@@ -88,6 +90,9 @@ pub struct ViewResources {
     floaters: Floaters,
     float_bodies: Vec<WaterBody>,
     shown: Vec<Prop>,
+    /// The model itself floats (asked), and its floater over its bounds.
+    model_floats: bool,
+    model_floater: Option<Floaters>,
     blitter: Blitter,
     target: wgpu::Texture,
     target_view: wgpu::TextureView,
@@ -152,6 +157,8 @@ impl ViewResources {
             floaters: Floaters::new(),
             float_bodies: Vec::new(),
             shown: Vec::new(),
+            model_floats: false,
+            model_floater: None,
             blitter,
             target,
             target_view,
@@ -205,22 +212,33 @@ impl CallbackTrait for WaterCallback {
         let mut result = Ok(());
         if let Some(scene) = res.pending_scene.take() {
             match MeshScene::new(device, queue, res.water.main_renderer(), &scene) {
-                Ok(s) => res.scene.base = s,
+                Ok(s) => {
+                    res.scene.base = s;
+                    // A new model floats (or not) from where it stands; the
+                    // old one's wakes go with it.
+                    if let Some(mut old) = res.model_floater.take() {
+                        old.restart();
+                        if let Err(e) = old.push_wakes(&mut res.water) {
+                            result = Err(e);
+                        }
+                    }
+                }
                 Err(e) => result = Err(e),
             }
         }
         if (res.target.width(), res.target.height()) != self.size {
             result = res.resize(device, self.size);
         }
-        let (pushes, reset, bodies, limits, crates) = match res.inbox.lock() {
+        let (pushes, reset, bodies, limits, crates, float_model) = match res.inbox.lock() {
             Ok(mut inbox) => (
                 std::mem::take(&mut inbox.pushes),
                 std::mem::take(&mut inbox.reset),
                 inbox.bodies.take(),
                 inbox.pass_limits.take(),
                 inbox.crates.take(),
+                inbox.float_model.take(),
             ),
-            Err(_) => (Vec::new(), false, None, None, None),
+            Err(_) => (Vec::new(), false, None, None, None, None),
         };
         if let Some(crates) = crates {
             res.floaters.clear();
@@ -239,6 +257,58 @@ impl CallbackTrait for WaterCallback {
             match res.water.set_bodies(device, queue, bodies) {
                 Ok(()) => res.float_bodies = res.water.bodies().to_vec(),
                 Err(e) => result = result.and(Err(water_core::RenderError::Body(e))),
+            }
+        }
+        // The model floating: a box of its bounds, as dense as the share of
+        // its height under the water, so it floats where it stands.
+        if let Some(on) = float_model {
+            res.model_floats = on;
+        }
+        let model_floats = res.model_floats;
+        if model_floats != res.model_floater.is_some() {
+            // The old floater's wakes go with it.
+            if let Some(mut old) = res.model_floater.take() {
+                old.restart();
+                if let Err(e) = old.push_wakes(&mut res.water) {
+                    result = result.and(Err(e));
+                }
+            }
+            res.model_floater = model_floats.then(|| {
+                let b = res.scene.base.bounds().unwrap_or(water_core::Aabb::EMPTY);
+                let level = BodiesSurface {
+                    bodies: &res.float_bodies,
+                    frame: &self.frame.params,
+                }
+                .surface(glam::Vec2::new(b.center().x, b.center().z), 0.0)
+                .map_or(self.frame.params.water_height, |(s, _)| s.height);
+                let size = b.size().max(glam::Vec3::splat(0.01));
+                let density = ((level - b.min.y) / size.y).clamp(0.05, 0.95);
+                let mut f = Floaters::new();
+                if let Err(e) = f.add(FloaterDesc::cube(size, density), Pose::at(b.center())) {
+                    log::warn!("the model cannot float: {e}");
+                }
+                f
+            });
+            if !model_floats {
+                res.scene.base.set_pose(None);
+            }
+        }
+        if let Some(mf) = &mut res.model_floater
+            && let Some(centre) = res.scene.base.bounds().map(|b| b.center())
+        {
+            let surface = BodiesSurface {
+                bodies: &res.float_bodies,
+                frame: &self.frame.params,
+            };
+            mf.advance_to(&surface, self.frame.time_seconds, |_, _| {});
+            if let Err(e) = mf.push_wakes(&mut res.water) {
+                result = result.and(Err(e));
+            }
+            if let Some(f) = mf.list().first() {
+                let p = f.pose();
+                let m = glam::Mat4::from_rotation_translation(p.orientation, p.position)
+                    * glam::Mat4::from_translation(-centre);
+                res.scene.base.set_pose(Some(m));
             }
         }
         // The crates float to this frame's time on the bodies (or the

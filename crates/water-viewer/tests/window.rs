@@ -436,3 +436,31 @@ fn a_click_drops_a_crate_that_floats_and_rings_the_water() {
     view_pixels(&mut h);
     assert_eq!(h.state().status().crates, 0);
 }
+
+/// "The model floats": the scene as a whole rides the water (here the
+/// built-in terrain on waves), drawn where its floater is; off again, it
+/// stands where it stood.
+#[test]
+fn the_model_floats_when_asked_and_stands_again() {
+    let Some(mut h) = harness() else { return };
+    h.state_mut().params.wave_amplitude = 0.6;
+    h.state_mut().time += 3.0;
+    press(&mut h, None, "Floating crates");
+    // The same moment standing, floating, and standing again.
+    let standing = view_pixels(&mut h);
+    press(&mut h, None, "The model floats");
+    assert!(h.state().float_model);
+    let floating = view_pixels(&mut h);
+    assert!(h.state().status().error.is_none(), "{:?}", h.state().status().error);
+    press(&mut h, None, "The model floats");
+    let again = view_pixels(&mut h);
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    floating.save(dir.join("window-model-floats.png")).unwrap();
+    standing.save(dir.join("window-model-stands.png")).unwrap();
+    again.save(dir.join("window-model-stands-again.png")).unwrap();
+    let (moved, back) = (mean_diff(&floating, &standing), mean_diff(&again, &standing));
+    println!("floating differs by {moved:.2}, standing again by {back:.2}");
+    // (The terrain is a large, slow floater: it heaves and tilts a little.)
+    assert!(moved > 0.3, "the model did not move: {moved}");
+    assert!(back < 0.05, "it does not stand where it stood: {back}");
+}

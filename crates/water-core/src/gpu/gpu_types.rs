@@ -124,6 +124,9 @@ pub struct GpuMeshShading {
     pub deep_color_caustics: [f32; 4],
     /// rgb: underwater fog colour; w: underwater fog per metre.
     pub fog: [f32; 4],
+    /// Where the model is (column-major): the identity, or a floating
+    /// model's pose (`MeshScene::set_pose`).
+    pub world_from_model: [[f32; 4]; 4],
 }
 
 /// Twin of `OcclusionBoxes` in `occlusion.wgsl`: the boxes of the bodies

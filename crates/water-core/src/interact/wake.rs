@@ -36,7 +36,13 @@ pub(crate) fn wake_of_step(f: &mut Floater, t: f32, out: &mut Vec<Disturbance>) 
         strength: (wake * v / (BUMP_VOLUME * r * r)).clamp(-100.0, 100.0),
         time_seconds: t,
     };
-    let (was_at, was) = f.last_wake_state().unwrap_or((here, 0.0));
+    let Some((was_at, was)) = f.last_wake_state() else {
+        // Its first step: what it holds under water then was displaced
+        // already (placed in the water, as a scene has it); only changes
+        // make waves from here on (a crate dropped from above holds none).
+        f.set_last_wake(here, volume);
+        return;
+    };
     if (here - was_at).length() < 0.05 * r {
         // In place (within a twentieth of its reach of where its volume was
         // pushed): the change alone (a bob), kept until it is worth a push.

@@ -16,7 +16,7 @@ use crate::technique::frame::RenderError;
 use crate::technique::params::WaterExtent;
 use crate::technique::stats::PassStats;
 use crate::technique::view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, ScenePass};
-use glam::{Vec3, Vec4};
+use glam::{Mat4, Vec3, Vec4};
 use wgpu::util::DeviceExt;
 
 /// Switches for the mesh scene's optimisations, so benchmarks and tests can
@@ -102,6 +102,8 @@ pub struct MeshScene {
     visible: [Vec<Visible>; 4],
     variants: [SceneVariant; 4],
     revision: u64,
+    /// Where the model is drawn, when it floats (`set_pose`).
+    world_from_model: Option<Mat4>,
 }
 
 /// Each mesh scene's own revision, so the simulation knows a new one.
@@ -235,6 +237,7 @@ impl MeshScene {
             visible: Default::default(),
             variants: Default::default(),
             revision: NEXT_REVISION.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            world_from_model: None,
         })
     }
 
@@ -275,6 +278,24 @@ impl MeshScene {
         n
     }
 
+    /// Draws the whole model moved by `world_from_model` (a loaded model
+    /// floating: `Floaters` gives its pose), or where it is (`None`, the
+    /// default). A moved model is no ground: the wave simulation's ground
+    /// pass leaves it out (its walls are read again when this switches).
+    /// Its bounds, which place the water, stay those it was loaded with.
+    pub fn set_pose(&mut self, world_from_model: Option<Mat4>) {
+        let world_from_model = world_from_model.filter(|m| m.is_finite());
+        if world_from_model.is_some() != self.world_from_model.is_some() {
+            self.revision = NEXT_REVISION.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        self.world_from_model = world_from_model;
+    }
+
+    /// The pose `set_pose` gave, if the model floats.
+    pub fn pose(&self) -> Option<Mat4> {
+        self.world_from_model
+    }
+
     /// Culls and picks levels for one pass into its reused list.
     /// The chunks `view` sees, each at the coarsest level within `budget_px`
     /// (half of it where the plane `shore` cuts the chunk).
@@ -284,12 +305,18 @@ impl MeshScene {
         list.clear();
         let frustum = Frustum::from_clip_from_world(&view.clip_from_world);
         let cull = self.tuning.cull_chunks;
+        let moved = self.world_from_model;
         for (c, (chunk, levels)) in self.chunks.iter().zip(&self.levels).enumerate() {
-            if cull && !(reaches_positive_side(view.clip_plane, &chunk.bounds) && frustum.intersects(&chunk.bounds)) {
+            // A floating model's chunks where they are drawn.
+            let bounds = match moved {
+                Some(m) => chunk.bounds.transformed(&m),
+                None => chunk.bounds,
+            };
+            if cull && !(reaches_positive_side(view.clip_plane, &bounds) && frustum.intersects(&bounds)) {
                 continue;
             }
-            let distance = chunk.bounds.distance_to(view.eye);
-            let budget = if crosses_plane(shore, &chunk.bounds) {
+            let distance = bounds.distance_to(view.eye);
+            let budget = if crosses_plane(shore, &bounds) {
                 budget_px * SHORE_BUDGET
             } else {
                 budget_px
@@ -388,6 +415,7 @@ impl SceneDrawer for MeshScene {
         let shading = GpuMeshShading {
             deep_color_caustics: Vec3::from(p.deep_color).extend(p.caustic_strength).to_array(),
             fog: fog.extend(p.underwater_fog).to_array(),
+            world_from_model: self.world_from_model.unwrap_or(Mat4::IDENTITY).to_cols_array_2d(),
         };
         queue.write_buffer(&self.shading, 0, bytemuck::bytes_of(&shading));
         let caustics = p.caustic_strength > 0.0 || !self.tuning.specialize_shaders;
@@ -438,6 +466,10 @@ impl SceneDrawer for MeshScene {
     }
 
     fn draw(&self, pass: &mut wgpu::RenderPass<'_>, view: &PassView<'_>) {
+        // A floating model is no wall of the simulation.
+        if self.world_from_model.is_some() && view.pass == ScenePass::Ground {
+            return;
+        }
         let i = view.pass.index();
         let (Some(visible), Some(&variant), Some(view_group)) =
             (self.visible.get(i), self.variants.get(i), view.bind_group)

@@ -73,6 +73,18 @@ impl Aabb {
         p.clamp(self.min, self.max)
     }
 
+    /// The box around this one moved by `m` (its eight corners).
+    pub fn transformed(&self, m: &glam::Mat4) -> Aabb {
+        if self.is_empty() {
+            return *self;
+        }
+        let mut out = Aabb::EMPTY;
+        for c in self.corners() {
+            out.include(m.transform_point3(c));
+        }
+        out
+    }
+
     /// Distance from `p` to the box (0 inside).
     pub fn distance_to(&self, p: Vec3) -> f32 {
         if self.is_empty() {
