@@ -210,7 +210,7 @@ fn a_floating_model_is_drawn_at_its_pose_and_is_no_wall() {
     let scene = box_scene(&[(Vec3::new(-1.5, -1.0, -1.5), Vec3::new(1.5, 1.0, 1.5), RED)], false);
     let mut r = HeadlessRenderer::new(&ctx, &scene, 160, 120).unwrap();
     let p = params(6.0);
-    let mut draw = |r: &mut HeadlessRenderer| {
+    let draw = |r: &mut HeadlessRenderer| {
         let f = water_core::Frame {
             time_seconds: 0.5,
             ..frame(camera(), p, DebugView::Final)
