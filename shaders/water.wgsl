@@ -131,22 +131,41 @@ struct Displaced {
     normal: vec3<f32>,
 };
 
+// Wave `i` of the sum at the plane point `xz` and time `t`: its direction,
+// wave number, amplitude, steepness factor and phase (twin of
+// `wave_term` in interact/surface.rs).
+struct WaveTerm {
+    d: vec2<f32>,
+    k: f32,
+    a: f32,
+    q: f32,
+    phase: f32,
+};
+
+fn wave_term(i: u32, xz: vec2<f32>, t: f32) -> WaveTerm {
+    let w = WAVES[i];
+    let d = normalize(w.xy);
+    let k = 6.2831853 / (water.waves.y * w.z);
+    let a = water.waves.x * w.w;
+    let omega = sqrt(9.81 * k);
+    let phase = k * dot(d, xz) - omega * t;
+    let q = water.waves.z / max(k * a * 4.0, 1e-6);
+    return WaveTerm(d, k, a, q, phase);
+}
+
 // A sum of Gerstner waves (GPU Gems 1, ch. 1) with its analytic normal.
 fn gerstner(xz: vec2<f32>, t: f32) -> Displaced {
-    let amplitude = water.waves.x;
     var p = vec3<f32>(xz.x, water.surface.x, xz.y);
     var n = vec3<f32>(0.0, 1.0, 0.0);
     // With no amplitude every term below is zero: a flat plane.
     for (var i = 0u; i < 4u; i++) {
-        let w = WAVES[i];
-        let d = normalize(w.xy);
-        let k = 6.2831853 / (water.waves.y * w.z);
-        let a = amplitude * w.w;
-        let omega = sqrt(9.81 * k);
-        let phase = k * dot(d, xz) - omega * t;
-        let q = water.waves.z / max(k * a * 4.0, 1e-6);
-        let c = cos(phase);
-        let s = sin(phase);
+        let w = wave_term(i, xz, t);
+        let d = w.d;
+        let k = w.k;
+        let a = w.a;
+        let q = w.q;
+        let c = cos(w.phase);
+        let s = sin(w.phase);
         p += vec3<f32>(q * a * d.x * c, a * s, q * a * d.y * c);
         n -= vec3<f32>(d.x * k * a * c, q * k * a * s, d.y * k * a * c);
     }
@@ -157,19 +176,13 @@ fn gerstner(xz: vec2<f32>, t: f32) -> Displaced {
 // Jacobian of the horizontal displacement (1 where flat, falling towards 0
 // and below where crests sharpen and fold; Tessendorf 2001).
 fn gerstner_fold(xz: vec2<f32>, t: f32) -> f32 {
-    let amplitude = water.waves.x;
     var jxx = 1.0;
     var jzz = 1.0;
     var jxz = 0.0;
     for (var i = 0u; i < 4u; i++) {
-        let w = WAVES[i];
-        let d = normalize(w.xy);
-        let k = 6.2831853 / (water.waves.y * w.z);
-        let a = amplitude * w.w;
-        let omega = sqrt(9.81 * k);
-        let phase = k * dot(d, xz) - omega * t;
-        let q = water.waves.z / max(k * a * 4.0, 1e-6);
-        let s = sin(phase) * q * a * k;
+        let w = wave_term(i, xz, t);
+        let d = w.d;
+        let s = sin(w.phase) * w.q * w.a * w.k;
         jxx -= d.x * d.x * s;
         jzz -= d.y * d.y * s;
         jxz -= d.x * d.y * s;

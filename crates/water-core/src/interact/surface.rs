@@ -17,22 +17,45 @@ pub struct SurfaceSample {
     pub vertical_velocity: f32,
 }
 
-/// The Gerstner waves' displaced point and normal for the undisplaced plane
-/// point `xz` at time `t` (the level included): `gerstner` of `water.wgsl`.
-pub fn gerstner(params: &WaterParams, xz: Vec2, t: f32) -> (Vec3, Vec3) {
-    let amplitude = params.wave_amplitude;
-    let mut p = Vec3::new(xz.x, params.water_height, xz.y);
-    let mut n = Vec3::Y;
-    if amplitude <= 0.0 {
-        return (p, n);
-    }
-    for w in WAVES {
+/// One wave of the sum at the plane point `xz` and time `t` (twin of
+/// `wave_term` in `water.wgsl`).
+struct WaveTerm {
+    d: Vec2,
+    k: f32,
+    a: f32,
+    omega: f32,
+    q: f32,
+    phase: f32,
+}
+
+fn wave_terms(params: &WaterParams, xz: Vec2, t: f32) -> impl Iterator<Item = WaveTerm> + '_ {
+    WAVES.iter().map(move |w| {
         let d = Vec2::new(w[0], w[1]).normalize();
         let k = std::f32::consts::TAU / (params.wave_length * w[2]);
-        let a = amplitude * w[3];
+        let a = params.wave_amplitude * w[3];
         let omega = (9.81 * k).sqrt();
         let phase = k * d.dot(xz) - omega * t;
         let q = params.wave_steepness / (k * a * 4.0).max(1e-6);
+        WaveTerm {
+            d,
+            k,
+            a,
+            omega,
+            q,
+            phase,
+        }
+    })
+}
+
+/// The Gerstner waves' displaced point and normal for the undisplaced plane
+/// point `xz` at time `t` (the level included): `gerstner` of `water.wgsl`.
+pub fn gerstner(params: &WaterParams, xz: Vec2, t: f32) -> (Vec3, Vec3) {
+    let mut p = Vec3::new(xz.x, params.water_height, xz.y);
+    let mut n = Vec3::Y;
+    if params.wave_amplitude <= 0.0 {
+        return (p, n);
+    }
+    for WaveTerm { d, k, a, q, phase, .. } in wave_terms(params, xz, t) {
         let (s, c) = phase.sin_cos();
         p += Vec3::new(q * a * d.x * c, a * s, q * a * d.y * c);
         n -= Vec3::new(d.x * k * a * c, q * k * a * s, d.y * k * a * c);
@@ -66,16 +89,17 @@ fn plane_point(params: &WaterParams, xz: Vec2, t: f32) -> Vec2 {
 /// the plane point's drift, `dp/dt = -(I + J)^-1 dD/dt` (J: the Jacobian of
 /// the sideways displacement D).
 fn gerstner_rise(params: &WaterParams, p: Vec2, t: f32) -> f32 {
-    let amplitude = params.wave_amplitude;
     let (mut rate, mut slope, mut drift) = (0.0, Vec2::ZERO, Vec2::ZERO);
     let (mut jxx, mut jzz, mut jxz) = (1.0, 1.0, 0.0);
-    for w in WAVES {
-        let d = Vec2::new(w[0], w[1]).normalize();
-        let k = std::f32::consts::TAU / (params.wave_length * w[2]);
-        let a = amplitude * w[3];
-        let omega = (9.81 * k).sqrt();
-        let phase = k * d.dot(p) - omega * t;
-        let q = params.wave_steepness / (k * a * 4.0).max(1e-6);
+    for WaveTerm {
+        d,
+        k,
+        a,
+        omega,
+        q,
+        phase,
+    } in wave_terms(params, p, t)
+    {
         let (s, c) = phase.sin_cos();
         rate -= a * omega * c;
         slope += d * (a * k * c);
