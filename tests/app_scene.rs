@@ -460,7 +460,8 @@ impl App {
     }
 }
 
-/// A target's pixels as 8-bit sRGB RGBA: BGRA swapped, float (linear HDR) encoded.
+/// A target's pixels as 8-bit sRGB RGBA: `read_texture` for 8-bit targets
+/// (which swaps BGRA back itself), float (linear HDR) encoded.
 fn read_srgb8(ctx: &GpuContext, texture: &wgpu::Texture) -> RgbaImage {
     use wgpu::TextureFormat as F;
     match texture.format() {
@@ -469,15 +470,7 @@ fn read_srgb8(ctx: &GpuContext, texture: &wgpu::Texture) -> RgbaImage {
             W,
             H,
         ),
-        format => {
-            let mut img = read_texture(&ctx.device, &ctx.queue, texture).unwrap();
-            if matches!(format, F::Bgra8Unorm | F::Bgra8UnormSrgb) {
-                for p in img.pixels_mut() {
-                    p.0.swap(0, 2);
-                }
-            }
-            img
-        }
+        _ => read_texture(&ctx.device, &ctx.queue, texture).unwrap(),
     }
 }
 
@@ -827,6 +820,68 @@ fn targets_that_do_not_match_the_descriptor_are_refused_by_name() {
     .unwrap()
     .to_string();
     assert!(e.contains("Rgba8Unorm") && e.contains("depth"), "{e}");
+    // The app's own pass, its formats stated: a pass the water does not fit
+    // is refused by what differs, before anything is recorded into it.
+    let fits = app.renderer.main_view().target_key();
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("the app's main pass"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &app.view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations::default(),
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &app.depth,
+            depth_ops: Some(wgpu::Operations::default()),
+            stencil_ops: None,
+        }),
+        ..Default::default()
+    });
+    let refused = |key: TargetKey, pass: &mut wgpu::RenderPass<'_>| {
+        app.renderer.draw_water_checked(pass, &key).unwrap_err().to_string()
+    };
+    let e = refused(
+        TargetKey {
+            depth_format: wgpu::TextureFormat::Depth24Plus,
+            ..fits
+        },
+        &mut pass,
+    );
+    assert!(
+        e.contains("depth format") && e.contains("Depth24Plus") && e.contains("Depth32Float"),
+        "{e}"
+    );
+    let e = refused(
+        TargetKey {
+            sample_count: 4,
+            ..fits
+        },
+        &mut pass,
+    );
+    assert!(
+        e.contains("sample count") && e.contains("4 samples") && e.contains("1 samples"),
+        "{e}"
+    );
+    let e = refused(
+        TargetKey {
+            color_format: wgpu::TextureFormat::Rgba16Float,
+            ..fits
+        },
+        &mut pass,
+    );
+    assert!(e.contains("Rgba16Float") && e.contains("Rgba8UnormSrgb"), "{e}");
+    let e = refused(
+        TargetKey {
+            depth_compare: wgpu::CompareFunction::Greater,
+            ..fits
+        },
+        &mut pass,
+    );
+    assert!(e.contains("depth test") && e.contains("Greater"), "{e}");
+    app.renderer.draw_water_checked(&mut pass, &fits).unwrap();
+    drop(pass);
+    ctx.queue.submit([encoder.finish()]);
     ctx.wait().unwrap();
 }
 

@@ -550,3 +550,94 @@ fn the_mesh_scene_draws_the_same_water_into_every_target() {
         }
     }
 }
+
+/// Props (boxes and balls an app moves, drawn beside the mesh scene with
+/// `SceneLayers`) are drawn on every target the water supports, whichever
+/// renderer they were made with (one set of props for several targets): a
+/// red box above the water, in the final frame and in the reflection, with
+/// the red pixels of the 8-bit forward single-sample frame within 10% on
+/// reversed depth, `Depth24Plus`, 4x MSAA and HDR `Rgba16Float` with 4x
+/// MSAA and reversed depth.
+#[test]
+fn props_are_drawn_on_every_target() {
+    use water_core::DepthConvention::{Forward, Reversed};
+    use water_core::{MeshScene, Prop, PropShape, Props, SceneLayers, WaterRenderer, create_target, render_scene};
+    use wgpu::TextureFormat as F;
+    let Some(ctx) = gpu() else { return };
+    let (w, h) = (256, 144);
+    let scene = box_scene(&[], true);
+    let camera = Camera {
+        eye: Vec3::new(0.5, 1.8, 6.0),
+        target: Vec3::new(0.0, 0.0, 0.0),
+        fov_y_degrees: 55.0,
+        near: 0.05,
+        far: 400.0,
+    };
+    let red_box = Prop {
+        shape: PropShape::Box,
+        world_from_local: glam::Mat4::from_translation(Vec3::new(0.0, 0.9, -1.0)),
+        color: [0.9, 0.03, 0.03],
+        checker: 0.0,
+    };
+    let base = WaterRendererDescriptor::new(F::Rgba8UnormSrgb, (w, h));
+    let targets = [
+        ("8-bit sRGB, forward", base),
+        ("reversed Depth32Float", base.with_depth(F::Depth32Float, Reversed)),
+        ("Depth24Plus", base.with_depth(F::Depth24Plus, Forward)),
+        ("4x MSAA", base.with_sample_count(4)),
+        (
+            "Rgba16Float, 4x MSAA, reversed",
+            WaterRendererDescriptor::new(F::Rgba16Float, (w, h))
+                .with_depth(F::Depth32Float, Reversed)
+                .with_sample_count(4),
+        ),
+    ];
+    let mut counts = Vec::new();
+    // Made with the plain renderer, drawn on every target.
+    let plain = WaterRenderer::new(&ctx.device, &ctx.queue, &base).unwrap();
+    let mut props = Props::new(&ctx.device, &plain);
+    props.set(&ctx.queue, &[red_box]);
+    for (name, descriptor) in &targets {
+        let mut renderer = WaterRenderer::new(&ctx.device, &ctx.queue, descriptor).unwrap();
+        let mesh = MeshScene::new(&ctx.device, &ctx.queue, &renderer, &scene).unwrap();
+        let mut layers = SceneLayers {
+            base: mesh,
+            over: props,
+        };
+        let target = create_target(&ctx.device, descriptor.color_format, (w, h));
+        let view = target.create_view(&Default::default());
+        let mut shot = |debug: DebugView| {
+            let f = frame(camera, calm_params(), debug);
+            render_scene(&ctx, &mut renderer, &mut layers, &f, &view).unwrap();
+            if descriptor.color_format == F::Rgba16Float {
+                encode_srgb8(
+                    &water_core::read_texture_floats(&ctx.device, &ctx.queue, &target).unwrap(),
+                    w,
+                    h,
+                )
+            } else {
+                water_core::read_texture(&ctx.device, &ctx.queue, &target).unwrap()
+            }
+        };
+        let (final_frame, reflection) = (shot(DebugView::Final), shot(DebugView::Reflection));
+        final_frame
+            .save(out_dir().join(format!("props-{}.png", counts.len())))
+            .ok();
+        let (in_frame, in_mirror) = (count(&final_frame, is_red), count(&reflection, is_red));
+        println!("{name}: {in_frame} red pixels in the frame, {in_mirror} in the reflection");
+        assert!(
+            in_frame > 500 && in_mirror > 200,
+            "{name}: the props are drawn ({in_frame}, {in_mirror})"
+        );
+        counts.push((in_frame, in_mirror));
+        props = layers.over;
+    }
+    let (frame0, mirror0) = counts[0];
+    for ((name, _), (in_frame, in_mirror)) in targets.iter().zip(&counts) {
+        let near = |a: usize, b: usize| (a as f64 / b as f64 - 1.0).abs() < 0.1;
+        assert!(
+            near(*in_frame, frame0) && near(*in_mirror, mirror0),
+            "{name}: {in_frame} and {in_mirror} red pixels against {frame0} and {mirror0}"
+        );
+    }
+}

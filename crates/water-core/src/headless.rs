@@ -7,13 +7,13 @@ use crate::technique::frame::{Frame, check_size};
 use crate::technique::stats::FrameStats;
 use crate::technique::view::SceneDrawer;
 
-pub use crate::readback::{create_target, read_texture};
+use crate::gpu::readback::{create_target, read_texture};
 use std::sync::{Arc, Mutex};
 
 /// Format of headless output images.
 pub const HEADLESS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
-use crate::technique::frame::HeadlessError;
+use crate::error::HeadlessError;
 
 /// Which adapter to use.
 #[derive(Clone, Debug, Default)]
@@ -239,7 +239,7 @@ impl HeadlessRenderer {
 
     /// Copies the last frame back as linear RGBA floats; for `Rgba32Float` or `Rgba16Float`.
     pub fn read_floats(&self, ctx: &GpuContext) -> Result<Vec<[f32; 4]>, HeadlessError> {
-        ctx.checked(|| crate::readback::read_texture_floats(&ctx.device, &ctx.queue, &self.target))
+        ctx.checked(|| crate::gpu::readback::read_texture_floats(&ctx.device, &ctx.queue, &self.target))
     }
 }
 

@@ -62,13 +62,15 @@ pub use glam;
 pub use image;
 pub use wgpu;
 
+#[cfg(test)]
+mod architecture;
 mod bodies;
+mod error;
 mod gpu;
 mod headless;
 mod interact;
 mod loaders;
 mod mesh;
-mod readback;
 mod renderer;
 pub mod shaders;
 mod simulation;
@@ -77,39 +79,42 @@ mod technique;
 pub use technique::{mirror, oblique, params};
 
 pub use bodies::body_map::BodyMap;
-pub use bodies::shape::{BodiesFileError, BodyError, RiverPoint, WaterBody, WaterShape, bodies_from_json};
-pub use bodies::world::{BodiesStats, BodyDraw, DEFAULT_LEVEL_BUDGET, LevelStats, WaterBodies, body_params};
+pub use bodies::look::body_params;
+pub use bodies::shape::{RiverPoint, WaterBody, WaterShape, bodies_from_json};
+pub use bodies::stats::{BodiesStats, BodyDraw, LevelStats};
+pub use bodies::world::{DEFAULT_LEVEL_BUDGET, WaterBodies};
+pub use error::{
+    BodiesFileError, BodyError, CameraError, FloaterError, HeadlessError, ParamsError, QueryError, RenderError,
+    SceneError, TextureError,
+};
 pub use gpu::formats::DepthConvention;
 pub use gpu::gpu_timer::PassTimings;
 pub use gpu::gpu_types::GpuWaterView;
-pub use gpu::maps::{TextureError, decode_image, load_image};
-pub use headless::{
-    GpuContext, HEADLESS_FORMAT, HeadlessOptions, HeadlessRenderer, read_texture, render_image, render_scene,
-};
+pub use gpu::limits::{MAX_PROPS, MAX_QUERY_POINTS};
+pub use gpu::maps::{decode_image, load_image};
+pub use gpu::readback::{create_target, read_texture, read_texture_floats};
+pub use headless::{GpuContext, HEADLESS_FORMAT, HeadlessOptions, HeadlessRenderer, render_image, render_scene};
+pub use interact::floater::BUMP_VOLUME;
 pub use interact::floater::{
-    BodiesSurface, FLOAT_STEP, FloatSurface, Floater, FloaterDesc, FloaterError, Floaters, Hull, MAX_FLOATERS, Path,
-    Pose,
+    BodiesSurface, FLOAT_STEP, FloatSurface, Floater, FloaterDesc, Floaters, Hull, MAX_FLOATERS, Path, Pose,
 };
-pub use interact::query::{MAX_QUERY_POINTS, QueryError, SurfaceAnswer, SurfaceQuery};
+pub use interact::query::{SurfaceAnswer, SurfaceQuery};
 pub use interact::surface::{SurfaceSample, wave_surface};
-pub use interact::wake::{BUMP_VOLUME, WakeTarget};
-pub use loaders::loader::{
-    FsResources, MemoryResources, NoResources, ResourceReader, SceneError, load_scene, load_scene_bytes,
-};
+pub use interact::wake::WakeTarget;
+pub use loaders::loader::{FsResources, MemoryResources, NoResources, ResourceReader, load_scene, load_scene_bytes};
 pub use loaders::obj::{load_obj, load_obj_bytes};
 pub use mesh::mesh_scene::{MeshScene, MeshTuning};
-pub use mesh::props::{MAX_PROPS, Prop, PropShape, Props, SceneLayers};
+pub use mesh::props::{Prop, PropShape, Props, SceneLayers};
 pub use mesh::scene::{Chunk, Material, Scene, WrapMode};
 pub use mesh::terrain::{TerrainOptions, builtin_scene, terrain_scene};
-pub use readback::{create_target, read_texture_floats};
 pub use renderer::{OffscreenTarget, RenderTuning, WaterRenderer, WaterRendererDescriptor};
 pub use simulation::{Disturbance, WaterSimulation};
 pub use technique::blit::Blitter;
 pub use technique::bounds::Aabb;
-pub use technique::camera::{Camera, CameraError};
-pub use technique::frame::{DebugView, Frame, HeadlessError, RenderError};
+pub use technique::camera::Camera;
+pub use technique::frame::{DebugView, Frame};
 pub use technique::params::{
-    ClipMode, FresnelModel, OffscreenDetail, ParamsError, SimArea, SpecularModel, WaterExtent, WaterParams,
+    ClipMode, FresnelModel, OffscreenDetail, SimArea, SpecularModel, WaterExtent, WaterParams,
 };
 pub use technique::stats::{FrameStats, PassStats};
 pub use technique::view::{
@@ -136,3 +141,9 @@ pub mod internals {
 #[cfg(doctest)]
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeExamples;
+
+/// The library guide's Rust examples (`docs/library.md`), compiled as doc
+/// tests likewise.
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/library.md")]
+pub struct LibraryExamples;

@@ -4,11 +4,8 @@
 //! where it is between texels). The water shader cuts the surface to it and
 //! moves the ripples along the flow.
 
-use crate::bodies::shape::{OutlineSampler, WaterBody};
+use crate::bodies::shape::{OutlineSampler, WaterBody, WaterShape};
 use glam::Vec2;
-
-/// The format of a body map: filterable everywhere.
-pub(crate) const BODY_MAP_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// Most texels along a body map's longer side.
 const MAX_TEXELS: u32 = 1024;
@@ -70,7 +67,7 @@ impl BodyMap {
         let mut map = match (&body.shape, Self::new(body)) {
             (_, Some(map)) => map,
             // A rectangle: its own extent, all of it water.
-            (crate::WaterShape::Rect(r), None) => {
+            (WaterShape::Rect(r), None) => {
                 let (w, h) = (image.width().clamp(2, MAX_TEXELS), image.height().clamp(2, MAX_TEXELS));
                 Self {
                     extent: *r,
@@ -107,15 +104,14 @@ impl BodyMap {
     /// bounds and two texels), a rectangle's own, `None` for open water.
     pub fn extent_of(body: &WaterBody) -> Option<[f32; 4]> {
         match body.shape {
-            crate::WaterShape::Rect(r) => Some(r),
+            WaterShape::Rect(r) => Some(r),
             _ => layout(body).map(|l| l.0),
         }
     }
 
-    /// The texture (format [`BODY_MAP_FORMAT`]) and its view.
+    /// The texture (`gpu::maps::BODY_MAP_FORMAT`) and its view.
     pub(crate) fn upload(&self, device: &wgpu::Device, queue: &wgpu::Queue, label: &str) -> wgpu::TextureView {
-        let halves: Vec<half::f16> = self.texels.iter().flat_map(|t| t.map(half::f16::from_f32)).collect();
-        upload(device, queue, label, self.size, bytemuck::cast_slice(&halves))
+        crate::gpu::maps::upload_body_map(device, queue, label, self.size, &self.texels)
     }
 }
 
@@ -144,7 +140,7 @@ fn layout(body: &WaterBody) -> Option<([f32; 4], u32, u32)> {
     let long = (b[2] - b[0]).max(b[3] - b[1]);
     // Fine enough that the narrowest reach of a river is 8 texels wide.
     let narrowest = match &body.shape {
-        crate::WaterShape::River(p) => p.iter().map(|p| p.width).fold(f32::MAX, f32::min),
+        WaterShape::River(p) => p.iter().map(|p| p.width).fold(f32::MAX, f32::min),
         _ => long,
     };
     let texel = (long / MAX_TEXELS as f32).max((narrowest / 8.0).min(long / 256.0));
@@ -153,54 +149,6 @@ fn layout(body: &WaterBody) -> Option<([f32; 4], u32, u32)> {
     let w = (((extent[2] - extent[0]) / texel).ceil() as u32).clamp(2, MAX_TEXELS + 4);
     let h = (((extent[3] - extent[1]) / texel).ceil() as u32).clamp(2, MAX_TEXELS + 4);
     Some((extent, w, h))
-}
-
-/// A 1x1 map of full coverage and no flow: what a body without one binds
-/// (its shader never reads it).
-pub(crate) fn blank_body_map(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
-    let one = [0.0f32, 0.0, 0.0, 1.0].map(half::f16::from_f32);
-    upload(
-        device,
-        queue,
-        "water::body map (none)",
-        (1, 1),
-        bytemuck::cast_slice(&one),
-    )
-}
-
-fn upload(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    label: &str,
-    (w, h): (u32, u32),
-    bytes: &[u8],
-) -> wgpu::TextureView {
-    let size = wgpu::Extent3d {
-        width: w,
-        height: h,
-        depth_or_array_layers: 1,
-    };
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: BODY_MAP_FORMAT,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    queue.write_texture(
-        texture.as_image_copy(),
-        bytes,
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(w * 8),
-            rows_per_image: Some(h),
-        },
-        size,
-    );
-    texture.create_view(&Default::default())
 }
 
 #[cfg(test)]

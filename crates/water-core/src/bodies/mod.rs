@@ -3,6 +3,8 @@
 
 pub mod body_map;
 pub mod from_mesh;
+pub(crate) mod look;
 mod occlusion;
 pub mod shape;
+pub(crate) mod stats;
 pub mod world;

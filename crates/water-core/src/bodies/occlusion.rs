@@ -23,7 +23,7 @@ const FAILED: u8 = 2;
 /// (its encoder dropped unsubmitted).
 const LOST_AFTER_FRAMES: u32 = 120;
 
-use super::world::MAX_BODIES;
+use crate::gpu::limits::MAX_BODIES;
 
 /// Readback buffers in flight: the frame recording, the one mapping, a spare.
 const SLOTS: usize = 3;

@@ -2,6 +2,7 @@
 //! it looks, and, for a river, how it flows. Checked before anything is
 //! drawn: a bad body is refused by its name and field.
 
+use crate::error::{BodiesFileError, BodyError};
 use crate::technique::params::WaterParams;
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
@@ -61,18 +62,6 @@ pub struct WaterBody {
     /// In JSON, an object of just the fields that differ from the frame's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub look: Option<WaterParams>,
-}
-
-/// Why a body was refused.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("water body `{body}`: `{field}` {problem}")]
-pub struct BodyError {
-    /// The body's name (or its index, `#3`, when it has none).
-    pub body: String,
-    /// The field at fault (`level`, `shape.radius`, `shape.river[2].width`, ...).
-    pub field: String,
-    /// What is wrong with it.
-    pub problem: String,
 }
 
 /// The farthest a body's point may lie from the origin (as `water_extent`'s).
@@ -517,27 +506,6 @@ pub fn bodies_from_json(json: &str, frame: &WaterParams, source: &str) -> Result
         bodies.push(body);
     }
     Ok(bodies)
-}
-
-/// Why a file of bodies was refused.
-#[derive(Debug, thiserror::Error)]
-pub enum BodiesFileError {
-    /// It is not JSON, or not a list of bodies.
-    #[error("{file}: {message}")]
-    Parse {
-        /// The file.
-        file: String,
-        /// What the parser said.
-        message: String,
-    },
-    /// One of its bodies is bad.
-    #[error("{file}: {error}")]
-    Body {
-        /// The file.
-        file: String,
-        /// The body and the field.
-        error: BodyError,
-    },
 }
 
 #[cfg(test)]

@@ -3,15 +3,19 @@
 //! per distinct visible level (the bodies at a level share the first one's).
 
 use crate::bodies::body_map::BodyMap;
+use crate::bodies::look::body_params;
 use crate::bodies::occlusion::OcclusionQueries;
-use crate::bodies::shape::{BodyError, WaterBody, WaterShape};
-use crate::renderer::{REFLECTION_CLEAR, REFRACTION_CLEAR, SharedOffscreen, WaterRenderer, WaterRendererDescriptor};
+use crate::bodies::shape::WaterBody;
+use crate::bodies::stats::{BodiesStats, BodyDraw, LevelStats, fallback_targets};
+use crate::error::{BodyError, RenderError};
+use crate::gpu::limits::MAX_BODIES;
+use crate::renderer::{SharedOffscreen, WaterRenderer, WaterRendererDescriptor};
 use crate::simulation::Disturbance;
 use crate::technique::bounds::Aabb;
 use crate::technique::culling::Frustum;
-use crate::technique::frame::{Frame, RenderError};
-use crate::technique::params::{SimArea, WaterExtent, WaterParams};
-use crate::technique::targets::{ColorDepth, OffscreenFormats};
+use crate::technique::frame::Frame;
+use crate::technique::params::WaterParams;
+use crate::technique::targets::OffscreenFormats;
 use crate::technique::view::SceneDrawer;
 use glam::{Vec2, Vec3};
 
@@ -21,49 +25,6 @@ pub const DEFAULT_LEVEL_BUDGET: usize = 4;
 
 /// Bodies whose levels differ by less than this (m) share their passes.
 const SAME_LEVEL: f32 = 1e-3;
-
-/// Most bodies one `WaterBodies` holds: each is a renderer of its own
-/// (pipelines, simulation, offscreen targets at its level).
-pub const MAX_BODIES: usize = 64;
-
-/// What a body got in the prepared frame.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BodyDraw {
-    /// Out of view: no pass, not drawn.
-    Culled,
-    /// Drawn with its level's own reflection and refraction.
-    Passes,
-    /// Beyond the level budget: drawn without a mirror pass, reflecting the
-    /// sky's horizon colour over the deep colour, as open water far away.
-    Fallback,
-    /// In view but hidden behind the scene in the latest occlusion answer
-    /// ([`WaterBodies::set_occlusion_culling`]): no pass, and drawn as
-    /// `Fallback` is (so it shows in the frames until the next answer if it
-    /// comes out).
-    Occluded,
-}
-
-/// One distinct visible level of the prepared frame.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LevelStats {
-    /// The level, metres.
-    pub level: f32,
-    /// The bodies drawn at it (indices into the list given).
-    pub bodies: Vec<usize>,
-    /// Whether it has its own reflection and refraction (else: fallback).
-    pub passes: bool,
-}
-
-/// What the prepared frame draws, body by body.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct BodiesStats {
-    /// Per body (in the order given).
-    pub bodies: Vec<BodyDraw>,
-    /// The distinct visible levels, nearest first.
-    pub levels: Vec<LevelStats>,
-    /// Reflection + refraction pairs the frame renders.
-    pub offscreen_pairs: usize,
-}
 
 /// Water of several bodies in one frame. With no bodies given it is one
 /// body from the frame's own `water_height` and `water_extent`: exactly a
@@ -202,7 +163,8 @@ impl WaterBodies {
             };
             if !same {
                 let map = body.and_then(BodyMap::new);
-                r.set_body_map(device, queue, map.as_ref(), body.is_some_and(WaterBody::flows));
+                let map = map.map(|m| m.upload(device, queue, "water::body map"));
+                r.set_body_map(device, queue, map, body.is_some_and(WaterBody::flows));
                 r.borrow_offscreen(device, None);
                 r.clear_disturbances();
             }
@@ -268,7 +230,7 @@ impl WaterBodies {
     }
 
     /// Switches the renderers' optimisations and timer (as [`WaterRenderer::set_tuning`]).
-    pub fn set_tuning(&mut self, tuning: crate::RenderTuning) {
+    pub fn set_tuning(&mut self, tuning: crate::renderer::RenderTuning) {
         for r in &mut self.renderers {
             r.set_tuning(tuning);
         }
@@ -318,7 +280,8 @@ impl WaterBodies {
         };
         let flows = flow.is_some() || body.flows();
         // The water is drawn over the map's rectangle.
-        self.renderers[i].set_body_map(device, queue, map.as_ref(), flows);
+        let map = map.map(|m| m.upload(device, queue, "water::body map"));
+        self.renderers[i].set_body_map(device, queue, map, flows);
         self.renderers[i].clear_disturbances();
         Ok(())
     }
@@ -433,43 +396,141 @@ impl WaterBodies {
         frame.params.validate()?;
         frame.camera.validate()?;
         if self.bodies.is_empty() {
-            self.main = 0;
-            self.drawn = vec![0];
-            let r = &mut self.renderers[0];
-            r.borrow_offscreen(device, None);
-            r.set_crest_floor(0.0);
-            r.prepare(device, queue, frame, scene)?;
-            let drawn = r.water_drawn();
-            self.stats = BodiesStats {
-                bodies: Vec::new(),
-                levels: if drawn {
-                    vec![LevelStats {
-                        level: frame.params.water_height,
-                        bodies: vec![0],
-                        passes: true,
-                    }]
-                } else {
-                    Vec::new()
-                },
-                offscreen_pairs: usize::from(r.offscreen_passes().next().is_some()),
-            };
-            return Ok(());
+            return self.prepare_plane(device, queue, frame, scene);
         }
         let params: Vec<WaterParams> = self.bodies.iter().map(|b| body_params(&frame.params, b)).collect();
-        // Which bodies are in view (their box, waves and crests included).
-        let (w, h) = self.renderers[0].size();
-        let frustum = Frustum::from_clip_from_world(&frame.camera.clip_from_world(w as f32 / h.max(1) as f32));
-        let eye = frame.camera.eye;
         let crests: Vec<f32> = self
             .renderers
             .iter()
             .zip(&params)
             .map(|(r, p)| r.simulated_crest_at(p, frame.time_seconds) + p.max_wave_height())
             .collect();
+        let sight = self.sight(device, frame, &crests);
+        let Sight {
+            boxes,
+            visible,
+            queried,
+            ..
+        } = &sight;
+        let Plan {
+            plan,
+            order,
+            main,
+            stats,
+        } = self.plan(frame, &sight);
+        // The crest of a level: the highest of its bodies' (waves and
+        // simulation), so they share views. Each renderer adds its own waves'
+        // height to its floor: the floor is the rest.
+        let level_crest = |i: usize| {
+            let level = self.bodies[i].level;
+            let highest = (0..self.bodies.len())
+                .filter(|&j| (self.bodies[j].level - level).abs() < SAME_LEVEL)
+                .map(|j| crests[j])
+                .fold(0.0, f32::max);
+            (highest - params[i].max_wave_height()).max(0.0)
+        };
+        let floors: Vec<f32> = (0..self.bodies.len()).map(level_crest).collect();
+        // Each level's first body has its own targets, at this frame's
+        // scales, before the others at its level borrow them.
+        for &(i, from) in &plan {
+            if from == Source::Own {
+                let r = &mut self.renderers[i];
+                r.borrow_offscreen(device, None);
+                r.ensure_targets(device, &params[i]);
+            }
+        }
+        self.drawn.clear();
+        for (i, from) in order {
+            let shared = match from {
+                Source::Own | Source::Keep => None,
+                Source::Level(primary) => Some(self.renderers[primary].shared_offscreen()),
+                Source::Fallback => Some(self.fallback.clone()),
+            };
+            let r = &mut self.renderers[i];
+            if from != Source::Keep {
+                r.borrow_offscreen(device, shared.as_ref());
+            }
+            r.set_crest_floor(floors[i]);
+            let body_frame = Frame {
+                params: params[i],
+                ..*frame
+            };
+            r.prepare(device, queue, &body_frame, scene)?;
+            if r.offscreen_passes().next().is_some() {
+                let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("water::body offscreen passes"),
+                });
+                r.render_offscreen(&mut encoder, scene);
+                queue.submit([encoder.finish()]);
+            }
+            if visible[i] && r.water_drawn() {
+                self.drawn.push(i);
+            }
+        }
+        if let Some(o) = &mut self.occlusion {
+            // Through the main view's own projection (reversed, jittered).
+            let clip_from_world = self.renderers[main].main_view().clip_from_world;
+            o.set_boxes(
+                queue,
+                clip_from_world,
+                queried.iter().filter_map(|&i| boxes[i].map(|(lo, hi)| (i, lo, hi))),
+            );
+        }
+        self.main = main;
+        self.stats = stats;
+        // The debug views of an offscreen target show the main view's.
+        if matches!(
+            frame.view,
+            crate::technique::frame::DebugView::Reflection | crate::technique::frame::DebugView::Refraction
+        ) {
+            self.drawn = vec![main];
+        }
+        Ok(())
+    }
+
+    /// A frame without bodies: the frame's own water, one plane.
+    fn prepare_plane(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &Frame,
+        scene: &mut dyn SceneDrawer,
+    ) -> Result<(), RenderError> {
+        self.main = 0;
+        self.drawn = vec![0];
+        let r = &mut self.renderers[0];
+        r.borrow_offscreen(device, None);
+        r.set_crest_floor(0.0);
+        r.prepare(device, queue, frame, scene)?;
+        let drawn = r.water_drawn();
+        self.stats = BodiesStats {
+            bodies: Vec::new(),
+            levels: if drawn {
+                vec![LevelStats {
+                    level: frame.params.water_height,
+                    bodies: vec![0],
+                    passes: true,
+                }]
+            } else {
+                Vec::new()
+            },
+            offscreen_pairs: usize::from(r.offscreen_passes().next().is_some()),
+        };
+        Ok(())
+    }
+
+    /// Which bodies the frame sees: each bounded body's box (its waves and
+    /// crests included), in the frustum or not, hidden in the latest
+    /// occlusion answer or not, and the boxes asked about again.
+    fn sight(&mut self, device: &wgpu::Device, frame: &Frame, crests: &[f32]) -> Sight {
+        // Which bodies are in view (their box, waves and crests included).
+        let (w, h) = self.renderers[0].size();
+        let frustum = Frustum::from_clip_from_world(&frame.camera.clip_from_world(w as f32 / h.max(1) as f32));
+        let eye = frame.camera.eye;
         let boxes: Vec<Option<(Vec3, Vec3)>> = self
             .bodies
             .iter()
-            .zip(&crests)
+            .zip(crests)
             .map(|(b, &crest)| {
                 BodyMap::extent_of(b).map(|e| {
                     (
@@ -503,6 +564,20 @@ impl WaterBodies {
             }
             o.forget_all_but(&queried);
         }
+        Sight {
+            boxes,
+            visible,
+            hidden,
+            queried,
+        }
+    }
+
+    /// The bodies' levels nearest first within the level budget, what each
+    /// body draws from, and the order their renderers are prepared in (the
+    /// main view's body last).
+    fn plan(&self, frame: &Frame, sight: &Sight) -> Plan {
+        let Sight { visible, hidden, .. } = sight;
+        let eye = frame.camera.eye;
         // Distinct visible levels, nearest to the eye first.
         let distance = |b: &WaterBody| match b.bounds() {
             None => (eye.y - b.level).abs(),
@@ -580,71 +655,12 @@ impl WaterBodies {
                 .find(|p| p.0 == main)
                 .unwrap_or((main, Source::Keep)),
         );
-        // The crest of a level: the highest of its bodies' (waves and
-        // simulation), so they share views. Each renderer adds its own waves'
-        // height to its floor: the floor is the rest.
-        let level_crest = |i: usize| {
-            let level = self.bodies[i].level;
-            let highest = (0..self.bodies.len())
-                .filter(|&j| (self.bodies[j].level - level).abs() < SAME_LEVEL)
-                .map(|j| crests[j])
-                .fold(0.0, f32::max);
-            (highest - params[i].max_wave_height()).max(0.0)
-        };
-        let floors: Vec<f32> = (0..self.bodies.len()).map(level_crest).collect();
-        // Each level's first body has its own targets, at this frame's
-        // scales, before the others at its level borrow them.
-        for &(i, from) in &plan {
-            if from == Source::Own {
-                let r = &mut self.renderers[i];
-                r.borrow_offscreen(device, None);
-                r.ensure_targets(device, &params[i]);
-            }
+        Plan {
+            plan,
+            order,
+            main,
+            stats,
         }
-        self.drawn.clear();
-        for (i, from) in order {
-            let shared = match from {
-                Source::Own | Source::Keep => None,
-                Source::Level(primary) => Some(self.renderers[primary].shared_offscreen()),
-                Source::Fallback => Some(self.fallback.clone()),
-            };
-            let r = &mut self.renderers[i];
-            if from != Source::Keep {
-                r.borrow_offscreen(device, shared.as_ref());
-            }
-            r.set_crest_floor(floors[i]);
-            let body_frame = Frame {
-                params: params[i],
-                ..*frame
-            };
-            r.prepare(device, queue, &body_frame, scene)?;
-            if r.offscreen_passes().next().is_some() {
-                let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("water::body offscreen passes"),
-                });
-                r.render_offscreen(&mut encoder, scene);
-                queue.submit([encoder.finish()]);
-            }
-            if visible[i] && r.water_drawn() {
-                self.drawn.push(i);
-            }
-        }
-        if let Some(o) = &mut self.occlusion {
-            // Through the main view's own projection (reversed, jittered).
-            let clip_from_world = self.renderers[main].main_view().clip_from_world;
-            o.set_boxes(
-                queue,
-                clip_from_world,
-                queried.iter().filter_map(|&i| boxes[i].map(|(lo, hi)| (i, lo, hi))),
-            );
-        }
-        self.main = main;
-        self.stats = stats;
-        // The debug views of an offscreen target show the main view's.
-        if matches!(frame.view, crate::DebugView::Reflection | crate::DebugView::Refraction) {
-            self.drawn = vec![main];
-        }
-        Ok(())
     }
 
     /// Records the water of every body drawn, then the scene's main pass
@@ -709,9 +725,45 @@ impl WaterBodies {
         }
     }
 
+    /// [`WaterBodies::draw_water`] into an app's pass whose formats the app
+    /// states: a pass the water does not fit is refused as
+    /// [`WaterRenderer::draw_water_checked`] refuses it.
+    pub fn draw_water_checked(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        target: &crate::technique::view::TargetKey,
+    ) -> Result<(), RenderError> {
+        self.renderers[0].check_main_pass(target, "WaterBodies::draw_water_checked")?;
+        self.draw_water(pass);
+        Ok(())
+    }
+
     fn surfaces(&self) -> Vec<&WaterRenderer> {
         self.drawn.iter().filter_map(|&i| self.renderers.get(i)).collect()
     }
+}
+
+/// Which bodies a frame sees (`WaterBodies::sight`).
+struct Sight {
+    /// Each body's box, `None` for open water.
+    boxes: Vec<Option<(Vec3, Vec3)>>,
+    /// In the frustum.
+    visible: Vec<bool>,
+    /// Hidden behind the scene in the latest occlusion answer.
+    hidden: Vec<bool>,
+    /// The bodies whose boxes are asked about this frame.
+    queried: Vec<usize>,
+}
+
+/// How a frame's bodies are drawn (`WaterBodies::plan`).
+struct Plan {
+    /// Each visible body and what it draws from.
+    plan: Vec<(usize, Source)>,
+    /// Every body in the order its renderer is prepared.
+    order: Vec<(usize, Source)>,
+    /// The body whose renderer records the main pass.
+    main: usize,
+    stats: BodiesStats,
 }
 
 /// What a body's renderer draws its water from this frame.
@@ -725,93 +777,4 @@ enum Source {
     Fallback,
     /// Whatever it had (out of view: nothing is drawn).
     Keep,
-}
-
-/// Body `b`'s parameters in a frame of `frame`'s: the frame's, with the
-/// appearance of the body's look, its level and its extent.
-pub fn body_params(frame: &WaterParams, b: &WaterBody) -> WaterParams {
-    let mut p = *frame;
-    if let Some(l) = &b.look {
-        p.distortion_strength = l.distortion_strength;
-        p.wave_speed = l.wave_speed;
-        p.dudv_tiling = l.dudv_tiling;
-        p.fresnel_power = l.fresnel_power;
-        p.fresnel_model = l.fresnel_model;
-        p.specular_strength = l.specular_strength;
-        p.specular_shininess = l.specular_shininess;
-        p.specular_model = l.specular_model;
-        p.water_tint = l.water_tint;
-        p.tint_strength = l.tint_strength;
-        p.normal_flatness = l.normal_flatness;
-        p.normal_map_strength = l.normal_map_strength;
-        p.shore_softness = l.shore_softness;
-        p.absorption = l.absorption;
-        p.deep_color = l.deep_color;
-        p.foreground_rejection = l.foreground_rejection;
-        p.edge_fade = l.edge_fade;
-        p.wave_amplitude = l.wave_amplitude;
-        p.wave_length = l.wave_length;
-        p.wave_steepness = l.wave_steepness;
-        p.underwater_fog = l.underwater_fog;
-        p.foam_strength = l.foam_strength;
-        p.foam_fold = l.foam_fold;
-        p.foam_shore = l.foam_shore;
-    }
-    p.water_height = b.level;
-    match (&b.shape, BodyMap::extent_of(b)) {
-        (WaterShape::Horizon, _) => p.water_extent = WaterExtent::Horizon,
-        (_, Some(e)) => {
-            p.water_extent = WaterExtent::Rect(e);
-            p.sim_area = SimArea::Rect(e);
-        }
-        (_, None) => {}
-    }
-    p
-}
-
-/// The fallback's 1x1 targets: the reflection the sky's horizon colour, the
-/// refraction the deep water's, both depths empty (bottomless water).
-fn fallback_targets(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    formats: OffscreenFormats,
-    far: f32,
-) -> SharedOffscreen {
-    let reflection = ColorDepth::new(device, "fallback reflection", 1, 1, formats);
-    let refraction = ColorDepth::new(device, "fallback refraction", 1, 1, formats);
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("water::fallback clear"),
-    });
-    for (t, color) in [(&reflection, REFLECTION_CLEAR), (&refraction, REFRACTION_CLEAR)] {
-        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("water::fallback clear"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &t.color_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(color),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &t.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(far),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-    }
-    queue.submit([encoder.finish()]);
-    // Never 0: no renderer's own targets have generation 0.
-    SharedOffscreen {
-        reflection,
-        refraction,
-        generation: 0,
-    }
 }

@@ -136,7 +136,7 @@ pub struct GpuMeshShading {
 pub struct GpuOcclusionBoxes {
     pub clip_from_world: [[f32; 4]; 4],
     /// Box `i`: its least corner at `2i`, its greatest at `2i + 1` (w unused).
-    pub corners: [[f32; 4]; 2 * crate::bodies::world::MAX_BODIES],
+    pub corners: [[f32; 4]; 2 * crate::gpu::limits::MAX_BODIES],
 }
 
 /// Twin of `Sim` in `sim_common.wgsl` and `WaterSim` in `sim_sample.wgsl`:

@@ -1,37 +1,10 @@
 //! The DU/DV and normal maps: generated procedurally (tileable) or loaded
 //! from PNG/JPEG files; and image loading for material textures.
 
+use crate::error::TextureError;
 use crate::gpu::noise::fbm;
 use image::RgbaImage;
 use std::path::Path;
-
-/// An image file that cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum TextureError {
-    /// The file could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file, as shown in messages.
-        path: String,
-        /// Why reading it failed.
-        source: std::io::Error,
-    },
-    /// The bytes are not a PNG or JPEG image, are corrupt, or exceed 16384
-    /// pixels a side or 512 MiB decoded.
-    #[error("{path}: not a readable PNG or JPEG image: {message}")]
-    Decode {
-        /// The file, as shown in messages.
-        path: String,
-        /// The decoder's reason.
-        message: String,
-    },
-    /// The image decodes to zero width or height.
-    #[error("{path}: image is empty (0 pixels)")]
-    Empty {
-        /// The file, as shown in messages.
-        path: String,
-    },
-}
 
 /// Largest image dimension and decoded size accepted from a file: guards
 /// against decompression bombs.
@@ -164,6 +137,73 @@ pub fn mip_chain(base: &RgbaImage) -> Vec<RgbaImage> {
         levels.push(next);
     }
     levels
+}
+
+// ---- Body maps: a body's outline and flow (`bodies::body_map` makes them
+// on the CPU), as the water pass and the simulation sample them.
+
+/// The format of a body map: filterable everywhere.
+pub(crate) const BODY_MAP_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// A body map's texture (`size` texels across and down, row by row, each
+/// `[flow x, flow z, 0, coverage]`) and its view.
+pub(crate) fn upload_body_map(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    size: (u32, u32),
+    texels: &[[f32; 4]],
+) -> wgpu::TextureView {
+    let halves: Vec<half::f16> = texels.iter().flat_map(|t| t.map(half::f16::from_f32)).collect();
+    upload_texels(device, queue, label, size, bytemuck::cast_slice(&halves))
+}
+
+/// A 1x1 map of full coverage and no flow: what a body without one binds
+/// (its shader never reads it).
+pub(crate) fn blank_body_map(device: &wgpu::Device, queue: &wgpu::Queue) -> wgpu::TextureView {
+    let one = [0.0f32, 0.0, 0.0, 1.0].map(half::f16::from_f32);
+    upload_texels(
+        device,
+        queue,
+        "water::body map (none)",
+        (1, 1),
+        bytemuck::cast_slice(&one),
+    )
+}
+
+fn upload_texels(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    (w, h): (u32, u32),
+    bytes: &[u8],
+) -> wgpu::TextureView {
+    let size = wgpu::Extent3d {
+        width: w,
+        height: h,
+        depth_or_array_layers: 1,
+    };
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: BODY_MAP_FORMAT,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    queue.write_texture(
+        texture.as_image_copy(),
+        bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(w * 8),
+            rows_per_image: Some(h),
+        },
+        size,
+    );
+    texture.create_view(&Default::default())
 }
 
 #[cfg(test)]

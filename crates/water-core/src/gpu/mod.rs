@@ -6,5 +6,7 @@ pub(crate) mod formats;
 pub(crate) mod gpu_timer;
 pub(crate) mod gpu_types;
 pub(crate) mod gpu_util;
+pub(crate) mod limits;
 pub(crate) mod maps;
 pub(crate) mod noise;
+pub(crate) mod readback;

@@ -12,7 +12,9 @@
 //! ([`Floaters::wake_pushes`]).
 
 use crate::bodies::shape::WaterBody;
+use crate::error::FloaterError;
 use crate::interact::surface::{SurfaceSample, wave_surface};
+use crate::simulation::Disturbance;
 use crate::technique::params::WaterParams;
 use glam::{Mat3, Quat, Vec2, Vec3};
 
@@ -78,8 +80,10 @@ pub struct FloaterDesc {
 }
 
 impl FloaterDesc {
-    /// A box of `size` (m) and `density` (over water's), with drags that
-    /// settle it in a few seconds.
+    /// A box (despite the name, of any size: `size` is its full width,
+    /// height and depth in metres, not one side) of `density` relative to
+    /// water's 1000 kg/m³ (0.5 floats half under, above 1 sinks), with drags
+    /// that settle it in a few seconds.
     pub fn cube(size: Vec3, density: f32) -> Self {
         Self {
             hull: Hull::Box {
@@ -141,16 +145,6 @@ impl FloaterDesc {
     }
 }
 
-/// A floater that cannot be made, by field.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("floater `{field}` {problem}")]
-pub struct FloaterError {
-    /// The field at fault.
-    pub field: &'static str,
-    /// What is wrong with it.
-    pub problem: String,
-}
-
 /// Where a floater is.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
@@ -204,7 +198,7 @@ impl FloatSurface for BodiesSurface<'_> {
             .iter()
             .filter(|b| b.contains(xz.x, xz.y))
             .max_by(|a, b| a.level.total_cmp(&b.level))?;
-        let p = crate::bodies::world::body_params(self.frame, b);
+        let p = crate::bodies::look::body_params(self.frame, b);
         Some((wave_surface(&p, xz, t), b.flow(xz)))
     }
 }
@@ -497,11 +491,11 @@ pub struct Floaters {
     /// Steps done since time 0.
     steps: u64,
     /// Wake pushes made since [`Floaters::push_wakes`] last ran.
-    pub(crate) wakes_new: Vec<crate::Disturbance>,
+    pub(crate) wakes_new: Vec<Disturbance>,
     /// Wake pushes handed over, for time going back to take away.
-    pub(crate) wakes_sent: Vec<crate::Disturbance>,
+    pub(crate) wakes_sent: Vec<Disturbance>,
     /// Wake pushes to take away at the next [`Floaters::push_wakes`].
-    pub(crate) wakes_undone: Vec<crate::Disturbance>,
+    pub(crate) wakes_undone: Vec<Disturbance>,
 }
 
 impl Floaters {
@@ -616,7 +610,7 @@ impl Floaters {
             while f.steps < now {
                 f.step(water, step_time(f.steps), FLOAT_STEP);
                 f.steps += 1;
-                crate::interact::wake::wake_of_step(f, step_time(f.steps), &mut self.wakes_new);
+                wake_of_step(f, step_time(f.steps), &mut self.wakes_new);
             }
         }
         while self.steps < target {
@@ -624,10 +618,64 @@ impl Floaters {
             for f in &mut self.floaters {
                 f.step(water, t, FLOAT_STEP);
                 f.steps += 1;
-                crate::interact::wake::wake_of_step(f, end, &mut self.wakes_new);
+                wake_of_step(f, end, &mut self.wakes_new);
             }
             self.steps += 1;
             on_step(end, &self.floaters);
         }
     }
+}
+// ---- A floater's wake: the pushes of its steps (`interact::wake` sends them).
+
+/// The volume of a push of 1 m strength and 1 m radius (m³): the integral
+/// of `(1 + cos(pi r)) / 2` over the unit disc, `pi (1/2 - 2/pi^2)`.
+pub const BUMP_VOLUME: f32 = std::f32::consts::PI * (0.5 - 2.0 / (std::f32::consts::PI * std::f32::consts::PI));
+
+/// A change of volume whose push would be shallower than this (m) waits
+/// for more: the simulation sums pushes per cell in whole micrometres.
+const SHALLOWEST_PUSH: f32 = 1e-5;
+
+/// The pushes of one floater's step, ending at `t`, into `out`.
+pub(crate) fn wake_of_step(f: &mut Floater, t: f32, out: &mut Vec<Disturbance>) {
+    let wake = f.desc().wake;
+    if wake <= 0.0 {
+        return;
+    }
+    let (here, volume) = (f.wet_at, f.submerged_volume());
+    let r = f.reach().max(0.05);
+    let push = |xz: Vec2, v: f32| Disturbance {
+        x: xz.x,
+        z: xz.y,
+        radius: r,
+        strength: (wake * v / (BUMP_VOLUME * r * r)).clamp(-100.0, 100.0),
+        time_seconds: t,
+    };
+    let Some((was_at, was)) = f.last_wake_state() else {
+        // Its first step: what it holds under water then was displaced
+        // already (placed in the water, as a scene has it); only changes
+        // make waves from here on (a crate dropped from above holds none).
+        f.set_last_wake(here, volume);
+        return;
+    };
+    if (here - was_at).length() < 0.05 * r {
+        // In place (within a twentieth of its reach of where its volume was
+        // pushed): the change alone (a bob), kept until it is worth a push.
+        let change = volume - was;
+        if (change / (BUMP_VOLUME * r * r)).abs() < SHALLOWEST_PUSH {
+            return;
+        }
+        out.push(push(was_at, change));
+        // Where the volume under water was pushed stays its place.
+        f.set_last_wake(was_at, volume);
+        return;
+    } else {
+        // Moved: the water comes back where it was, and goes where it is.
+        if was > 0.0 {
+            out.push(push(was_at, -was));
+        }
+        if volume > 0.0 {
+            out.push(push(here, volume));
+        }
+    }
+    f.set_last_wake(here, volume);
 }

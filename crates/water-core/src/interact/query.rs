@@ -4,6 +4,8 @@
 //! simulation's part is read on the GPU from its latest state and mapped
 //! back asynchronously, never waited for in a frame.
 
+use crate::error::QueryError;
+use crate::gpu::limits::{MAX_QUERY_POINTS, QUERY_SLOTS};
 use crate::interact::surface::{SurfaceSample, wave_surface};
 use crate::renderer::WaterRenderer;
 use crate::shaders;
@@ -17,39 +19,6 @@ use std::sync::atomic::{AtomicU8, Ordering};
 const WAITING: u8 = 0;
 const MAPPED: u8 = 1;
 const FAILED: u8 = 2;
-
-/// Most points one request asks about.
-pub const MAX_QUERY_POINTS: usize = 1024;
-
-/// Requests in flight at once: the frame recording one, the one mapping, a spare.
-const SLOTS: usize = 3;
-
-/// Why a request was refused.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum QueryError {
-    /// More points than a request takes.
-    #[error("{count} points asked; a request takes at most {MAX_QUERY_POINTS}")]
-    TooMany {
-        /// Points given.
-        count: usize,
-    },
-    /// A point with a NaN or infinite coordinate.
-    #[error("point {index} ({x}, {z}) is not finite")]
-    NotFinite {
-        /// Its index in the list given.
-        index: usize,
-        /// Its x.
-        x: f32,
-        /// Its z.
-        z: f32,
-    },
-    /// Every slot has a request waiting for the GPU.
-    #[error("{SLOTS} requests are waiting for their answers; poll first")]
-    Busy,
-    /// The GPU's answer could not be read back.
-    #[error("the answer could not be read back: {0}")]
-    Readback(String),
-}
 
 /// The answer to one request.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -155,7 +124,7 @@ impl SurfaceQuery {
         } else {
             wgpu::BufferUsages::empty()
         };
-        let slots = (0..SLOTS)
+        let slots = (0..QUERY_SLOTS)
             .map(|_| Slot {
                 state: SlotState::Free,
                 points: buffer("water::query points", n * 8, storage | wgpu::BufferUsages::COPY_DST),

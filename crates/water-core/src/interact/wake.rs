@@ -7,64 +7,10 @@
 //! wake is an input like any push: the same inputs, the same water.
 
 use crate::bodies::world::WaterBodies;
-use crate::interact::floater::{Floater, Floaters};
+use crate::error::RenderError;
+use crate::interact::floater::Floaters;
 use crate::renderer::WaterRenderer;
 use crate::simulation::Disturbance;
-use crate::technique::frame::RenderError;
-use glam::Vec2;
-
-/// The volume of a push of 1 m strength and 1 m radius (m³): the integral
-/// of `(1 + cos(pi r)) / 2` over the unit disc, `pi (1/2 - 2/pi^2)`.
-pub const BUMP_VOLUME: f32 = std::f32::consts::PI * (0.5 - 2.0 / (std::f32::consts::PI * std::f32::consts::PI));
-
-/// A change of volume whose push would be shallower than this (m) waits
-/// for more: the simulation sums pushes per cell in whole micrometres.
-const SHALLOWEST_PUSH: f32 = 1e-5;
-
-/// The pushes of one floater's step, ending at `t`, into `out`.
-pub(crate) fn wake_of_step(f: &mut Floater, t: f32, out: &mut Vec<Disturbance>) {
-    let wake = f.desc().wake;
-    if wake <= 0.0 {
-        return;
-    }
-    let (here, volume) = (f.wet_at, f.submerged_volume());
-    let r = f.reach().max(0.05);
-    let push = |xz: Vec2, v: f32| Disturbance {
-        x: xz.x,
-        z: xz.y,
-        radius: r,
-        strength: (wake * v / (BUMP_VOLUME * r * r)).clamp(-100.0, 100.0),
-        time_seconds: t,
-    };
-    let Some((was_at, was)) = f.last_wake_state() else {
-        // Its first step: what it holds under water then was displaced
-        // already (placed in the water, as a scene has it); only changes
-        // make waves from here on (a crate dropped from above holds none).
-        f.set_last_wake(here, volume);
-        return;
-    };
-    if (here - was_at).length() < 0.05 * r {
-        // In place (within a twentieth of its reach of where its volume was
-        // pushed): the change alone (a bob), kept until it is worth a push.
-        let change = volume - was;
-        if (change / (BUMP_VOLUME * r * r)).abs() < SHALLOWEST_PUSH {
-            return;
-        }
-        out.push(push(was_at, change));
-        // Where the volume under water was pushed stays its place.
-        f.set_last_wake(was_at, volume);
-        return;
-    } else {
-        // Moved: the water comes back where it was, and goes where it is.
-        if was > 0.0 {
-            out.push(push(was_at, -was));
-        }
-        if volume > 0.0 {
-            out.push(push(here, volume));
-        }
-    }
-    f.set_last_wake(here, volume);
-}
 
 /// Where wakes are pushed: a renderer's simulation, or the bodies of water
 /// (each push landing on the body under it).

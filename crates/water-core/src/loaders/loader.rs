@@ -9,7 +9,8 @@
 use crate::mesh::scene::Scene;
 use std::path::Path;
 
-pub use crate::loaders::resources::{FsResources, MemoryResources, NoResources, ResourceReader, SceneError};
+pub use crate::error::SceneError;
+pub use crate::loaders::resources::{FsResources, MemoryResources, NoResources, ResourceReader};
 
 /// What a scene file's bytes are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,15 +1,17 @@
 //! OBJ scenes through tobj: triangulated, normals computed when absent,
 //! colour from MTL `Kd`, `map_Kd`, vertex colours, else by height.
 
+use crate::bodies::shape::WaterBody;
+use crate::error::TextureError;
 use crate::gpu::gpu_types::GpuVertex;
-use crate::gpu::maps::{TextureError, decode_image};
+use crate::gpu::maps::decode_image;
 use crate::loaders::resources::{FsResources, ResourceReader, sibling};
 use crate::mesh::scene::{Aabb, Chunk, Material, Scene, TRIANGLES_PER_CHUNK, split_spatially};
 use crate::mesh::terrain::terrain_color;
 use glam::Vec3;
 use std::path::Path;
 
-pub use crate::loaders::resources::SceneError;
+pub use crate::error::SceneError;
 
 /// Most vertices accepted from one file (keeps memory bounded).
 pub const MAX_VERTICES: usize = 1 << 25;
@@ -140,21 +142,91 @@ pub fn load_obj_bytes(bytes: &[u8], shown_path: &str, dir: &Path) -> Result<Scen
 /// Loads OBJ text from memory, its MTL files and textures through
 /// `resources` (MTL paths relative to the OBJ, textures to their MTL).
 pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceReader) -> Result<Scene, SceneError> {
+    let text = obj_text(bytes, shown_path)?;
+    let mut warnings = Vec::new();
+    let cleaned = sanitize(text, shown_path, &mut warnings)?;
+    let text = cleaned.as_str();
+    let ObjFile {
+        models,
+        materials,
+        first_mtl,
+    } = read_obj(text, shown_path, resources, &mut warnings)?;
+    let scene_materials = scene_materials(&materials, first_mtl.as_deref(), resources, &mut warnings);
+
+    let total: usize = models.iter().map(|m| m.mesh.positions.len() / 3).sum();
+    if total > MAX_VERTICES {
+        return Err(SceneError::TooLarge {
+            path: shown_path.to_string(),
+            count: total,
+            limit: MAX_VERTICES,
+        });
+    }
+
+    let bounds = height_bounds(&models);
+    let Geometry {
+        vertices,
+        indices,
+        chunks,
+        water_bodies,
+    } = geometry(
+        &models,
+        &materials,
+        &scene_materials,
+        &bounds,
+        shown_path,
+        &mut warnings,
+    );
+    if indices.is_empty() {
+        return Err(SceneError::NoTriangles {
+            path: shown_path.to_string(),
+        });
+    }
+    for w in &warnings {
+        log::warn!("{w}");
+    }
+    let mut scene = Scene::from_parts(vertices, indices, chunks, scene_materials);
+    scene.warnings = warnings;
+    scene.water_bodies = water_bodies;
+    Ok(scene)
+}
+
+/// The file's bytes as text: an error where they are not UTF-8.
+fn obj_text<'b>(bytes: &'b [u8], shown_path: &str) -> Result<&'b str, SceneError> {
     let parse_err = |message: String| SceneError::Parse {
         path: shown_path.to_string(),
         message,
     };
-    let text = std::str::from_utf8(bytes).map_err(|e| {
+    std::str::from_utf8(bytes).map_err(|e| {
         let hint = if bytes.starts_with(&[0xff, 0xfe]) || bytes.starts_with(&[0xfe, 0xff]) {
             " (it looks like UTF-16; save it as UTF-8)"
         } else {
             ""
         };
         parse_err(format!("not UTF-8 text at byte {}{hint}", e.valid_up_to()))
-    })?;
-    let mut warnings = Vec::new();
-    let cleaned = sanitize(text, shown_path, &mut warnings)?;
-    let text = cleaned.as_str();
+    })
+}
+
+/// What tobj reads from an OBJ file.
+struct ObjFile {
+    models: Vec<tobj::Model>,
+    /// The materials of its material libraries.
+    materials: Vec<tobj::Material>,
+    /// The first material library read, which textures are relative to.
+    first_mtl: Option<String>,
+}
+
+/// The sanitised OBJ text through tobj; its materials are none, with a
+/// warning, where its material libraries cannot be read.
+fn read_obj(
+    text: &str,
+    shown_path: &str,
+    resources: &dyn ResourceReader,
+    warnings: &mut Vec<String>,
+) -> Result<ObjFile, SceneError> {
+    let parse_err = |message: String| SceneError::Parse {
+        path: shown_path.to_string(),
+        message,
+    };
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
@@ -189,12 +261,25 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
             Vec::new()
         }
     };
+    Ok(ObjFile {
+        models,
+        materials,
+        first_mtl,
+    })
+}
 
-    // Material 0 is untextured; tobj material i becomes ours i + 1.
+/// Our materials for tobj's: material 0 is untextured; tobj material i
+/// becomes ours i + 1. A texture that cannot be read is a warning.
+fn scene_materials(
+    materials: &[tobj::Material],
+    first_mtl: Option<&str>,
+    resources: &dyn ResourceReader,
+    warnings: &mut Vec<String>,
+) -> Vec<Material> {
     let mut scene_materials = vec![Material::default()];
-    for m in &materials {
+    for m in materials {
         let texture = m.diffuse_texture.as_ref().and_then(|t| {
-            let relative = match &first_mtl {
+            let relative = match first_mtl {
                 Some(mtl) => sibling(mtl, t.trim()),
                 None => t.trim().to_string(),
             };
@@ -220,19 +305,13 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
             ..Default::default()
         });
     }
+    scene_materials
+}
 
-    let total: usize = models.iter().map(|m| m.mesh.positions.len() / 3).sum();
-    if total > MAX_VERTICES {
-        return Err(SceneError::TooLarge {
-            path: shown_path.to_string(),
-            count: total,
-            limit: MAX_VERTICES,
-        });
-    }
-
-    // First pass: positions, to find the height range for height colouring.
+/// First pass: positions, to find the height range for height colouring.
+fn height_bounds(models: &[tobj::Model]) -> Aabb {
     let mut bounds = Aabb::EMPTY;
-    for m in &models {
+    for m in models {
         for p in m.mesh.positions.chunks_exact(3) {
             let v = Vec3::new(p[0], p[1], p[2]);
             if v.is_finite() && v.abs().max_element() < 1e12 {
@@ -240,7 +319,42 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
             }
         }
     }
+    bounds
+}
 
+/// What the objects of a file add up to.
+struct Geometry {
+    vertices: Vec<GpuVertex>,
+    indices: Vec<u32>,
+    chunks: Vec<Chunk>,
+    water_bodies: Vec<WaterBody>,
+}
+
+/// Vertex `i` of a mesh.
+fn position(mesh: &tobj::Mesh, i: usize) -> Vec3 {
+    Vec3::new(
+        mesh.positions[3 * i],
+        mesh.positions[3 * i + 1],
+        mesh.positions[3 * i + 2],
+    )
+}
+
+/// Whether vertex `i` of a mesh is finite and not huge.
+fn valid_position(mesh: &tobj::Mesh, i: usize) -> bool {
+    let p = position(mesh, i);
+    p.is_finite() && p.abs().max_element() < 1e12
+}
+
+/// Second pass: every object's vertices, triangles and chunks; objects named
+/// as water become bodies of water.
+fn geometry(
+    models: &[tobj::Model],
+    materials: &[tobj::Material],
+    scene_materials: &[Material],
+    bounds: &Aabb,
+    shown_path: &str,
+    warnings: &mut Vec<String>,
+) -> Geometry {
     let mut vertices = Vec::new();
     let mut indices = Vec::new();
     let mut chunks = Vec::new();
@@ -248,36 +362,12 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
     let water = bounds.min.y + 0.4 * bounds.size().y;
     let height_scale = 20.0 / bounds.size().y.max(1e-6);
     let mut water_bodies = Vec::new();
-    for model in &models {
+    for model in models {
         let mesh = &model.mesh;
         let count = mesh.positions.len() / 3;
         let base = vertices.len() as u32;
-        let pos = |i: usize| {
-            Vec3::new(
-                mesh.positions[3 * i],
-                mesh.positions[3 * i + 1],
-                mesh.positions[3 * i + 2],
-            )
-        };
-        let valid = |i: usize| {
-            let p = pos(i);
-            p.is_finite() && p.abs().max_element() < 1e12
-        };
-        // Keep triangles whose three indices are in range and finite, and not degenerate.
-        let mut tris: Vec<[u32; 3]> = Vec::with_capacity(mesh.indices.len() / 3);
-        for t in mesh.indices.chunks_exact(3) {
-            let [a, b, c] = [t[0] as usize, t[1] as usize, t[2] as usize];
-            if a >= count || b >= count || c >= count || !valid(a) || !valid(b) || !valid(c) {
-                skipped += 1;
-                continue;
-            }
-            let area = (pos(b) - pos(a)).cross(pos(c) - pos(a)).length_squared();
-            if area.is_nan() || area <= 0.0 {
-                skipped += 1;
-                continue;
-            }
-            tris.push([t[0], t[1], t[2]]);
-        }
+        let pos = |i: usize| position(mesh, i);
+        let tris = kept_triangles(mesh, count, &mut skipped);
         if tris.is_empty() {
             continue;
         }
@@ -295,22 +385,7 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
                 )),
             }
         }
-        let has_normals = mesh.normals.len() == mesh.positions.len();
-        let mut normals = vec![Vec3::ZERO; count];
-        if has_normals {
-            for (i, n) in normals.iter_mut().enumerate() {
-                *n = Vec3::new(mesh.normals[3 * i], mesh.normals[3 * i + 1], mesh.normals[3 * i + 2]);
-            }
-        } else {
-            // Area-weighted face normals.
-            for t in &tris {
-                let [a, b, c] = t.map(|i| i as usize);
-                let n = (pos(b) - pos(a)).cross(pos(c) - pos(a));
-                for i in [a, b, c] {
-                    normals[i] += n;
-                }
-            }
-        }
+        let normals = vertex_normals(mesh, count, &tris);
         let material = mesh.material_id.and_then(|id| materials.get(id));
         let material_index = mesh
             .material_id
@@ -320,44 +395,7 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
             .get(material_index as usize)
             .is_some_and(|m| m.texture.is_some());
         let kd = material.and_then(|m| m.diffuse);
-        let has_vertex_colors = mesh.vertex_color.len() == mesh.positions.len();
-        let has_uv = mesh.texcoords.len() / 2 == count;
-        for (i, normal) in normals.iter().enumerate() {
-            let p = pos(i);
-            let p = if valid(i) { p } else { Vec3::ZERO };
-            let n = normal.normalize_or(Vec3::Y);
-            let color = if textured {
-                kd.unwrap_or([1.0; 3])
-            } else if let Some(kd) = kd {
-                kd
-            } else if has_vertex_colors {
-                [
-                    mesh.vertex_color[3 * i],
-                    mesh.vertex_color[3 * i + 1],
-                    mesh.vertex_color[3 * i + 2],
-                ]
-            } else {
-                terrain_color((p.y - water) * height_scale, n.y.abs(), 0.0)
-            };
-            let (u, v) = if has_uv {
-                (mesh.texcoords[2 * i], mesh.texcoords[2 * i + 1])
-            } else {
-                (0.0, 1.0)
-            };
-            // OBJ v runs up; textures run down. A coordinate that does not
-            // fit an f32 (`vt 0 1e39`) or is NaN reads as (0, 0), as in glTF.
-            let uv = if u.is_finite() && v.is_finite() {
-                [u, 1.0 - v]
-            } else {
-                [0.0, 0.0]
-            };
-            vertices.push(GpuVertex {
-                position: p.to_array(),
-                normal: GpuVertex::pack_normal(n),
-                color: GpuVertex::pack_color(color),
-                uv,
-            });
-        }
+        push_vertices(&mut vertices, mesh, &normals, textured, kd, water, height_scale);
         // Chunks of nearby triangles, so each pass culls what it cannot see.
         for group in split_spatially(|i| pos(i as usize), &tris, TRIANGLES_PER_CHUNK) {
             let first = indices.len() as u32;
@@ -377,18 +415,110 @@ pub fn load_obj_from(bytes: &[u8], shown_path: &str, resources: &dyn ResourceRea
             "{shown_path}: skipped {skipped} degenerate or invalid triangles"
         ));
     }
-    if indices.is_empty() {
-        return Err(SceneError::NoTriangles {
-            path: shown_path.to_string(),
+    Geometry {
+        vertices,
+        indices,
+        chunks,
+        water_bodies,
+    }
+}
+
+/// Keep triangles whose three indices are in range and finite, and not
+/// degenerate; the others are counted in `skipped`.
+fn kept_triangles(mesh: &tobj::Mesh, count: usize, skipped: &mut usize) -> Vec<[u32; 3]> {
+    let pos = |i: usize| position(mesh, i);
+    let valid = |i: usize| valid_position(mesh, i);
+    let mut tris: Vec<[u32; 3]> = Vec::with_capacity(mesh.indices.len() / 3);
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [t[0] as usize, t[1] as usize, t[2] as usize];
+        if a >= count || b >= count || c >= count || !valid(a) || !valid(b) || !valid(c) {
+            *skipped += 1;
+            continue;
+        }
+        let area = (pos(b) - pos(a)).cross(pos(c) - pos(a)).length_squared();
+        if area.is_nan() || area <= 0.0 {
+            *skipped += 1;
+            continue;
+        }
+        tris.push([t[0], t[1], t[2]]);
+    }
+    tris
+}
+
+/// The mesh's own normals, else area-weighted face normals (not normalised).
+fn vertex_normals(mesh: &tobj::Mesh, count: usize, tris: &[[u32; 3]]) -> Vec<Vec3> {
+    let pos = |i: usize| position(mesh, i);
+    let has_normals = mesh.normals.len() == mesh.positions.len();
+    let mut normals = vec![Vec3::ZERO; count];
+    if has_normals {
+        for (i, n) in normals.iter_mut().enumerate() {
+            *n = Vec3::new(mesh.normals[3 * i], mesh.normals[3 * i + 1], mesh.normals[3 * i + 2]);
+        }
+    } else {
+        // Area-weighted face normals.
+        for t in tris {
+            let [a, b, c] = t.map(|i| i as usize);
+            let n = (pos(b) - pos(a)).cross(pos(c) - pos(a));
+            for i in [a, b, c] {
+                normals[i] += n;
+            }
+        }
+    }
+    normals
+}
+
+/// The mesh's vertices: the material's `Kd` (white under a texture), else
+/// vertex colours, else a colour by height.
+fn push_vertices(
+    vertices: &mut Vec<GpuVertex>,
+    mesh: &tobj::Mesh,
+    normals: &[Vec3],
+    textured: bool,
+    kd: Option<[f32; 3]>,
+    water: f32,
+    height_scale: f32,
+) {
+    let count = mesh.positions.len() / 3;
+    let pos = |i: usize| position(mesh, i);
+    let valid = |i: usize| valid_position(mesh, i);
+    let has_vertex_colors = mesh.vertex_color.len() == mesh.positions.len();
+    let has_uv = mesh.texcoords.len() / 2 == count;
+    for (i, normal) in normals.iter().enumerate() {
+        let p = pos(i);
+        let p = if valid(i) { p } else { Vec3::ZERO };
+        let n = normal.normalize_or(Vec3::Y);
+        let color = if textured {
+            kd.unwrap_or([1.0; 3])
+        } else if let Some(kd) = kd {
+            kd
+        } else if has_vertex_colors {
+            [
+                mesh.vertex_color[3 * i],
+                mesh.vertex_color[3 * i + 1],
+                mesh.vertex_color[3 * i + 2],
+            ]
+        } else {
+            terrain_color((p.y - water) * height_scale, n.y.abs(), 0.0)
+        };
+        let (u, v) = if has_uv {
+            (mesh.texcoords[2 * i], mesh.texcoords[2 * i + 1])
+        } else {
+            (0.0, 1.0)
+        };
+        // OBJ v runs up; textures run down. A coordinate that does not
+        // fit an f32 (`vt 0 1e39`) or is NaN reads as (0, 0), as in glTF.
+        let uv = if u.is_finite() && v.is_finite() {
+            [u, 1.0 - v]
+        } else {
+            [0.0, 0.0]
+        };
+        vertices.push(GpuVertex {
+            position: p.to_array(),
+            normal: GpuVertex::pack_normal(n),
+            color: GpuVertex::pack_color(color),
+            uv,
         });
     }
-    for w in &warnings {
-        log::warn!("{w}");
-    }
-    let mut scene = Scene::from_parts(vertices, indices, chunks, scene_materials);
-    scene.warnings = warnings;
-    scene.water_bodies = water_bodies;
-    Ok(scene)
 }
 
 #[cfg(test)]

@@ -1,102 +1,11 @@
 //! What the scene loaders share: the [`ResourceReader`] through which they
-//! read a scene's external files, its implementations, and [`SceneError`].
+//! read a scene's external files, its implementations, and [`SceneError`](crate::SceneError).
 //! The OBJ and glTF loaders and the format dispatch in `loader` all use
 //! this module; it uses none of them (re-exported from `loader` and the
 //! crate root).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-
-/// A scene file that cannot be used. Every message starts with the file's
-/// shown path and is one line.
-#[derive(Debug, thiserror::Error)]
-pub enum SceneError {
-    /// The scene file could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The scene file, as shown in messages.
-        path: String,
-        /// Why reading it failed.
-        source: std::io::Error,
-    },
-    /// The OBJ text is not UTF-8 or has a line that does not parse.
-    #[error("{path}: not a valid OBJ file: {message}")]
-    Parse {
-        /// The scene file, as shown in messages.
-        path: String,
-        /// What is wrong, with the line number where there is one.
-        message: String,
-    },
-    /// The file loads but has no face with at least three valid vertices.
-    #[error("{path}: no triangles to draw (faces with at least 3 valid vertices)")]
-    NoTriangles {
-        /// The scene file, as shown in messages.
-        path: String,
-    },
-    /// The scene has more vertices than the loaders accept (2^25).
-    #[error("{path}: {count} vertices exceed the limit of {limit}")]
-    TooLarge {
-        /// The scene file, as shown in messages.
-        path: String,
-        /// Vertices the file has (so far, for OBJ).
-        count: usize,
-        /// The most accepted.
-        limit: usize,
-    },
-    /// A glTF scene has more triangles than the loader accepts (2^26).
-    #[error("{path}: {count} triangles exceed the limit of {limit}")]
-    TooManyTriangles {
-        /// The scene file, as shown in messages.
-        path: String,
-        /// Triangles the scene would have.
-        count: usize,
-        /// The most accepted.
-        limit: usize,
-    },
-    /// The glTF JSON, or what it says about its buffers, views and accessors, is wrong.
-    #[error("{path}: not a valid glTF file: {message}")]
-    Gltf {
-        /// The scene file, as shown in messages.
-        path: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// The binary container of a `.glb` is wrong (header or chunk lengths).
-    #[error("{path}: not a valid GLB file: {message}")]
-    Glb {
-        /// The scene file, as shown in messages.
-        path: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// `extensionsRequired` names an extension this loader does not read.
-    #[error("{path}: unsupported required extension `{extension}`")]
-    UnsupportedExtension {
-        /// The scene file, as shown in messages.
-        path: String,
-        /// The extension's name, e.g. `KHR_draco_mesh_compression`.
-        extension: String,
-    },
-    /// The file places nothing in a scene.
-    #[error("{path}: no scene: {message}")]
-    NoScene {
-        /// The scene file, as shown in messages.
-        path: String,
-        /// Why nothing is placed.
-        message: String,
-    },
-    /// An external or embedded file the scene needs cannot be had.
-    #[error("{path}: cannot read {what}: {message}")]
-    Resource {
-        /// The scene file, as shown in messages.
-        path: String,
-        /// What the file is for and where it was looked for, e.g.
-        /// ``buffer 0 `scene.bin` ``.
-        what: String,
-        /// Why it cannot be read or decoded.
-        message: String,
-    },
-}
 
 /// Where a scene's external files come from: glTF `.bin` buffers and
 /// images, OBJ `.mtl` libraries and their textures.

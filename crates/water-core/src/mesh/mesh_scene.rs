@@ -5,6 +5,7 @@
 //! per chunk and pass from their projected error, materials and its own
 //! pipelines.
 
+use crate::error::RenderError;
 use crate::gpu::gpu_types::GpuMeshShading;
 use crate::gpu::gpu_util::{buffer_binding, sampler_entry, texture_entry, texture_from_image, uniform_entry};
 use crate::mesh::lod::{ChunkLevels, LOD_LEVELS, level_for};
@@ -12,7 +13,6 @@ use crate::mesh::mesh_pipelines::{MeshPipelines, PipelineKey, SceneVariant};
 use crate::mesh::scene::{Chunk, Scene, WrapMode};
 use crate::technique::bounds::Aabb;
 use crate::technique::culling::{Frustum, reaches_positive_side};
-use crate::technique::frame::RenderError;
 use crate::technique::params::WaterExtent;
 use crate::technique::stats::PassStats;
 use crate::technique::view::{ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, ScenePass};
@@ -123,7 +123,7 @@ impl MeshScene {
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        renderer: &crate::WaterRenderer,
+        renderer: &crate::renderer::WaterRenderer,
         scene: &Scene,
     ) -> Result<Self, RenderError> {
         check_scene(device, scene)?;

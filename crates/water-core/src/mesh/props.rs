@@ -3,6 +3,7 @@
 //! the wave simulation's ground pass (a floating crate is no wall). Drawn
 //! beside another scene with [`SceneLayers`].
 
+use crate::gpu::limits::MAX_PROPS;
 use crate::interact::floater::{Floater, Hull};
 use crate::renderer::WaterRenderer;
 use crate::technique::bounds::Aabb;
@@ -11,9 +12,6 @@ use crate::technique::view::{ClipSupport, FrameViews, PassView, SceneDrawer, Sce
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 use wgpu::util::DeviceExt;
-
-/// Most props one [`Props`] draws.
-pub const MAX_PROPS: usize = 1024;
 
 /// What a prop is drawn as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -148,13 +146,20 @@ pub struct Props {
     instances: wgpu::Buffer,
     /// Boxes first, then balls.
     counts: (u32, u32),
+    /// One per target the passes have had: the renderer's own at first,
+    /// any other a frame's pass has made in `prepare`.
     pipelines: Vec<(TargetKey, wgpu::RenderPipeline)>,
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
     staging: Vec<GpuProp>,
 }
 
 impl Props {
     /// Props for the passes of `renderer` (its offscreen targets and its
-    /// main pass's format, depth and sample count).
+    /// main pass's format, depth and sample count are made at once; a pass
+    /// on any other target, an HDR or multisampled one, an engine's own
+    /// depth format or direction, gets its pipeline in the frame's
+    /// [`SceneDrawer::prepare`]).
     pub fn new(device: &wgpu::Device, renderer: &WaterRenderer) -> Self {
         let (mesh, cube, ball) = meshes();
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -200,6 +205,8 @@ impl Props {
             instances,
             counts: (0, 0),
             pipelines,
+            module,
+            layout,
             staging: Vec::with_capacity(MAX_PROPS),
         }
     }
@@ -311,6 +318,17 @@ impl SceneDrawer for Props {
         }
         if balls > 0 {
             pass.draw(self.cube..self.cube + self.ball, boxes..boxes + balls);
+        }
+    }
+
+    /// Makes the pipeline of each of the frame's passes that has none yet.
+    fn prepare(&mut self, device: &wgpu::Device, _queue: &wgpu::Queue, frame: &FrameViews<'_>) {
+        for view in frame.passes().filter(|v| v.pass != ScenePass::Ground) {
+            let key = view.target_key();
+            if !self.pipelines.iter().any(|(k, _)| *k == key) {
+                let made = pipeline(device, &self.layout, &self.module, key);
+                self.pipelines.push((key, made));
+            }
         }
     }
 

@@ -102,7 +102,7 @@ pub struct Scene {
     /// The scene's own bodies of water: its meshes named `water*`, which are
     /// not drawn as ground ([`crate::WaterBodies`]). A scene with bodies of
     /// its own has no other water.
-    pub water_bodies: Vec<crate::WaterBody>,
+    pub water_bodies: Vec<crate::bodies::shape::WaterBody>,
     /// Coarser meshes of every chunk for the offscreen passes, with their
     /// errors (see the `lod` module); filled by [`Scene::from_parts`] and [`Scene::rebuild_lods`].
     pub lods: Lods,

@@ -1,5 +1,6 @@
 //! The viewer's camera and the projection it implies.
 
+use crate::error::CameraError;
 use crate::technique::bounds::Aabb;
 use glam::{Mat4, Vec3};
 
@@ -18,28 +19,6 @@ pub struct Camera {
     /// infinite perspective (Bevy's cameras: reversed depth then reaches 0
     /// only at infinity). Water to the horizon reaches [`Camera::reach`].
     pub far: f32,
-}
-
-/// A camera that cannot be used.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum CameraError {
-    /// `eye` or `target` (named) has a NaN or infinite coordinate.
-    #[error("camera {0} must be finite")]
-    NotFinite(&'static str),
-    /// `eye` and `target` are the same point, so there is no view direction.
-    #[error("camera eye and target must differ")]
-    EyeEqualsTarget,
-    /// `fov_y_degrees` (given) is outside 1..=170 degrees.
-    #[error("field of view must be in 1..=170 degrees, got {0}")]
-    FieldOfView(f32),
-    #[error("camera near ({near}) and far ({far}) must satisfy 0 < near < far")]
-    /// `near` and `far` break `0 < near < far` (`far` may be infinite).
-    DepthRange {
-        /// The camera's `near`.
-        near: f32,
-        /// The camera's `far`.
-        far: f32,
-    },
 }
 
 impl Camera {

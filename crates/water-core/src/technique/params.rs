@@ -1,5 +1,6 @@
 //! Water parameters: what the viewer's sliders and a preset JSON file set.
 
+use crate::error::ParamsError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -350,75 +351,6 @@ impl Default for WaterParams {
             foam_shore: 0.5,
         }
     }
-}
-
-/// A parameter that is out of its documented range, or a file that does not parse.
-#[derive(Debug, thiserror::Error)]
-pub enum ParamsError {
-    /// A field is NaN or infinite.
-    #[error("`{field}` must be a finite number, got {value}")]
-    NotFinite {
-        /// The field's JSON name.
-        field: &'static str,
-        /// The value it has.
-        value: f32,
-    },
-    /// A field is outside its documented range.
-    #[error("`{field}` = {value} is out of range {min}..={max}")]
-    OutOfRange {
-        /// The field's JSON name.
-        field: &'static str,
-        /// The value it has.
-        value: f32,
-        /// The smallest value allowed (from [`RANGES`]).
-        min: f32,
-        /// The largest value allowed.
-        max: f32,
-    },
-    /// A rectangle whose min corner is not below its max corner.
-    #[error("`{field}` must be [min x, min z, max x, max z] with min < max")]
-    EmptyRect {
-        /// `water_extent` or `sim_area`.
-        field: &'static str,
-    },
-    /// A direction that must not be zero is zero.
-    #[error("`{field}` must not be the zero vector")]
-    ZeroVector {
-        /// The field's JSON name (`sun_direction`).
-        field: &'static str,
-    },
-    /// The JSON text is malformed, has a wrong type or an unknown field.
-    #[error("{0}")]
-    Json(#[from] serde_json::Error),
-    /// The JSON is valid but not an object (serde would read an array's
-    /// elements into the fields in order).
-    #[error("parameters must be a JSON object such as {{\"fresnel_power\": 2.0}}, not {found}")]
-    NotAnObject {
-        /// What the JSON is instead: `"an array"` or `"a string"`.
-        found: &'static str,
-    },
-    /// A field that does not exist, with the nearest name that does.
-    #[error("{message}")]
-    UnknownField {
-        /// serde's message, with the suggestion appended.
-        message: String,
-    },
-    /// A parameter file could not be read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file, as shown in messages.
-        path: String,
-        /// Why reading it failed.
-        source: std::io::Error,
-    },
-    /// A parameter file is valid JSON but its values are wrong.
-    #[error("{path}: {source}")]
-    File {
-        /// The file, as shown in messages.
-        path: String,
-        /// What is wrong with its contents.
-        source: Box<ParamsError>,
-    },
 }
 
 /// The Gerstner waves relative to the largest: (direction x, direction z,

@@ -293,7 +293,8 @@ pub trait SceneDrawer {
         None
     }
 
-    /// What `water_extent: "auto"` means for this scene.
+    /// What `water_extent: "auto"` means for this scene. The default, and
+    /// `Auto` returned here, is open water to the horizon.
     fn auto_water_extent(&self) -> crate::technique::params::WaterExtent {
         crate::technique::params::WaterExtent::Horizon
     }
@@ -310,6 +311,13 @@ pub trait SceneDrawer {
 /// [`SceneDrawer`] that draws nothing, for [`crate::WaterRenderer::prepare`].
 /// (With it the wave simulation sees no ground, so no shore walls: draw the
 /// ground pass through a real [`SceneDrawer`] for those.)
+///
+/// `SceneInfo::default()` knows no bounds and leaves `auto_water_extent` at
+/// [`WaterExtent::Auto`](crate::params::WaterExtent::Auto), which for a
+/// scene means open water to the horizon (as [`WaterExtent::Horizon`](crate::params::WaterExtent::Horizon)).
+/// For water over the scene's box give `bounds` and set `water_extent` to
+/// `Scene` (or a `Rect`); the wave simulation's area (`sim_area: "scene"`)
+/// is then those bounds too.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SceneInfo {
     /// The scene's bounds, if known ([`SceneDrawer::bounds`]).

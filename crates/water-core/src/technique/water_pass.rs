@@ -327,7 +327,7 @@ impl WaterPass {
         let (dudv_image, normal_image) = (maps::procedural_dudv(256, 11), maps::procedural_normal(256, 11));
         let ripple = ripple_map(device, queue, &dudv_image, &normal_image);
         let samplers = Samplers::new(device);
-        let body_map = crate::bodies::body_map::blank_body_map(device, queue);
+        let body_map = crate::gpu::maps::blank_body_map(device, queue);
         let bind_group = Self::make_bind_group(device, &layout, &uniform, &samplers, &ripple, &body_map, targets);
         let grid = ScreenGrid::for_size(targets.output_size);
         Self {
@@ -418,7 +418,7 @@ impl WaterPass {
         map: Option<wgpu::TextureView>,
         targets: &Targets,
     ) {
-        self.body_map = map.unwrap_or_else(|| crate::bodies::body_map::blank_body_map(device, queue));
+        self.body_map = map.unwrap_or_else(|| crate::gpu::maps::blank_body_map(device, queue));
         self.rebuild_bind_group(device, targets);
     }
 

@@ -4,7 +4,7 @@
 //! reads return an error at once; map a buffer asynchronously instead (as
 //! `gpu_timer.rs` does).
 
-use crate::technique::frame::HeadlessError;
+use crate::error::HeadlessError;
 
 /// A texture frames can be rendered into and read back from.
 pub fn create_target(device: &wgpu::Device, format: wgpu::TextureFormat, (width, height): (u32, u32)) -> wgpu::Texture {
@@ -24,14 +24,31 @@ pub fn create_target(device: &wgpu::Device, format: wgpu::TextureFormat, (width,
     })
 }
 
-/// Copies an RGBA8 texture (with `COPY_SRC` usage) back to the CPU, waiting
-/// for the GPU. Handles the 256-byte row alignment of any width.
+/// Copies an 8-bit colour texture (with `COPY_SRC` usage) back to the CPU
+/// as RGBA, waiting for the GPU: `Rgba8Unorm(Srgb)` as it is, `Bgra8Unorm(Srgb)`
+/// with its blue and red swapped back; any other format is refused (read
+/// float targets with [`read_texture_floats`]). The bytes are the texture's
+/// own: an sRGB texture's are sRGB-encoded, a Unorm one's as written.
+/// Handles the 256-byte row alignment of any width.
 pub fn read_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
 ) -> Result<image::RgbaImage, HeadlessError> {
-    let pixels = read_texture_bytes(device, queue, texture, 4)?;
+    use wgpu::TextureFormat as F;
+    let bgra = match texture.format() {
+        F::Rgba8Unorm | F::Rgba8UnormSrgb => false,
+        F::Bgra8Unorm | F::Bgra8UnormSrgb => true,
+        other => {
+            return Err(HeadlessError::Readback(format!(
+                "{other:?} is not Rgba8Unorm(Srgb) or Bgra8Unorm(Srgb); read float targets with read_texture_floats"
+            )));
+        }
+    };
+    let mut pixels = read_texture_bytes(device, queue, texture, 4)?;
+    if bgra {
+        pixels.chunks_exact_mut(4).for_each(|p| p.swap(0, 2));
+    }
     image::RgbaImage::from_raw(texture.width(), texture.height(), pixels)
         .ok_or_else(|| HeadlessError::Readback("short buffer".into()))
 }
