@@ -188,6 +188,142 @@ impl ViewResources {
             .bind_group(device, "water-viewer::view blit", &self.target_view);
         Ok(())
     }
+
+    /// Uploads a new scene; a new model floats (or not) from where it stands.
+    fn use_scene(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> Result<(), water_core::RenderError> {
+        let mut result = Ok(());
+        match MeshScene::new(device, queue, self.water.main_renderer(), scene) {
+            Ok(s) => {
+                self.scene.base = s;
+                // A new model floats (or not) from where it stands; the
+                // old one's wakes go with it.
+                if let Some(mut old) = self.model_floater.take() {
+                    old.restart();
+                    if let Err(e) = old.push_wakes(&mut self.water) {
+                        result = Err(e);
+                    }
+                }
+            }
+            Err(e) => result = Err(e),
+        }
+        result
+    }
+
+    /// Drops the crates afresh: all of them, held where they are until let go.
+    fn drop_crates(&mut self, crates: Vec<CrateDrop>) {
+        self.floaters.clear();
+        for c in crates {
+            let desc = FloaterDesc::cube(glam::Vec3::splat(c.size), c.density);
+            if let Err(e) = self.floaters.add_released(desc, Pose::at(c.at), c.time) {
+                log::warn!("crate not dropped: {e}");
+            }
+        }
+    }
+
+    /// The model floating (asked, or not), moved to this frame's time.
+    fn float_model(&mut self, float_model: Option<bool>, frame: &Frame) -> Result<(), water_core::RenderError> {
+        let mut result = Ok(());
+        // The model floating: a box of its bounds, as dense as the share of
+        // its height under the water, so it floats where it stands.
+        if let Some(on) = float_model {
+            self.model_floats = on;
+        }
+        let model_floats = self.model_floats;
+        if model_floats != self.model_floater.is_some() {
+            // The old floater's wakes go with it.
+            if let Some(mut old) = self.model_floater.take() {
+                old.restart();
+                if let Err(e) = old.push_wakes(&mut self.water) {
+                    result = result.and(Err(e));
+                }
+            }
+            self.model_floater = model_floats.then(|| {
+                let b = self.scene.base.bounds().unwrap_or(water_core::Aabb::EMPTY);
+                let level = BodiesSurface {
+                    bodies: &self.float_bodies,
+                    frame: &frame.params,
+                }
+                .surface(glam::Vec2::new(b.center().x, b.center().z), 0.0)
+                .map_or(frame.params.water_height, |(s, _)| s.height);
+                let size = b.size().max(glam::Vec3::splat(0.01));
+                let density = ((level - b.min.y) / size.y).clamp(0.05, 0.95);
+                let mut f = Floaters::new();
+                if let Err(e) = f.add(FloaterDesc::cube(size, density), Pose::at(b.center())) {
+                    log::warn!("the model cannot float: {e}");
+                }
+                f
+            });
+            if !model_floats {
+                self.scene.base.set_pose(None);
+            }
+        }
+        if let Some(mf) = &mut self.model_floater
+            && let Some(centre) = self.scene.base.bounds().map(|b| b.center())
+        {
+            let surface = BodiesSurface {
+                bodies: &self.float_bodies,
+                frame: &frame.params,
+            };
+            mf.advance_to(&surface, frame.time_seconds, |_, _| {});
+            if let Err(e) = mf.push_wakes(&mut self.water) {
+                result = result.and(Err(e));
+            }
+            if let Some(f) = mf.list().first() {
+                let p = f.pose();
+                let m = glam::Mat4::from_rotation_translation(p.orientation, p.position)
+                    * glam::Mat4::from_translation(-centre);
+                self.scene.base.set_pose(Some(m));
+            }
+        }
+        result
+    }
+
+    /// The crates floated to this frame's time, their wakes pushed into the water.
+    fn float_crates(&mut self, frame: &Frame) -> Result<(), water_core::RenderError> {
+        let mut result = Ok(());
+        // The crates float to this frame's time on the bodies (or the
+        // frame's own water), their wakes pushed into it.
+        if !self.floaters.list().is_empty() {
+            let surface = BodiesSurface {
+                bodies: &self.float_bodies,
+                frame: &frame.params,
+            };
+            self.floaters.advance_to(&surface, frame.time_seconds, |_, _| {});
+            if let Err(e) = self.floaters.push_wakes(&mut self.water) {
+                result = result.and(Err(e));
+            }
+        }
+        result
+    }
+
+    /// Tells the UI how the frame went: its error, or its numbers.
+    fn report(&self, result: Result<(), water_core::RenderError>, start: Instant, size: (u32, u32)) {
+        let ok = result.is_ok();
+        if let Ok(mut s) = self.status.lock() {
+            s.error = result.err().map(|e| e.to_string());
+            if ok {
+                s.frames += 1;
+                let main = self.water.main_renderer();
+                s.active_clip = Some(main.active_clip_mode());
+                s.encode_ms = start.elapsed().as_secs_f32() * 1000.0;
+                s.size = size;
+                // (The first renderer records the main pass and its timestamps.)
+                s.gpu = self.water.renderer(0).and_then(|r| r.pass_timings());
+                s.stats = Some(main.frame_stats(|p| self.scene.base.pass_stats(p)));
+                s.pushes = self.water.disturbance_count();
+                s.sim_steps = main.simulation_steps_last_frame();
+                s.bodies = (!self.water.bodies().is_empty()).then(|| self.water.stats().clone());
+                s.crates = self.floaters.list().len();
+                let sim = main.simulation();
+                s.sim_behind_s = sim.steps_behind() as f32 / sim.steps_per_second().max(1) as f32;
+            }
+        }
+    }
 }
 
 /// One frame of the 3D view, in physical pixels.
@@ -211,20 +347,7 @@ impl CallbackTrait for WaterCallback {
         let start = Instant::now();
         let mut result = Ok(());
         if let Some(scene) = res.pending_scene.take() {
-            match MeshScene::new(device, queue, res.water.main_renderer(), &scene) {
-                Ok(s) => {
-                    res.scene.base = s;
-                    // A new model floats (or not) from where it stands; the
-                    // old one's wakes go with it.
-                    if let Some(mut old) = res.model_floater.take() {
-                        old.restart();
-                        if let Err(e) = old.push_wakes(&mut res.water) {
-                            result = Err(e);
-                        }
-                    }
-                }
-                Err(e) => result = Err(e),
-            }
+            result = res.use_scene(device, queue, &scene);
         }
         if (res.target.width(), res.target.height()) != self.size {
             result = res.resize(device, self.size);
@@ -241,13 +364,7 @@ impl CallbackTrait for WaterCallback {
             Err(_) => (Vec::new(), false, None, None, None, None),
         };
         if let Some(crates) = crates {
-            res.floaters.clear();
-            for c in crates {
-                let desc = FloaterDesc::cube(glam::Vec3::splat(c.size), c.density);
-                if let Err(e) = res.floaters.add_released(desc, Pose::at(c.at), c.time) {
-                    log::warn!("crate not dropped: {e}");
-                }
-            }
+            res.drop_crates(crates);
         }
         if let Some((budget, occlusion)) = limits {
             res.water.set_level_budget(budget);
@@ -259,70 +376,8 @@ impl CallbackTrait for WaterCallback {
                 Err(e) => result = result.and(Err(water_core::RenderError::Body(e))),
             }
         }
-        // The model floating: a box of its bounds, as dense as the share of
-        // its height under the water, so it floats where it stands.
-        if let Some(on) = float_model {
-            res.model_floats = on;
-        }
-        let model_floats = res.model_floats;
-        if model_floats != res.model_floater.is_some() {
-            // The old floater's wakes go with it.
-            if let Some(mut old) = res.model_floater.take() {
-                old.restart();
-                if let Err(e) = old.push_wakes(&mut res.water) {
-                    result = result.and(Err(e));
-                }
-            }
-            res.model_floater = model_floats.then(|| {
-                let b = res.scene.base.bounds().unwrap_or(water_core::Aabb::EMPTY);
-                let level = BodiesSurface {
-                    bodies: &res.float_bodies,
-                    frame: &self.frame.params,
-                }
-                .surface(glam::Vec2::new(b.center().x, b.center().z), 0.0)
-                .map_or(self.frame.params.water_height, |(s, _)| s.height);
-                let size = b.size().max(glam::Vec3::splat(0.01));
-                let density = ((level - b.min.y) / size.y).clamp(0.05, 0.95);
-                let mut f = Floaters::new();
-                if let Err(e) = f.add(FloaterDesc::cube(size, density), Pose::at(b.center())) {
-                    log::warn!("the model cannot float: {e}");
-                }
-                f
-            });
-            if !model_floats {
-                res.scene.base.set_pose(None);
-            }
-        }
-        if let Some(mf) = &mut res.model_floater
-            && let Some(centre) = res.scene.base.bounds().map(|b| b.center())
-        {
-            let surface = BodiesSurface {
-                bodies: &res.float_bodies,
-                frame: &self.frame.params,
-            };
-            mf.advance_to(&surface, self.frame.time_seconds, |_, _| {});
-            if let Err(e) = mf.push_wakes(&mut res.water) {
-                result = result.and(Err(e));
-            }
-            if let Some(f) = mf.list().first() {
-                let p = f.pose();
-                let m = glam::Mat4::from_rotation_translation(p.orientation, p.position)
-                    * glam::Mat4::from_translation(-centre);
-                res.scene.base.set_pose(Some(m));
-            }
-        }
-        // The crates float to this frame's time on the bodies (or the
-        // frame's own water), their wakes pushed into it.
-        if !res.floaters.list().is_empty() {
-            let surface = BodiesSurface {
-                bodies: &res.float_bodies,
-                frame: &self.frame.params,
-            };
-            res.floaters.advance_to(&surface, self.frame.time_seconds, |_, _| {});
-            if let Err(e) = res.floaters.push_wakes(&mut res.water) {
-                result = result.and(Err(e));
-            }
-        }
+        result = result.and(res.float_model(float_model, &self.frame));
+        result = result.and(res.float_crates(&self.frame));
         res.shown.clear();
         for f in res.floaters.list() {
             Prop::of_floater(f, CRATE_COLOR, 1.0, &mut res.shown);
@@ -354,26 +409,7 @@ impl CallbackTrait for WaterCallback {
         let result = result
             .and_then(|_| res.water.prepare(device, queue, &self.frame, &mut res.scene))
             .and_then(|_| res.water.render(encoder, &res.scene, &res.target_view));
-        let ok = result.is_ok();
-        if let Ok(mut s) = res.status.lock() {
-            s.error = result.err().map(|e| e.to_string());
-            if ok {
-                s.frames += 1;
-                let main = res.water.main_renderer();
-                s.active_clip = Some(main.active_clip_mode());
-                s.encode_ms = start.elapsed().as_secs_f32() * 1000.0;
-                s.size = self.size;
-                // (The first renderer records the main pass and its timestamps.)
-                s.gpu = res.water.renderer(0).and_then(|r| r.pass_timings());
-                s.stats = Some(main.frame_stats(|p| res.scene.base.pass_stats(p)));
-                s.pushes = res.water.disturbance_count();
-                s.sim_steps = main.simulation_steps_last_frame();
-                s.bodies = (!res.water.bodies().is_empty()).then(|| res.water.stats().clone());
-                s.crates = res.floaters.list().len();
-                let sim = main.simulation();
-                s.sim_behind_s = sim.steps_behind() as f32 / sim.steps_per_second().max(1) as f32;
-            }
-        }
+        res.report(result, start, self.size);
         Vec::new()
     }
 
