@@ -16,11 +16,11 @@
 
 use std::time::Instant;
 use water_core::{
-    DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, MeshTuning, OffscreenDetail, RenderTuning, Scene,
-    WaterParams, builtin_scene,
+    DebugView, Frame, RenderTuning, Scene, WaterParams, headless::GpuContext, headless::HeadlessOptions,
+    headless::HeadlessRenderer, params::OffscreenDetail, scene::MeshTuning, scene::builtin_scene,
 };
 use water_core::{MeshScene, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
-use water_core::{TerrainOptions, terrain_scene};
+use water_core::{scene::TerrainOptions, scene::terrain_scene};
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -508,8 +508,8 @@ fn levels(ctx: &GpuContext, frames: usize) {
         ("2 levels, one sunk into the ground", vec![lake.clone(), sunk.clone()]),
         ("the same, occlusion culling on", vec![lake.clone(), sunk]),
     ];
-    let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, size);
-    let target = water_core::create_target(&ctx.device, descriptor.color_format, size);
+    let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, size);
+    let target = water_core::headless::create_target(&ctx.device, descriptor.color_format, size);
     let view = target.create_view(&Default::default());
     let mut runs: Vec<(WaterBodies, MeshScene)> = sets
         .iter()

@@ -15,7 +15,8 @@ use water_core::internals::DEPTH_FORMAT;
 use water_core::internals::VIEW_BUFFER_SIZE;
 use water_core::internals::{GpuMeshShading, GpuVertex, GpuWater};
 use water_core::{
-    DebugView, Frame, GpuContext, HEADLESS_FORMAT, HeadlessRenderer, PassStats, RenderTuning, WaterParams,
+    DebugView, Frame, RenderTuning, WaterParams, headless::GpuContext, headless::HEADLESS_FORMAT,
+    headless::HeadlessRenderer, stats::PassStats,
 };
 
 struct Counting;
@@ -203,7 +204,7 @@ impl Floor {
                 resource: water_core::internals::buffer_binding(
                     &uniforms,
                     0,
-                    std::mem::size_of::<water_core::GpuWaterView>(),
+                    std::mem::size_of::<water_core::low_level::GpuWaterView>(),
                 ),
             }],
         });
@@ -389,7 +390,7 @@ impl Floor {
 #[test]
 fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
     let Some(ctx) = gpu() else { return };
-    let scene = water_core::builtin_scene();
+    let scene = water_core::scene::builtin_scene();
     let camera = scene.default_camera(55.0);
     let mut r = HeadlessRenderer::new(&ctx, &scene, 320, 180).unwrap();
     // (Checked: a floor whose pipelines failed validation would record

@@ -10,10 +10,11 @@ use glam::{Vec3, Vec4};
 use image::RgbaImage;
 use water_core::internals::{pipeline_layout, shader_module};
 use water_core::{
-    Camera, ClipMethod, ClipMode, ClipSupport, DebugView, DepthConvention, Frame, FrameViews, GpuContext, PassView,
-    RenderError, SceneDrawer, ScenePass, TargetKey, WaterParams, WaterRenderer, WaterRendererDescriptor,
+    Camera, ClipMethod, ClipSupport, DebugView, DepthConvention, Frame, FrameViews, PassView, SceneDrawer, ScenePass,
+    TargetKey, WaterParams, WaterRenderer, WaterRendererDescriptor, error::RenderError, headless::GpuContext,
+    params::ClipMode,
 };
-use water_core::{create_target, read_texture};
+use water_core::{headless::create_target, headless::read_texture};
 
 const W: u32 = 256;
 const H: u32 = 192;
@@ -466,7 +467,7 @@ fn read_srgb8(ctx: &GpuContext, texture: &wgpu::Texture) -> RgbaImage {
     use wgpu::TextureFormat as F;
     match texture.format() {
         F::Rgba16Float | F::Rgba32Float => encode_srgb8(
-            &water_core::read_texture_floats(&ctx.device, &ctx.queue, texture).unwrap(),
+            &water_core::headless::read_texture_floats(&ctx.device, &ctx.queue, texture).unwrap(),
             W,
             H,
         ),
@@ -475,7 +476,7 @@ fn read_srgb8(ctx: &GpuContext, texture: &wgpu::Texture) -> RgbaImage {
 }
 
 /// The clip modes, with what the test app's pipelines must implement for each.
-fn modes(ctx: &GpuContext) -> Vec<(ClipMode, ClipSupport, water_core::ClipMode)> {
+fn modes(ctx: &GpuContext) -> Vec<(ClipMode, ClipSupport, water_core::params::ClipMode)> {
     let mut m = vec![
         (ClipMode::Auto, ClipSupport::OBLIQUE_ONLY, ClipMode::Oblique),
         (ClipMode::Oblique, ClipSupport::ALL, ClipMode::Oblique),
@@ -541,7 +542,8 @@ fn an_app_that_ignores_the_mirrored_winding_shows_the_inside() {
 
 /// Where a world point lands on the app's screen.
 fn pixel(p: Vec3) -> (u32, u32) {
-    let uv = water_core::mirror::projective_uv(camera().clip_from_world(W as f32 / H as f32) * p.extend(1.0));
+    let uv =
+        water_core::low_level::mirror::projective_uv(camera().clip_from_world(W as f32 / H as f32) * p.extend(1.0));
     ((uv.x * W as f32) as u32, (uv.y * H as f32) as u32)
 }
 
@@ -724,7 +726,7 @@ fn hdr_keeps_the_mirrored_sun_above_one() {
         let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::ALL);
         app.frame(&ctx, &mut scene, &frame(camera, p, DebugView::Final))
             .unwrap();
-        let px = water_core::read_texture_floats(&ctx.device, &ctx.queue, &app.target).unwrap();
+        let px = water_core::headless::read_texture_floats(&ctx.device, &ctx.queue, &app.target).unwrap();
         let water = px[(H as usize / 2 - 20) * W as usize..].iter();
         water
             .map(|p| 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2])
@@ -1108,13 +1110,13 @@ fn the_descriptors_views_are_the_renderers() {
             .with_sample_count(samples);
         let mut renderer = WaterRenderer::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
         for (eye_y, far, extent) in [
-            (6.0, 200.0, water_core::WaterExtent::Horizon),
+            (6.0, 200.0, water_core::params::WaterExtent::Horizon),
             (
                 6.0,
                 f32::INFINITY,
-                water_core::WaterExtent::Rect([-8.0, -8.0, 8.0, 8.0]),
+                water_core::params::WaterExtent::Rect([-8.0, -8.0, 8.0, 8.0]),
             ),
-            (-2.0, f32::INFINITY, water_core::WaterExtent::Horizon),
+            (-2.0, f32::INFINITY, water_core::params::WaterExtent::Horizon),
         ] {
             let mut f = frame(
                 Camera {
@@ -1177,7 +1179,7 @@ fn an_infinite_far_plane_renders_the_same_water() {
     let Some(ctx) = gpu() else { return };
     let shot = |far: f32| {
         let mut f = frame(Camera { far, ..camera() }, params(ClipMode::Oblique), DebugView::Final);
-        f.params.water_extent = water_core::WaterExtent::Rect([-20.0, -30.0, 20.0, 10.0]);
+        f.params.water_extent = water_core::params::WaterExtent::Rect([-20.0, -30.0, 20.0, 10.0]);
         let mut renderer = WaterRenderer::new(
             &ctx.device,
             &ctx.queue,
@@ -1187,7 +1189,8 @@ fn an_infinite_far_plane_renders_the_same_water() {
         .unwrap();
         let target = create_target(&ctx.device, wgpu::TextureFormat::Rgba8UnormSrgb, (W, H));
         let view = target.create_view(&Default::default());
-        water_core::render_scene(&ctx, &mut renderer, &mut water_core::SceneInfo::default(), &f, &view).unwrap();
+        water_core::headless::render_scene(&ctx, &mut renderer, &mut water_core::SceneInfo::default(), &f, &view)
+            .unwrap();
         read_texture(&ctx.device, &ctx.queue, &target).unwrap()
     };
     let (finite, infinite) = (shot(1e5), shot(f32::INFINITY));

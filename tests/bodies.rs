@@ -8,8 +8,9 @@ use common::*;
 use glam::{Vec2, Vec3};
 use image::RgbaImage;
 use water_core::{
-    BodyDraw, Camera, DebugView, Disturbance, Frame, GpuContext, MeshScene, RiverPoint, Scene, ScenePass, WaterBodies,
-    WaterBody, WaterParams, WaterRendererDescriptor, WaterShape, builtin_scene, create_target, read_texture,
+    Camera, DebugView, Disturbance, Frame, MeshScene, Scene, ScenePass, WaterBodies, WaterBody, WaterParams,
+    WaterRendererDescriptor, WaterShape, bodies::RiverPoint, headless::GpuContext, headless::create_target,
+    headless::read_texture, scene::builtin_scene, stats::BodyDraw,
 };
 
 const W: u32 = 256;
@@ -27,7 +28,7 @@ impl App {
         Self::with_descriptor(
             ctx,
             scene,
-            &WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, size),
+            &WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, size),
         )
     }
 
@@ -561,7 +562,8 @@ f 19 21 20
 #[test]
 fn meshes_named_water_in_a_users_obj_become_bodies() {
     let Some(ctx) = gpu() else { return };
-    let scene = water_core::load_obj_bytes(LEVEL_OBJ.as_bytes(), "level.obj", std::path::Path::new(".")).unwrap();
+    let scene =
+        water_core::scene::load_obj_bytes(LEVEL_OBJ.as_bytes(), "level.obj", std::path::Path::new(".")).unwrap();
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
     assert_eq!(scene.triangle_count(), 2 + 12, "a water plane was drawn as ground");
     let names: Vec<(&str, f32)> = scene.water_bodies.iter().map(|b| (b.name.as_str(), b.level)).collect();
@@ -724,7 +726,7 @@ fn bodies_render_the_same_through_msaa_and_reversed_depth() {
     let mut plain = App::new(&ctx, &scene, (W, H));
     plain.water.set_bodies(&ctx.device, &ctx.queue, bodies.clone()).unwrap();
     let a = plain.render(&ctx, &f);
-    let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (W, H))
+    let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (W, H))
         .with_depth(wgpu::TextureFormat::Depth32Float, water_core::DepthConvention::Reversed)
         .with_sample_count(4);
     let mut msaa = App::with_descriptor(&ctx, &scene, &descriptor);
@@ -894,8 +896,8 @@ fn a_pond_hidden_behind_a_ridge_runs_no_pass() {
         ..low
     };
     for descriptor in [
-        WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (W, H)),
-        WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (W, H))
+        WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (W, H)),
+        WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (W, H))
             .with_depth(wgpu::TextureFormat::Depth32Float, water_core::DepthConvention::Reversed)
             .with_sample_count(4),
     ] {

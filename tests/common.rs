@@ -6,8 +6,11 @@ use glam::Vec3;
 use image::RgbaImage;
 use std::path::PathBuf;
 use water_core::internals::GpuVertex;
-use water_core::{Aabb, Chunk, Material};
-use water_core::{Camera, DebugView, Frame, GpuContext, HeadlessOptions, HeadlessRenderer, Scene, WaterParams};
+use water_core::{
+    Camera, DebugView, Frame, Scene, WaterParams, headless::GpuContext, headless::HeadlessOptions,
+    headless::HeadlessRenderer,
+};
+use water_core::{scene::Aabb, scene::Chunk, scene::Material};
 
 /// The test device: llvmpipe (or `WGPU_ADAPTER_NAME`), else any adapter.
 /// `None` (with the reason printed) where no adapter exists; a failure when `CI` is set.

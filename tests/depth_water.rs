@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use water_core::{Camera, DebugView, FresnelModel, WaterParams};
+use water_core::{Camera, DebugView, WaterParams, params::FresnelModel};
 
 const W: u32 = 256;
 const H: u32 = 192;
@@ -23,7 +23,7 @@ fn ramp_camera() -> Camera {
 
 /// Where the shoreline (y = 0 on the ramp, z = 5) appears on screen.
 fn shore_row() -> u32 {
-    let uv = water_core::mirror::projective_uv(
+    let uv = water_core::low_level::mirror::projective_uv(
         ramp_camera().clip_from_world(W as f32 / H as f32) * glam::Vec4::new(0.0, 0.0, 5.0, 1.0),
     );
     (uv.y * H as f32) as u32
@@ -45,17 +45,17 @@ fn still(p: WaterParams) -> WaterParams {
 
 #[test]
 fn shallow_water_is_closer_to_the_refraction_and_the_shore_has_no_step() {
-    soft_shore(water_core::ClipMode::Auto);
+    soft_shore(water_core::params::ClipMode::Auto);
 }
 
 /// The same under oblique clipping: the refraction's depth is bent, and
 /// read back through the pass's own matrix the shore stays where it is.
 #[test]
 fn the_soft_shore_holds_under_oblique_clipping() {
-    soft_shore(water_core::ClipMode::Oblique);
+    soft_shore(water_core::params::ClipMode::Oblique);
 }
 
-fn soft_shore(clip_mode: water_core::ClipMode) {
+fn soft_shore(clip_mode: water_core::params::ClipMode) {
     let Some(ctx) = gpu() else { return };
     let scene = ramp_scene();
     let shore = shore_row();
@@ -153,7 +153,10 @@ fn deeper_water_is_darker_and_bluer_unless_nothing_is_absorbed() {
 /// refraction (F = 1), so only the refraction's lookups can bleed.
 #[test]
 fn a_bright_pillar_does_not_bleed_into_the_refraction_beside_it() {
-    for mode in [water_core::ClipMode::Auto, water_core::ClipMode::Oblique] {
+    for mode in [
+        water_core::params::ClipMode::Auto,
+        water_core::params::ClipMode::Oblique,
+    ] {
         pillar_bleeding(0.01, mode);
     }
 }
@@ -162,12 +165,15 @@ fn a_bright_pillar_does_not_bleed_into_the_refraction_beside_it() {
 /// reflection (F = 0 but straight down), so only the mirror's lookups can bleed.
 #[test]
 fn a_bright_pillar_does_not_bleed_into_the_reflection_beside_it() {
-    for mode in [water_core::ClipMode::Auto, water_core::ClipMode::Oblique] {
+    for mode in [
+        water_core::params::ClipMode::Auto,
+        water_core::params::ClipMode::Oblique,
+    ] {
         pillar_bleeding(20.0, mode);
     }
 }
 
-fn pillar_bleeding(fresnel_power: f32, clip_mode: water_core::ClipMode) {
+fn pillar_bleeding(fresnel_power: f32, clip_mode: water_core::params::ClipMode) {
     let Some(ctx) = gpu() else { return };
     let scene = box_scene(&[(Vec3::new(-0.6, -4.0, -0.6), Vec3::new(0.6, 3.0, 0.6), RED)], true);
     let camera = Camera {
@@ -195,7 +201,7 @@ fn pillar_bleeding(fresnel_power: f32, clip_mode: water_core::ClipMode) {
     // it shows its submerged part and its mirror image (true refraction and
     // reflection); the water above that row lies behind the pillar and must
     // show neither.
-    let waterline = water_core::mirror::projective_uv(
+    let waterline = water_core::low_level::mirror::projective_uv(
         camera.clip_from_world(W as f32 / H as f32) * glam::Vec4::new(0.0, 0.0, -0.6, 1.0),
     )
     .y * H as f32;
@@ -285,7 +291,7 @@ fn normal_maps_break_the_highlight_into_glints() {
         underwater_fog: 0.0,
         normal_map_strength: 0.0,
         normal_flatness: WaterParams::default().normal_flatness,
-        offscreen_detail: water_core::OffscreenDetail::FULL,
+        offscreen_detail: water_core::params::OffscreenDetail::FULL,
         ..still(WaterParams::default())
     });
     assert_eq!(paper_look, zero);

@@ -7,7 +7,7 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use water_core::{Camera, DebugView, FresnelModel, SpecularModel, WaterParams, builtin_scene};
+use water_core::{Camera, DebugView, WaterParams, params::FresnelModel, params::SpecularModel, scene::builtin_scene};
 
 const W: u32 = 256;
 const H: u32 = 144;
@@ -194,7 +194,8 @@ fn the_sun_is_a_disc_where_it_points() {
         far: 500.0,
     };
     let mut r =
-        water_core::HeadlessRenderer::with_format(&ctx, &scene, W, H, wgpu::TextureFormat::Rgba32Float).unwrap();
+        water_core::headless::HeadlessRenderer::with_format(&ctx, &scene, W, H, wgpu::TextureFormat::Rgba32Float)
+            .unwrap();
     let mut shot = |dir: Vec3| {
         let p = WaterParams {
             sun_direction: dir.to_array(),

@@ -4,7 +4,8 @@
 
 use glam::{Quat, Vec2, Vec3};
 use water_core::{
-    BodiesSurface, FLOAT_STEP, FloaterDesc, Floaters, Hull, Pose, RiverPoint, WaterBody, WaterParams, WaterShape,
+    WaterBody, WaterParams, WaterShape, bodies::RiverPoint, interact::BodiesSurface, interact::FLOAT_STEP,
+    interact::FloaterDesc, interact::Floaters, interact::Hull, interact::Pose,
 };
 
 fn still(level: f32) -> WaterParams {
@@ -132,7 +133,7 @@ fn a_floater_heaves_pitches_and_rolls_with_the_waves() {
     };
     let mut f = Floaters::new();
     // Released on the surface where it is at time 0.
-    let start = water_core::wave_surface(&water, Vec2::ZERO, 0.0).height;
+    let start = water_core::interact::wave_surface(&water, Vec2::ZERO, 0.0).height;
     f.add(
         FloaterDesc::cube(Vec3::new(1.2, 0.4, 1.2), 0.5),
         Pose::at(Vec3::new(0.0, start, 0.0)),
@@ -146,7 +147,7 @@ fn a_floater_heaves_pitches_and_rolls_with_the_waves() {
         lo = lo.min(p.position.y);
         hi = hi.max(p.position.y);
         tilt = tilt.max(p.orientation.angle_between(Quat::IDENTITY));
-        let s = water_core::wave_surface(&water, Vec2::new(p.position.x, p.position.z), t).height;
+        let s = water_core::interact::wave_surface(&water, Vec2::new(p.position.x, p.position.z), t).height;
         surface = (surface.0.min(s), surface.1.max(s));
         off = off.max((p.position.y - s).abs());
     });

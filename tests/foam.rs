@@ -6,7 +6,9 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use water_core::{Camera, DebugView, Disturbance, GpuContext, HeadlessRenderer, SimArea, WaterParams};
+use water_core::{
+    Camera, DebugView, Disturbance, WaterParams, headless::GpuContext, headless::HeadlessRenderer, params::SimArea,
+};
 
 const SIZE: f32 = 40.0;
 
@@ -288,7 +290,7 @@ fn steep_gerstner_crests_foam_and_gentle_ones_do_not() {
 /// lies 6 m further down a river at 3 m/s after 2 s than on still water.
 #[test]
 fn a_rivers_foam_drifts_downstream_with_it() {
-    use water_core::{MeshScene, RiverPoint, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
+    use water_core::{MeshScene, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape, bodies::RiverPoint};
     let Some(ctx) = gpu() else { return };
     let mut scene = box_scene(&[], true);
     scene.water_height = None;
@@ -305,10 +307,10 @@ fn a_rivers_foam_drifts_downstream_with_it() {
     };
     let mut centres = Vec::new();
     for speed in [3.0, 0.0] {
-        let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (96, 64));
+        let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (96, 64));
         let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
         let mut mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene).unwrap();
-        let target = water_core::create_target(&ctx.device, descriptor.color_format, (96, 64));
+        let target = water_core::headless::create_target(&ctx.device, descriptor.color_format, (96, 64));
         let view = target.create_view(&Default::default());
         let river = WaterBody::new("river", 0.0, WaterShape::River(vec![p(-60.0, speed), p(60.0, speed)]));
         water.set_bodies(&ctx.device, &ctx.queue, vec![river]).unwrap();

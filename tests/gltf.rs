@@ -10,7 +10,8 @@ use glam::{Mat4, Quat, Vec3};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use water_core::{
-    Camera, DebugView, MemoryResources, NoResources, Scene, SceneError, WrapMode, load_scene, load_scene_bytes,
+    Camera, DebugView, Scene, error::SceneError, scene::MemoryResources, scene::NoResources, scene::WrapMode,
+    scene::load_scene, scene::load_scene_bytes,
 };
 
 fn dir(name: &str) -> PathBuf {

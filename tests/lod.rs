@@ -14,8 +14,10 @@ use common::*;
 use glam::Vec3;
 use image::RgbaImage;
 use std::fmt::Write as _;
-use water_core::load_obj_bytes;
-use water_core::{Camera, DebugView, HeadlessRenderer, OffscreenDetail, Scene, WaterParams, builtin_scene};
+use water_core::scene::load_obj_bytes;
+use water_core::{
+    Camera, DebugView, Scene, WaterParams, headless::HeadlessRenderer, params::OffscreenDetail, scene::builtin_scene,
+};
 
 /// The objects of the scenes, told apart by colour (linear RGB in the OBJ).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -396,7 +398,7 @@ fn the_built_in_terrain_stays_close_and_draws_fewer_triangles() {
         half.save(d.join(format!("{}-half.png", view.name()))).unwrap();
         let diff = tolerant_max_diff(&full, &half, 2);
         let mean = mean_diff(&full, &half, 0, 0, w, h);
-        let offscreen = |s: water_core::FrameStats| s.reflection.triangles + s.refraction.triangles;
+        let offscreen = |s: water_core::stats::FrameStats| s.reflection.triangles + s.refraction.triangles;
         println!(
             "built-in {}: worst pixel beyond 2 px {diff}, mean {mean:.3}; offscreen triangles {} at full, {} at half",
             view.name(),

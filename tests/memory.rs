@@ -7,7 +7,10 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use water_core::{Camera, DebugView, Disturbance, Frame, GpuContext, HeadlessRenderer, WaterParams, builtin_scene};
+use water_core::{
+    Camera, DebugView, Disturbance, Frame, WaterParams, headless::GpuContext, headless::HeadlessRenderer,
+    scene::builtin_scene,
+};
 
 /// Resident memory in bytes, from /proc.
 fn rss_bytes() -> Option<u64> {

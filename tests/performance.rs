@@ -5,7 +5,9 @@
 mod common;
 
 use common::*;
-use water_core::{DebugView, Frame, HeadlessRenderer, MeshTuning, RenderTuning, WaterParams, builtin_scene};
+use water_core::{
+    DebugView, Frame, RenderTuning, WaterParams, headless::HeadlessRenderer, scene::MeshTuning, scene::builtin_scene,
+};
 
 fn at(params: WaterParams, view: DebugView) -> Frame {
     let scene = builtin_scene();
@@ -148,7 +150,7 @@ fn shader_variants_are_made_once_each_and_only_when_needed() {
     assert_eq!(render(plain, above, 3), 4);
     // Blinn: one more water shader.
     let blinn = WaterParams {
-        specular_model: water_core::SpecularModel::Blinn,
+        specular_model: water_core::params::SpecularModel::Blinn,
         ..WaterParams::default()
     };
     assert_eq!(render(blinn, above, 3), 5);

@@ -6,8 +6,8 @@ mod common;
 use common::*;
 use glam::{Vec2, Vec3, Vec4};
 use water_core::{
-    Camera, DebugView, DepthConvention, Disturbance, Frame, GpuContext, MeshScene, QueryError, SurfaceQuery,
-    WaterParams, WaterRenderer, WaterRendererDescriptor,
+    Camera, DebugView, DepthConvention, Disturbance, Frame, MeshScene, WaterParams, WaterRenderer,
+    WaterRendererDescriptor, error::QueryError, headless::GpuContext, interact::SurfaceQuery,
 };
 
 const W: u32 = 320;
@@ -23,7 +23,7 @@ struct App {
 
 impl App {
     fn new(ctx: &GpuContext) -> Self {
-        let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (W, H))
+        let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (W, H))
             .with_depth(wgpu::TextureFormat::Depth32Float, DepthConvention::Forward);
         let water = WaterRenderer::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
         let scene = box_scene(&[], true);
@@ -48,7 +48,7 @@ impl App {
         Self {
             water,
             scene,
-            color: texture(water_core::HEADLESS_FORMAT, usage),
+            color: texture(water_core::headless::HEADLESS_FORMAT, usage),
             depth: texture(wgpu::TextureFormat::Depth32Float, usage),
         }
     }
@@ -126,7 +126,7 @@ fn waves() -> WaterParams {
         wave_amplitude: 0.25,
         wave_length: 30.0,
         wave_steepness: 0.6,
-        sim_area: water_core::SimArea::Rect([-30.0, -30.0, 30.0, 30.0]),
+        sim_area: water_core::params::SimArea::Rect([-30.0, -30.0, 30.0, 30.0]),
         ..calm_params()
     }
 }

@@ -7,7 +7,7 @@ mod common;
 
 use common::*;
 use std::path::PathBuf;
-use water_core::{DebugView, HeadlessRenderer, WaterParams, builtin_scene};
+use water_core::{DebugView, WaterParams, headless::HeadlessRenderer, scene::builtin_scene};
 
 const W: u32 = 320;
 const H: u32 = 180;

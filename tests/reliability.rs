@@ -7,7 +7,7 @@ use common::*;
 use glam::Vec3;
 use std::path::Path;
 use water_core::params::RANGES;
-use water_core::{Camera, DebugView, HeadlessRenderer, WaterParams, builtin_scene, load_obj};
+use water_core::{Camera, DebugView, WaterParams, headless::HeadlessRenderer, scene::builtin_scene, scene::load_obj};
 
 fn dir(name: &str) -> std::path::PathBuf {
     let d = out_dir().join("reliability").join(name);
@@ -149,7 +149,7 @@ fn obj_files_from_the_wild_load_or_fail_cleanly() {
 
 #[test]
 fn textures_of_every_kind_decode_or_fail_cleanly() {
-    use water_core::decode_image;
+    use water_core::scene::decode_image;
     let png = |img: image::DynamicImage| {
         let mut bytes = Vec::new();
         img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
@@ -242,11 +242,11 @@ fn gpu_errors_are_values_not_panics() {
             Ok(())
         })
         .unwrap_err();
-    assert!(matches!(e, water_core::HeadlessError::Gpu(_)), "{e}");
+    assert!(matches!(e, water_core::error::HeadlessError::Gpu(_)), "{e}");
 }
 
 /// Renders into Rgba32Float, where colour is not clamped, and checks every value.
-fn assert_finite(ctx: &water_core::GpuContext, r: &mut HeadlessRenderer, f: &water_core::Frame, what: &str) {
+fn assert_finite(ctx: &water_core::headless::GpuContext, r: &mut HeadlessRenderer, f: &water_core::Frame, what: &str) {
     r.render(ctx, f).unwrap_or_else(|e| panic!("{what}: {e}"));
     let px = r.read_floats(ctx).unwrap();
     let bad = px.iter().filter(|p| p.iter().any(|c| !c.is_finite())).count();
@@ -361,7 +361,7 @@ fn pushes_at_their_limits_keep_the_frame_finite() {
 
     let tiny = WaterParams {
         sim_resolution: 64,
-        sim_area: water_core::SimArea::Rect([-0.032, -0.032, 0.032, 0.032]),
+        sim_area: water_core::params::SimArea::Rect([-0.032, -0.032, 0.032, 0.032]),
         ..WaterParams::default()
     };
     r.renderer.set_disturbances(&[push(0.0, 1000.0, 0.5, 0.0)]).unwrap();

@@ -5,8 +5,11 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use water_core::mirror::projective_uv;
-use water_core::{Camera, ClipMode, DebugView, HeadlessRenderer, WaterParams, WaterRendererDescriptor, builtin_scene};
+use water_core::low_level::mirror::projective_uv;
+use water_core::{
+    Camera, DebugView, WaterParams, WaterRendererDescriptor, headless::HeadlessRenderer, params::ClipMode,
+    scene::builtin_scene,
+};
 
 const W: u32 = 256;
 const H: u32 = 192;
@@ -141,7 +144,7 @@ fn every_clip_mode_gives_the_same_image() {
 
 /// Dark floor under the water, bright sky above: the reflection and the
 /// refraction are far apart, so the final image says which one it shows.
-fn reflection_or_refraction(ctx: &water_core::GpuContext, camera: Camera, params: WaterParams) -> (f64, f64) {
+fn reflection_or_refraction(ctx: &water_core::headless::GpuContext, camera: Camera, params: WaterParams) -> (f64, f64) {
     let scene = box_scene(&[], true);
     let imgs: Vec<_> = [DebugView::Final, DebugView::Reflection, DebugView::Refraction]
         .into_iter()
@@ -312,7 +315,7 @@ fn an_obj_scene_loads_and_renders() {
          o post\nusemtl post\nv -1 0 0\nv 1 0 0\nv 1 10 0\nv -1 10 0\nf 5 6 7 8\n",
     )
     .unwrap();
-    let scene = water_core::load_obj(&dir.join("pier.obj")).unwrap();
+    let scene = water_core::scene::load_obj(&dir.join("pier.obj")).unwrap();
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
     assert_eq!(scene.triangle_count(), 4);
     // Water 40% up the box: 4 m.
@@ -522,7 +525,7 @@ fn the_mesh_scene_draws_the_same_water_into_every_target() {
             f.time_seconds = 1.0;
             f.view = DebugView::Height;
             // Cells of 6 cm: the pole and the green box are walls.
-            f.params.sim_area = water_core::SimArea::Rect([-8.0, -8.0, 8.0, 8.0]);
+            f.params.sim_area = water_core::params::SimArea::Rect([-8.0, -8.0, 8.0, 8.0]);
         }
         r.render(&ctx, &f).unwrap();
         if descriptor.color_format == F::Rgba32Float {
@@ -561,7 +564,10 @@ fn the_mesh_scene_draws_the_same_water_into_every_target() {
 #[test]
 fn props_are_drawn_on_every_target() {
     use water_core::DepthConvention::{Forward, Reversed};
-    use water_core::{MeshScene, Prop, PropShape, Props, SceneLayers, WaterRenderer, create_target, render_scene};
+    use water_core::{
+        MeshScene, WaterRenderer, headless::create_target, headless::render_scene, scene::Prop, scene::PropShape,
+        scene::Props, scene::SceneLayers,
+    };
     use wgpu::TextureFormat as F;
     let Some(ctx) = gpu() else { return };
     let (w, h) = (256, 144);
@@ -611,12 +617,12 @@ fn props_are_drawn_on_every_target() {
             render_scene(&ctx, &mut renderer, &mut layers, &f, &view).unwrap();
             if descriptor.color_format == F::Rgba16Float {
                 encode_srgb8(
-                    &water_core::read_texture_floats(&ctx.device, &ctx.queue, &target).unwrap(),
+                    &water_core::headless::read_texture_floats(&ctx.device, &ctx.queue, &target).unwrap(),
                     w,
                     h,
                 )
             } else {
-                water_core::read_texture(&ctx.device, &ctx.queue, &target).unwrap()
+                water_core::headless::read_texture(&ctx.device, &ctx.queue, &target).unwrap()
             }
         };
         let (final_frame, reflection) = (shot(DebugView::Final), shot(DebugView::Reflection));

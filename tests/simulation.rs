@@ -9,7 +9,8 @@ mod common;
 use common::*;
 use glam::Vec3;
 use water_core::{
-    Camera, DebugView, Disturbance, GpuContext, HeadlessRenderer, Scene, SimArea, WaterParams, WaterRenderer,
+    Camera, DebugView, Disturbance, Scene, WaterParams, WaterRenderer, headless::GpuContext,
+    headless::HeadlessRenderer, params::SimArea,
 };
 
 /// A square of water `size` metres wide over a floor `depth` metres down,
@@ -21,7 +22,7 @@ fn pool(size: f32, depth: f32, walls: &[(Vec3, Vec3)]) -> Scene {
     let mut s = box_scene(&boxes, false);
     s.water_height = Some(0.0);
     // A pool: the water (and the simulation) ends at its bounds.
-    s.auto_water_extent = water_core::WaterExtent::Scene;
+    s.auto_water_extent = water_core::params::WaterExtent::Scene;
     s
 }
 
@@ -570,11 +571,11 @@ fn the_height_view_shows_the_simulated_surface() {
     r.render(&ctx, &f).unwrap();
     let img = r.read_image(&ctx).unwrap();
     img.save(out_dir().join("sim-height.png")).ok();
-    let uv = water_core::mirror::projective_uv(
+    let uv = water_core::low_level::mirror::projective_uv(
         looking_down(24.0).clip_from_world(1.5) * glam::Vec4::new(0.0, 0.0, 0.0, 1.0),
     );
     let centre = img.get_pixel((uv.x * 96.0) as u32, (uv.y * 64.0) as u32);
-    let far = water_core::mirror::projective_uv(
+    let far = water_core::low_level::mirror::projective_uv(
         looking_down(24.0).clip_from_world(1.5) * glam::Vec4::new(8.0, 0.0, 6.0, 1.0),
     );
     let corner = img.get_pixel((far.x * 96.0) as u32, (far.y * 64.0) as u32);
@@ -614,7 +615,8 @@ fn the_simulated_slope_tilts_the_normal() {
     pushed.save(out_dir().join("sim-normals.png")).ok();
     // Mean red over 3 x 3 pixels where the world point (x, 0, z) is seen.
     let red = |img: &image::RgbaImage, x: f32, z: f32| {
-        let uv = water_core::mirror::projective_uv(camera.clip_from_world(1.5) * glam::Vec4::new(x, 0.0, z, 1.0));
+        let uv =
+            water_core::low_level::mirror::projective_uv(camera.clip_from_world(1.5) * glam::Vec4::new(x, 0.0, z, 1.0));
         let (px, py) = ((uv.x * 192.0) as i32, (uv.y * 128.0) as i32);
         let mut sum = 0.0;
         for dy in -1..=1 {
@@ -664,7 +666,7 @@ fn the_simulated_slope_is_smooth_across_cells() {
     let img = r.read_image(&ctx).unwrap();
     img.save(out_dir().join("sim-normals-coarse.png")).ok();
     let px = |x: f32| {
-        let uv = water_core::mirror::projective_uv(
+        let uv = water_core::low_level::mirror::projective_uv(
             camera.clip_from_world(w as f32 / h as f32) * glam::Vec4::new(x, 0.0, 0.0, 1.0),
         );
         ((uv.x * w as f32) as u32, (uv.y * h as f32) as u32)
@@ -734,8 +736,9 @@ fn view_at(
 
 /// Mean red over 5 x 5 pixels where the world point (x, 0, z) is seen.
 fn red_near(img: &image::RgbaImage, x: f32, z: f32) -> f32 {
-    let uv =
-        water_core::mirror::projective_uv(looking_down(24.0).clip_from_world(1.5) * glam::Vec4::new(x, 0.0, z, 1.0));
+    let uv = water_core::low_level::mirror::projective_uv(
+        looking_down(24.0).clip_from_world(1.5) * glam::Vec4::new(x, 0.0, z, 1.0),
+    );
     let (px, py) = ((uv.x * 192.0) as i32, (uv.y * 128.0) as i32);
     let mut sum = 0.0;
     for dy in -2..=2 {

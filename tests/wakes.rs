@@ -7,7 +7,10 @@ mod common;
 
 use common::*;
 use glam::{Vec2, Vec3};
-use water_core::{Camera, DebugView, FloaterDesc, Floaters, HeadlessRenderer, Pose, SimArea, WaterParams};
+use water_core::{
+    Camera, DebugView, WaterParams, headless::HeadlessRenderer, interact::FloaterDesc, interact::Floaters,
+    interact::Pose, params::SimArea,
+};
 
 const SIZE: f32 = 40.0;
 
@@ -34,7 +37,13 @@ fn camera() -> Camera {
 
 /// The floaters stepped to `t`, their wakes handed to the water, and a
 /// frame at `t` drawn.
-fn run_to(ctx: &water_core::GpuContext, r: &mut HeadlessRenderer, floaters: &mut Floaters, p: &WaterParams, t: f32) {
+fn run_to(
+    ctx: &water_core::headless::GpuContext,
+    r: &mut HeadlessRenderer,
+    floaters: &mut Floaters,
+    p: &WaterParams,
+    t: f32,
+) {
     floaters.advance_to(p, t, |_, _| {});
     floaters.push_wakes(&mut r.renderer).unwrap();
     let f = water_core::Frame {
@@ -45,7 +54,7 @@ fn run_to(ctx: &water_core::GpuContext, r: &mut HeadlessRenderer, floaters: &mut
 }
 
 /// The simulation's heights, row by row along +z, and its cell size.
-fn heights(ctx: &water_core::GpuContext, r: &HeadlessRenderer) -> (Vec<f32>, usize, f32) {
+fn heights(ctx: &water_core::headless::GpuContext, r: &HeadlessRenderer) -> (Vec<f32>, usize, f32) {
     let sim = r.renderer.simulation();
     let n = sim.resolution() as usize;
     let h = sim

@@ -6,7 +6,9 @@ mod common;
 
 use common::*;
 use glam::Vec3;
-use water_core::{DebugView, HeadlessRenderer, Scene, WaterExtent, WaterParams, builtin_scene};
+use water_core::{
+    DebugView, Scene, WaterParams, headless::HeadlessRenderer, params::WaterExtent, scene::builtin_scene,
+};
 
 const W: u32 = 256;
 const H: u32 = 160;
@@ -24,12 +26,16 @@ fn model() -> Scene {
     s
 }
 
-fn render_extent(ctx: &water_core::GpuContext, scene: &Scene, extent: WaterExtent) -> (image::RgbaImage, [f32; 4]) {
+fn render_extent(
+    ctx: &water_core::headless::GpuContext,
+    scene: &Scene,
+    extent: WaterExtent,
+) -> (image::RgbaImage, [f32; 4]) {
     render_from(ctx, scene, extent, scene.default_camera(55.0))
 }
 
 fn render_from(
-    ctx: &water_core::GpuContext,
+    ctx: &water_core::headless::GpuContext,
     scene: &Scene,
     extent: WaterExtent,
     camera: water_core::Camera,
@@ -73,7 +79,7 @@ fn a_model_floats_in_open_water_that_fades_into_the_horizon() {
     // Auto for a model is the horizon: water far beyond the model's bounds.
     assert!(extent[2] - extent[0] > 5.0 * scene.bounds.size().x, "{extent:?}");
     // Where the plane meets the sky on screen.
-    let horizon = water_core::mirror::projective_uv(
+    let horizon = water_core::low_level::mirror::projective_uv(
         camera.clip_from_world(W as f32 / H as f32) * (camera.eye + Vec3::new(0.0, 0.0, -1e4)).with_y(0.0).extend(1.0),
     )
     .y * H as f32;

@@ -9,8 +9,8 @@ use common::*;
 use glam::{Vec3, Vec3Swizzles};
 use water_core::wgpu::TextureFormat;
 use water_core::{
-    Camera, DebugView, DepthConvention, Frame, HeadlessRenderer, Scene, WAVE_GRID_COLUMNS, WaterExtent, WaterParams,
-    WaterRendererDescriptor, builtin_scene,
+    Camera, DebugView, DepthConvention, Frame, Scene, WaterParams, WaterRendererDescriptor, headless::HeadlessRenderer,
+    low_level::WAVE_GRID_COLUMNS, params::WaterExtent, scene::builtin_scene,
 };
 
 const W: u32 = 320;
@@ -28,7 +28,7 @@ fn camera(eye: Vec3, target: Vec3) -> Camera {
 /// the grid, displaced by nothing visible) and the water pass's triangles.
 fn fresnel(
     r: &mut HeadlessRenderer,
-    ctx: &water_core::GpuContext,
+    ctx: &water_core::headless::GpuContext,
     camera: Camera,
     p: WaterParams,
     amplitude: f32,

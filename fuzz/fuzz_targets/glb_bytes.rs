@@ -5,7 +5,7 @@
 mod check;
 
 use libfuzzer_sys::fuzz_target;
-use water_core::{NoResources, load_scene_bytes};
+use water_core::{scene::NoResources, scene::load_scene_bytes};
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(scene) = load_scene_bytes(data, "fuzz.glb", &NoResources) {

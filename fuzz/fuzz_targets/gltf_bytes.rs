@@ -5,7 +5,7 @@
 mod check;
 
 use libfuzzer_sys::fuzz_target;
-use water_core::{MemoryResources, load_scene_bytes};
+use water_core::{scene::MemoryResources, scene::load_scene_bytes};
 
 /// A triangle's positions (3 x VEC3 float) then its u16 indices 0, 1, 2.
 fn bin() -> Vec<u8> {

@@ -20,7 +20,7 @@ use bevy::render::view::{ColorGrading, DebandDither, Msaa, Tonemapping};
 use bevy::shape::{HalfSpace, ViewFrustum};
 use bevy::time::Time;
 use bevy::transform::components::{GlobalTransform, Transform};
-use water_core::{ClipMethod, ClipMode, DepthConvention, Disturbance, Frame, ScenePass, WaterRendererDescriptor};
+use water_core::{ClipMethod, params::ClipMode, DepthConvention, Disturbance, Frame, ScenePass, WaterRendererDescriptor};
 
 /// Bevy's depth: `Depth32Float`, reversed.
 pub(crate) const DEPTH_FORMAT: TextureFormat = TextureFormat::Depth32Float;

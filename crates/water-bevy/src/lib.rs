@@ -12,7 +12,7 @@ use bevy::math::Vec3;
 use bevy::transform::TransformSystems;
 use bevy::transform::components::Transform;
 
-pub use water_core::{self, Disturbance, SimArea, WaterExtent, WaterParams};
+pub use water_core::{self, Disturbance, params::SimArea, params::WaterExtent, WaterParams};
 
 /// The plugin: the water's cameras, its render passes and its simulation.
 pub struct WaterPlugin;

@@ -18,7 +18,14 @@ use bevy::render::texture::{ManualTextureView, ManualTextureViews};
 use bevy::render::view::{ExtractedView, ViewDepthStencilTexture, ViewTarget};
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderSystems};
 use water_core::{
-    ClipSupport, Disturbance, Frame, SceneInfo, ScenePass, WaterExtent, WaterRenderer, WaterRendererDescriptor,
+    ClipSupport,
+    Disturbance,
+    Frame,
+    SceneInfo,
+    ScenePass,
+    params::WaterExtent,
+    WaterRenderer,
+    WaterRendererDescriptor,
 };
 
 pub(crate) fn build(app: &mut App) {
@@ -214,7 +221,7 @@ fn prepare_one(
     frame: &Frame,
     pushes: &[Disturbance],
 ) -> Result<(), String> {
-    let failed = |e: water_core::RenderError| e.to_string();
+    let failed = |e: water_core::error::RenderError| e.to_string();
     let same_formats = |d: &WaterRendererDescriptor| {
         WaterRendererDescriptor {
             size: descriptor.size,

@@ -12,8 +12,8 @@
 
 use glam::{Vec2, Vec3};
 use water_core::{
-    Camera, DebugView, Frame, GpuContext, MeshScene, RiverPoint, WaterBodies, WaterBody, WaterParams,
-    WaterRendererDescriptor, WaterShape, create_target, load_obj_bytes, read_texture,
+    Camera, DebugView, Frame, MeshScene, WaterBodies, WaterBody, WaterParams, WaterRendererDescriptor, WaterShape,
+    bodies::RiverPoint, headless::GpuContext, headless::create_target, headless::read_texture, scene::load_obj_bytes,
 };
 
 const SIZE: f32 = 220.0;
@@ -189,7 +189,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ));
 
     let ctx = GpuContext::new(&Default::default())?;
-    let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (w, h));
+    let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (w, h));
     let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor)?;
     water.set_bodies(&ctx.device, &ctx.queue, bodies)?;
     let mut mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene)?;

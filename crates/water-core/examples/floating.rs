@@ -12,8 +12,9 @@
 
 use glam::{Quat, Vec2, Vec3};
 use water_core::{
-    Camera, DebugView, FloaterDesc, Floaters, Frame, GpuContext, Hull, MeshScene, Pose, Prop, Props, SceneLayers,
-    SimArea, WaterParams, WaterRenderer, WaterRendererDescriptor, create_target, load_obj_bytes, read_texture,
+    Camera, DebugView, Frame, MeshScene, WaterParams, WaterRenderer, WaterRendererDescriptor, headless::GpuContext,
+    headless::create_target, headless::read_texture, interact::FloaterDesc, interact::Floaters, interact::Hull,
+    interact::Pose, params::SimArea, scene::Prop, scene::Props, scene::SceneLayers, scene::load_obj_bytes,
 };
 
 const SIZE: f32 = 200.0;
@@ -111,7 +112,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     floaters.advance_to(&params, time, |_, _| {});
 
     let ctx = GpuContext::new(&Default::default())?;
-    let descriptor = WaterRendererDescriptor::new(water_core::HEADLESS_FORMAT, (w, h));
+    let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (w, h));
     let mut water = WaterRenderer::new(&ctx.device, &ctx.queue, &descriptor)?;
     // Every wake push so far, each at its own time: the simulation steps
     // through them from time 0 in this one frame.

@@ -105,3 +105,58 @@ fn the_check_sees_an_upward_import() {
     assert_eq!(roots, ["Frame"]);
     assert!(rank("renderer") > rank("technique"));
 }
+
+/// The names at the crate root: its public modules and what it re-exports
+/// there (`pub use a::{B, C}` two names, `pub mod m { .. }` one).
+fn root_names(lib: &str) -> Vec<String> {
+    let mut names = Vec::new();
+    let mut depth = 0usize;
+    let mut statement = String::new();
+    // (Comments left out; lib.rs's `#[cfg(test)]` is a module, not its end.)
+    for line in lib.lines().map(|l| l.find("//").map_or(l, |i| &l[..i])) {
+        let top = depth == 0;
+        // A `pub use` statement is read whole, its braces its own.
+        if !statement.is_empty() || (top && line.starts_with("pub use ")) {
+            statement.push_str(line);
+            if line.trim_end().ends_with(';') {
+                let list = statement.trim_start_matches("pub use ").trim_end_matches(';');
+                let inner = match (list.find('{'), list.rfind('}')) {
+                    (Some(a), Some(b)) => &list[a + 1..b],
+                    _ => list.rsplit("::").next().unwrap(),
+                };
+                names.extend(
+                    inner
+                        .split(',')
+                        .map(|n| n.trim().rsplit("::").next().unwrap().to_string())
+                        .filter(|n| !n.is_empty()),
+                );
+                statement.clear();
+            }
+            continue;
+        }
+        if top && line.starts_with("pub mod ") {
+            let name = line["pub mod ".len()..].trim_end_matches([';', ' ', '{']).to_string();
+            names.push(name);
+        }
+        depth += line.matches('{').count();
+        depth -= line.matches('}').count();
+    }
+    names
+}
+
+#[test]
+fn the_crate_root_has_at_most_40_names() {
+    let lib = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
+    let names = root_names(&lib);
+    println!("{} names at the root: {}", names.len(), names.join(", "));
+    assert!(names.contains(&"WaterBodies".to_string()) && names.contains(&"low_level".to_string()));
+    assert!(
+        names.len() <= 40,
+        "{} names at the crate root: {}",
+        names.len(),
+        names.join(", ")
+    );
+    let counted =
+        root_names("pub use a::{B, C};\npub mod m {\n    pub use x::Y;\n}\npub use d::{\n    E,\n    F,\n};\n");
+    assert_eq!(counted, ["B", "C", "m", "E", "F"]);
+}

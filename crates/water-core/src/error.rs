@@ -1,4 +1,5 @@
-//! Every typed error of the crate, in one module at the bottom of its layers: any
+//! Every typed error of the crate, in one module at the bottom of its layers
+//! (and of its public face: `water_core::error::RenderError`, ...): any
 //! module may name any of them, and this module imports none of the crate's
 //! others but the limits its messages state (its doc links name items by
 //! their public paths).
@@ -41,7 +42,7 @@ pub enum RenderError {
     /// A body of water is invalid ([`crate::WaterBody::validate`]).
     #[error("{0}")]
     Body(#[from] BodyError),
-    /// [`ClipMode::Hardware`](crate::ClipMode::Hardware) was asked for on a
+    /// [`ClipMode::Hardware`](crate::params::ClipMode::Hardware) was asked for on a
     /// device without `CLIP_DISTANCES`.
     #[error(
         "clip_mode \"hardware\" needs the CLIP_DISTANCES feature, which this device lacks; use \"auto\", \"oblique\" or \"discard\""

@@ -1,4 +1,6 @@
-//! Rendering without a window: device creation, offscreen frames, readback.
+//! Rendering without a window: device creation ([`GpuContext`]), offscreen
+//! frames ([`HeadlessRenderer`], [`render_image`], [`render_scene`]) and
+//! reading textures back ([`read_texture`], [`read_texture_floats`]).
 
 use crate::mesh::mesh_scene::MeshScene;
 use crate::mesh::scene::Scene;
@@ -7,7 +9,7 @@ use crate::technique::frame::{Frame, check_size};
 use crate::technique::stats::FrameStats;
 use crate::technique::view::SceneDrawer;
 
-use crate::gpu::readback::{create_target, read_texture};
+pub use crate::gpu::readback::{create_target, read_texture, read_texture_floats};
 use std::sync::{Arc, Mutex};
 
 /// Format of headless output images.

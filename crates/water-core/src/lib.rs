@@ -18,17 +18,38 @@
 //! mirrored winding, a bind group of the view). Its shaders clip with
 //! `water_clip_distance` from [`shaders::WATER_VIEW`] (hardware clip
 //! distances or `discard`), or need nothing at all with oblique near-plane
-//! clipping ([`ClipMode::Oblique`], the default for an app's scene).
+//! clipping ([`params::ClipMode::Oblique`], the default for an app's scene).
 //! [`MeshScene`] is the crate's own implementation, for the built-in
 //! terrain and loaded OBJ / glTF models (chunks, culling, levels of detail).
+//!
+//! ## What an app does, and where it finds it
+//!
+//! - **Set up**: [`WaterRenderer`] (one level) or [`WaterBodies`] (bodies
+//!   of water at their levels) from a [`WaterRendererDescriptor`] (the
+//!   target's formats, [`DepthConvention`], sample count), switches in
+//!   [`RenderTuning`]; without a window [`headless::GpuContext`] and
+//!   [`headless::HeadlessRenderer`].
+//! - **Describe the world**: [`WaterParams`] (and the kinds in [`params`]),
+//!   [`WaterBody`] and [`WaterShape`] (and the rest of [`bodies`]), pushes
+//!   ([`Disturbance`]), things that float ([`interact::Floaters`]), the
+//!   [`Camera`]; a scene from a file or the built-in terrain ([`scene`]).
+//! - **Each frame**: a [`Frame`] and its [`DebugView`]; `prepare`, then
+//!   `render` / `render_to` or the split API (the offscreen passes through
+//!   [`SceneDrawer`], or an engine's own cameras from each [`PassView`] of a
+//!   [`ScenePass`], then `draw_water` into the app's pass of [`TargetKey`]).
+//! - **Read back**: [`stats`] (passes, draws, GPU times, bodies),
+//!   [`interact::SurfaceQuery`] (heights, normals, velocities),
+//!   [`headless::read_texture`]; every error in [`error`].
+//! - **Below all of it**: [`low_level`], the technique's maths and parts.
 //!
 //! ## Example
 //!
 //! ```no_run
-//! use water_core::{builtin_scene, DebugView, Frame, MeshScene, WaterParams, WaterRenderer, WaterRendererDescriptor};
+//! use water_core::scene::builtin_scene;
+//! use water_core::{DebugView, Frame, MeshScene, WaterParams, WaterRenderer, WaterRendererDescriptor};
 //!
 //! # fn run(device: &wgpu::Device, queue: &wgpu::Queue, target: &wgpu::TextureView)
-//! #     -> Result<(), water_core::RenderError> {
+//! #     -> Result<(), water_core::error::RenderError> {
 //! let scene = builtin_scene();
 //! let descriptor = WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (1280, 720));
 //! let mut renderer = WaterRenderer::new(device, queue, &descriptor)?;
@@ -47,11 +68,13 @@
 //! ```
 //!
 //! Scenes come from OBJ, glTF 2.0 (`.gltf`) and binary glTF (`.glb`) files
-//! through [`load_scene`] (or [`load_scene_bytes`] with a [`ResourceReader`]
-//! for the files they refer to); [`builtin_scene`] is a procedural terrain.
+//! through [`scene::load_scene`] (or [`scene::load_scene_bytes`] with a
+//! [`scene::ResourceReader`] for the files they refer to);
+//! [`scene::builtin_scene`] is a procedural terrain.
 //!
-//! Without a window, [`render_image`] creates a device and returns one frame
-//! as an RGBA image; [`HeadlessRenderer`] renders many.
+//! Without a window, [`headless::render_image`] creates a device and
+//! returns one frame as an RGBA image; [`headless::HeadlessRenderer`]
+//! renders many.
 
 #![warn(missing_docs)]
 
@@ -64,11 +87,11 @@ pub use wgpu;
 
 #[cfg(test)]
 mod architecture;
-mod bodies;
-mod error;
+pub mod bodies;
+pub mod error;
 mod gpu;
-mod headless;
-mod interact;
+pub mod headless;
+pub mod interact;
 mod loaders;
 mod mesh;
 mod renderer;
@@ -76,51 +99,72 @@ pub mod shaders;
 mod simulation;
 mod technique;
 
-pub use technique::{mirror, oblique, params};
-
-pub use bodies::body_map::BodyMap;
-pub use bodies::look::body_params;
-pub use bodies::shape::{RiverPoint, WaterBody, WaterShape, bodies_from_json};
-pub use bodies::stats::{BodiesStats, BodyDraw, LevelStats};
-pub use bodies::world::{DEFAULT_LEVEL_BUDGET, WaterBodies};
-pub use error::{
-    BodiesFileError, BodyError, CameraError, FloaterError, HeadlessError, ParamsError, QueryError, RenderError,
-    SceneError, TextureError,
-};
+// ---- Set up: the water and the targets it draws into.
+pub use bodies::world::WaterBodies;
 pub use gpu::formats::DepthConvention;
-pub use gpu::gpu_timer::PassTimings;
-pub use gpu::gpu_types::GpuWaterView;
-pub use gpu::limits::{MAX_PROPS, MAX_QUERY_POINTS};
-pub use gpu::maps::{decode_image, load_image};
-pub use gpu::readback::{create_target, read_texture, read_texture_floats};
-pub use headless::{GpuContext, HEADLESS_FORMAT, HeadlessOptions, HeadlessRenderer, render_image, render_scene};
-pub use interact::floater::BUMP_VOLUME;
-pub use interact::floater::{
-    BodiesSurface, FLOAT_STEP, FloatSurface, Floater, FloaterDesc, Floaters, Hull, MAX_FLOATERS, Path, Pose,
-};
-pub use interact::query::{SurfaceAnswer, SurfaceQuery};
-pub use interact::surface::{SurfaceSample, wave_surface};
-pub use interact::wake::WakeTarget;
-pub use loaders::loader::{FsResources, MemoryResources, NoResources, ResourceReader, load_scene, load_scene_bytes};
-pub use loaders::obj::{load_obj, load_obj_bytes};
-pub use mesh::mesh_scene::{MeshScene, MeshTuning};
-pub use mesh::props::{Prop, PropShape, Props, SceneLayers};
-pub use mesh::scene::{Chunk, Material, Scene, WrapMode};
-pub use mesh::terrain::{TerrainOptions, builtin_scene, terrain_scene};
-pub use renderer::{OffscreenTarget, RenderTuning, WaterRenderer, WaterRendererDescriptor};
-pub use simulation::{Disturbance, WaterSimulation};
-pub use technique::blit::Blitter;
-pub use technique::bounds::Aabb;
+pub use renderer::{RenderTuning, WaterRenderer, WaterRendererDescriptor};
+
+// ---- Describe the world: its look, its bodies, the pushes, the camera.
+pub use bodies::shape::{WaterBody, WaterShape};
+pub use simulation::Disturbance;
 pub use technique::camera::Camera;
+pub use technique::params::WaterParams;
+
+// ---- Each frame: its inputs and the scene interface.
+pub use mesh::mesh_scene::MeshScene;
+pub use mesh::scene::Scene;
 pub use technique::frame::{DebugView, Frame};
-pub use technique::params::{
-    ClipMode, FresnelModel, OffscreenDetail, SimArea, SpecularModel, WaterExtent, WaterParams,
-};
-pub use technique::stats::{FrameStats, PassStats};
 pub use technique::view::{
     ClipMethod, ClipSupport, FrameViews, PassView, SceneDrawer, SceneInfo, ScenePass, TargetKey,
 };
-pub use technique::water_pass::WAVE_GRID_COLUMNS;
+
+/// The parameters' kinds and ranges ([`WaterParams`] itself is at the root).
+pub mod params {
+    pub use crate::technique::params::{
+        ClipMode, FresnelModel, OffscreenDetail, RANGES, SimArea, SpecularModel, WAVE_AMPLITUDE_SUM, WAVES,
+        WaterExtent, range_of,
+    };
+}
+
+/// Scenes: loading OBJ and glTF files (and the files they refer to), the
+/// built-in terrain, the crate's own meshes in memory, and props (boxes and
+/// balls an app moves) drawn beside any scene. [`MeshScene`] and [`Scene`]
+/// are at the root.
+pub mod scene {
+    pub use crate::gpu::limits::MAX_PROPS;
+    pub use crate::gpu::maps::{decode_image, load_image};
+    pub use crate::loaders::loader::{
+        FsResources, MemoryResources, NoResources, ResourceReader, load_scene, load_scene_bytes,
+    };
+    pub use crate::loaders::obj::{load_obj, load_obj_bytes};
+    pub use crate::mesh::mesh_scene::{MeshTuning, check_scene};
+    pub use crate::mesh::props::{Prop, PropShape, Props, SceneLayers};
+    pub use crate::mesh::scene::{Chunk, Material, WrapMode};
+    pub use crate::mesh::terrain::{TerrainOptions, builtin_scene, terrain_scene};
+    pub use crate::technique::bounds::Aabb;
+}
+
+/// What a prepared frame records: its passes and draws, the GPU's time per
+/// pass, and what each body of water got.
+pub mod stats {
+    pub use crate::bodies::stats::{BodiesStats, BodyDraw, LevelStats};
+    pub use crate::gpu::gpu_timer::PassTimings;
+    pub use crate::technique::stats::{FrameStats, PassStats};
+}
+
+/// The technique for one level, under the water types: the planar-reflection
+/// maths ([`low_level::mirror`]), oblique near-plane clipping
+/// ([`low_level::oblique`]), the view uniform's GPU struct, the engine
+/// path's offscreen targets, the debug blit and the wave simulation one
+/// renderer steps.
+pub mod low_level {
+    pub use crate::gpu::gpu_types::GpuWaterView;
+    pub use crate::renderer::OffscreenTarget;
+    pub use crate::simulation::WaterSimulation;
+    pub use crate::technique::blit::Blitter;
+    pub use crate::technique::water_pass::WAVE_GRID_COLUMNS;
+    pub use crate::technique::{mirror, oblique};
+}
 
 /// What the crate's own tests, benchmarks and fuzz targets reach into: the
 /// GPU twins of the WGSL structs, pipeline helpers, limits. Not an API.
@@ -131,7 +175,6 @@ pub mod internals {
     pub use crate::gpu::gpu_util::{
         buffer_binding, pipeline_layout, sampler_entry, shader_module, texture_entry, uniform_entry,
     };
-    pub use crate::mesh::mesh_scene::check_scene;
     pub use crate::simulation::{MAX_STEPS_PER_SECOND, history_seconds};
     pub use crate::technique::targets::DEPTH_FORMAT;
     pub use crate::technique::view::{VIEW_BUFFER_SIZE, view_layout};

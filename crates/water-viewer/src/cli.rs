@@ -26,9 +26,9 @@ impl CliError {
     }
 }
 
-impl From<water_core::HeadlessError> for CliError {
-    fn from(e: water_core::HeadlessError) -> Self {
-        use water_core::{HeadlessError, RenderError};
+impl From<water_core::error::HeadlessError> for CliError {
+    fn from(e: water_core::error::HeadlessError) -> Self {
+        use water_core::{error::HeadlessError, error::RenderError};
         match e {
             HeadlessError::Render(RenderError::TooLarge { .. } | RenderError::ZeroSize { .. }) => {
                 CliError::Input(format!("--size: {e}"))
@@ -110,7 +110,7 @@ pub fn parse_float(s: &str) -> Result<FloatArg, CliError> {
             f.time
         )));
     }
-    water_core::FloaterDesc::cube(glam::Vec3::splat(f.size), f.density)
+    water_core::interact::FloaterDesc::cube(glam::Vec3::splat(f.size), f.density)
         .validate()
         .map_err(|e| CliError::Input(format!("--float: {e}")))?;
     Ok(f)

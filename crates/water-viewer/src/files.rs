@@ -6,7 +6,7 @@
 
 use std::path::Path;
 use std::sync::{Arc, Mutex};
-use water_core::{MemoryResources, Scene, WaterParams};
+use water_core::{Scene, WaterParams, scene::MemoryResources};
 
 /// Files whose bytes were read asynchronously, waiting for the next frame.
 #[derive(Debug, Default)]
@@ -75,7 +75,7 @@ pub fn scene_from_files(files: &[(String, Vec<u8>)]) -> Result<(String, Scene), 
         .map(|(_, (name, bytes))| (name.as_str(), bytes.clone()))
         .collect();
     let (name, bytes) = &files[main];
-    water_core::load_scene_bytes(bytes, name, &resources)
+    water_core::scene::load_scene_bytes(bytes, name, &resources)
         .map(|scene| (name.clone(), scene))
         .map_err(|e| e.to_string())
 }

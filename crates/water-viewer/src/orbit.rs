@@ -1,7 +1,7 @@
 //! The viewer's orbit camera: drag to orbit, scroll to zoom, pan the target.
 
 use glam::Vec3;
-use water_core::{Aabb, Camera};
+use water_core::{Camera, scene::Aabb};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Orbit {

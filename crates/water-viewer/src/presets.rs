@@ -52,7 +52,7 @@ pub fn bodies_of(text: &str, params: &WaterParams, shown: &str) -> Result<Option
     if !has_bodies {
         return Ok(None);
     }
-    water_core::bodies_from_json(text, params, shown)
+    water_core::bodies::bodies_from_json(text, params, shown)
         .map(Some)
         .map_err(|e| e.to_string())
 }

@@ -4,8 +4,10 @@ use crate::cli::{CliError, RenderArgs};
 use crate::setup;
 use std::time::Instant;
 use water_core::{
-    BodiesSurface, FloatSurface, FloaterDesc, Floaters, Frame, GpuContext, HEADLESS_FORMAT, HeadlessOptions, MeshScene,
-    Pose, Prop, Props, SceneLayers, WaterBodies, WaterRendererDescriptor, create_target, read_texture,
+    Frame, MeshScene, WaterBodies, WaterRendererDescriptor, headless::GpuContext, headless::HEADLESS_FORMAT,
+    headless::HeadlessOptions, headless::create_target, headless::read_texture, interact::BodiesSurface,
+    interact::FloatSurface, interact::FloaterDesc, interact::Floaters, interact::Pose, scene::Prop, scene::Props,
+    scene::SceneLayers,
 };
 
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
@@ -26,12 +28,12 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor)?;
         water
             .set_bodies(&ctx.device, &ctx.queue, bodies)
-            .map_err(water_core::RenderError::Body)?;
+            .map_err(water_core::error::RenderError::Body)?;
         let mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene)?;
         Ok((water, mesh, create_target(&ctx.device, HEADLESS_FORMAT, (w, h))))
     })?;
     if let Some((path, speed)) = &args.flow_map {
-        let image = water_core::load_image(path).map_err(|e| CliError::Input(format!("--flow-map: {e}")))?;
+        let image = water_core::scene::load_image(path).map_err(|e| CliError::Input(format!("--flow-map: {e}")))?;
         let bounded: Vec<usize> = (0..water.bodies().len())
             .filter(|&i| water.bodies()[i].bounds().is_some())
             .collect();

@@ -1,7 +1,7 @@
 //! Turning command-line options into a scene, parameters and a camera.
 
 use crate::cli::{CliError, SceneArgs};
-use water_core::{Camera, Scene, WaterParams, builtin_scene, load_scene as load_scene_file};
+use water_core::{Camera, Scene, WaterParams, scene::builtin_scene, scene::load_scene as load_scene_file};
 
 pub const DEFAULT_FOV_DEG: f32 = 55.0;
 
@@ -58,7 +58,7 @@ pub fn load_bodies(
         Some(path) => {
             let json = std::fs::read_to_string(path)
                 .map_err(|e| CliError::Input(format!("--water {}: cannot read: {e}", path.display())))?;
-            water_core::bodies_from_json(&json, params, &path.display().to_string())
+            water_core::bodies::bodies_from_json(&json, params, &path.display().to_string())
                 .map_err(|e| CliError::Input(e.to_string()))
         }
         None => {
@@ -80,7 +80,7 @@ pub fn load_bodies(
 pub fn load_maps(args: &SceneArgs) -> Result<[Option<image::RgbaImage>; 2], CliError> {
     let load = |p: &Option<std::path::PathBuf>| -> Result<_, CliError> {
         p.as_ref()
-            .map(|p| water_core::load_image(p).map_err(|e| CliError::Input(e.to_string())))
+            .map(|p| water_core::scene::load_image(p).map_err(|e| CliError::Input(e.to_string())))
             .transpose()
     };
     Ok([load(&args.dudv)?, load(&args.normal_map)?])

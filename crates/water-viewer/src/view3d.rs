@@ -6,10 +6,11 @@ use egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor};
 use std::sync::{Arc, Mutex};
 // std::time::Instant panics on wasm32-unknown-unknown; web_time's is std's
 // on native and performance.now() in a browser.
-use water_core::Blitter;
+use water_core::low_level::Blitter;
 use water_core::{
-    BodiesSurface, ClipMode, FloatSurface, FloaterDesc, Floaters, Frame, MeshScene, Pose, Prop, Props, Scene,
-    SceneDrawer, SceneLayers, WaterBodies, WaterBody, WaterRendererDescriptor,
+    Frame, MeshScene, Scene, SceneDrawer, WaterBodies, WaterBody, WaterRendererDescriptor, interact::BodiesSurface,
+    interact::FloatSurface, interact::FloaterDesc, interact::Floaters, interact::Pose, params::ClipMode, scene::Prop,
+    scene::Props, scene::SceneLayers,
 };
 use web_time::Instant;
 
@@ -36,9 +37,9 @@ pub struct ViewStatus {
     pub encode_ms: f32,
     pub size: (u32, u32),
     /// GPU time per pass of a recent frame, where the adapter has timestamps.
-    pub gpu: Option<water_core::PassTimings>,
+    pub gpu: Option<water_core::stats::PassTimings>,
     /// Draw calls and triangles of the last frame, per pass.
-    pub stats: Option<water_core::FrameStats>,
+    pub stats: Option<water_core::stats::FrameStats>,
     /// Pushes on the water so far.
     pub pushes: usize,
     /// Simulation steps of the last frame.
@@ -47,7 +48,7 @@ pub struct ViewStatus {
     /// (catching up after a change that simulates again).
     pub sim_behind_s: f32,
     /// What the bodies of water got in the last frame (`None`: the frame's own water).
-    pub bodies: Option<water_core::BodiesStats>,
+    pub bodies: Option<water_core::stats::BodiesStats>,
     /// Crates floating.
     pub crates: usize,
 }
@@ -130,7 +131,7 @@ impl ViewResources {
         scene: &Scene,
         status: Arc<Mutex<ViewStatus>>,
         inbox: Arc<Mutex<WaterInbox>>,
-    ) -> Result<Self, water_core::RenderError> {
+    ) -> Result<Self, water_core::error::RenderError> {
         let size = (64, 64);
         let mut water = WaterBodies::new(device, queue, &WaterRendererDescriptor::new(VIEW_FORMAT, size))?;
         // The readout shows GPU time per pass.
@@ -179,7 +180,7 @@ impl ViewResources {
         &self.target
     }
 
-    fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), water_core::RenderError> {
+    fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), water_core::error::RenderError> {
         self.water.resize(device, size)?;
         self.target = create_target(device, size);
         self.target_view = self.target.create_view(&Default::default());
@@ -195,7 +196,7 @@ impl ViewResources {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         scene: &Scene,
-    ) -> Result<(), water_core::RenderError> {
+    ) -> Result<(), water_core::error::RenderError> {
         let mut result = Ok(());
         match MeshScene::new(device, queue, self.water.main_renderer(), scene) {
             Ok(s) => {
@@ -226,7 +227,7 @@ impl ViewResources {
     }
 
     /// The model floating (asked, or not), moved to this frame's time.
-    fn float_model(&mut self, float_model: Option<bool>, frame: &Frame) -> Result<(), water_core::RenderError> {
+    fn float_model(&mut self, float_model: Option<bool>, frame: &Frame) -> Result<(), water_core::error::RenderError> {
         let mut result = Ok(());
         // The model floating: a box of its bounds, as dense as the share of
         // its height under the water, so it floats where it stands.
@@ -243,7 +244,7 @@ impl ViewResources {
                 }
             }
             self.model_floater = model_floats.then(|| {
-                let b = self.scene.base.bounds().unwrap_or(water_core::Aabb::EMPTY);
+                let b = self.scene.base.bounds().unwrap_or(water_core::scene::Aabb::EMPTY);
                 let level = BodiesSurface {
                     bodies: &self.float_bodies,
                     frame: &frame.params,
@@ -284,7 +285,7 @@ impl ViewResources {
     }
 
     /// The crates floated to this frame's time, their wakes pushed into the water.
-    fn float_crates(&mut self, frame: &Frame) -> Result<(), water_core::RenderError> {
+    fn float_crates(&mut self, frame: &Frame) -> Result<(), water_core::error::RenderError> {
         let mut result = Ok(());
         // The crates float to this frame's time on the bodies (or the
         // frame's own water), their wakes pushed into it.
@@ -302,7 +303,7 @@ impl ViewResources {
     }
 
     /// Tells the UI how the frame went: its error, or its numbers.
-    fn report(&self, result: Result<(), water_core::RenderError>, start: Instant, size: (u32, u32)) {
+    fn report(&self, result: Result<(), water_core::error::RenderError>, start: Instant, size: (u32, u32)) {
         let ok = result.is_ok();
         if let Ok(mut s) = self.status.lock() {
             s.error = result.err().map(|e| e.to_string());
@@ -373,7 +374,7 @@ impl CallbackTrait for WaterCallback {
         if let Some(bodies) = bodies {
             match res.water.set_bodies(device, queue, bodies) {
                 Ok(()) => res.float_bodies = res.water.bodies().to_vec(),
-                Err(e) => result = result.and(Err(water_core::RenderError::Body(e))),
+                Err(e) => result = result.and(Err(water_core::error::RenderError::Body(e))),
             }
         }
         result = result.and(res.float_model(float_model, &self.frame));

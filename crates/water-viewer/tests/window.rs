@@ -11,7 +11,7 @@ const SIZE: [f32; 2] = [720.0, 400.0];
 /// A harness on the software adapter, or `None` (with a reason) where there
 /// is no adapter at all; a failure when `CI` is set.
 fn harness() -> Option<Harness<'static, WaterApp>> {
-    if let Err(e) = water_core::GpuContext::new(&water_core::HeadlessOptions::default()) {
+    if let Err(e) = water_core::headless::GpuContext::new(&water_core::headless::HeadlessOptions::default()) {
         assert!(std::env::var_os("CI").is_none(), "CI is set but no GPU adapter: {e}");
         eprintln!("skipping window test: {e}");
         return None;
@@ -292,7 +292,7 @@ fn bodies_are_added_drawn_and_removed_from_the_panel() {
     let stats = status
         .bodies
         .unwrap_or_else(|| panic!("the renderer drew no bodies: {:?}", status.error));
-    assert_eq!(stats.bodies, vec![water_core::BodyDraw::Passes; 2], "{stats:?}");
+    assert_eq!(stats.bodies, vec![water_core::stats::BodyDraw::Passes; 2], "{stats:?}");
     assert_eq!(
         stats.offscreen_pairs, 1,
         "a pond at the lake's level has passes of its own"
@@ -337,7 +337,7 @@ fn bodies_are_added_drawn_and_removed_from_the_panel() {
     }
     let culled = view_pixels(&mut h);
     let stats = h.state().status().bodies.expect("bodies drawn");
-    assert_eq!(stats.bodies, vec![water_core::BodyDraw::Passes; 2], "{stats:?}");
+    assert_eq!(stats.bodies, vec![water_core::stats::BodyDraw::Passes; 2], "{stats:?}");
     assert!(mean_diff(&culled, &red) < 0.5, "culling changed a frame in full view");
     // Remove the pond (selected), then the lake: the frame's own water again.
     press(&mut h, Some(Role::Button), "Remove body");

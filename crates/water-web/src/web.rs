@@ -227,7 +227,7 @@ impl WebHandle {
                             "target_format": format!("{:?}", rs.target_format),
                         })
                     });
-                    let scene = water_core::builtin_scene();
+                    let scene = water_core::scene::builtin_scene();
                     let args = water_viewer::cli::SceneArgs {
                         eye: page.eye,
                         target: page.target,

@@ -19,7 +19,7 @@ use water_core::image::RgbaImage;
 
 /// Whether a Vulkan adapter is there (on CI it must be: the test fails).
 pub fn gpu_or_skip(test: &str) -> bool {
-    match water_core::GpuContext::new(&Default::default()) {
+    match water_core::headless::GpuContext::new(&Default::default()) {
         Ok(ctx) => {
             eprintln!("{test}: on {}", ctx.adapter_description());
             true

@@ -72,7 +72,7 @@ fn draw_frame(
     time_seconds: f32,
     color: &wgpu::TextureView,
     depth: &wgpu::TextureView,
-) -> Result<(), water_core::RenderError> {
+) -> Result<(), water_core::error::RenderError> {
     let frame = Frame {
         camera: camera(),
         params: params(),
@@ -136,11 +136,11 @@ fn headless(args: &common::Args) -> Result<(), String> {
     let descriptor = WaterRendererDescriptor::new(format, args.size).with_depth(DEPTH_FORMAT, DepthConvention::Forward);
     let mut renderer = WaterRenderer::new(&device, &queue, &descriptor).map_err(|e| e.to_string())?;
     let mut scene = OwnScene::new(&device, &renderer);
-    let target = water_core::create_target(&device, format, args.size);
+    let target = water_core::headless::create_target(&device, format, args.size);
     let color = target.create_view(&Default::default());
     let depth = depth_texture(&device, args.size);
     draw_frame(&device, &queue, &mut renderer, &mut scene, args.time, &color, &depth).map_err(|e| e.to_string())?;
-    let image = water_core::read_texture(&device, &queue, &target).map_err(|e| e.to_string())?;
+    let image = water_core::headless::read_texture(&device, &queue, &target).map_err(|e| e.to_string())?;
     image
         .save(&args.out)
         .map_err(|e| format!("{}: {e}", args.out.display()))?;

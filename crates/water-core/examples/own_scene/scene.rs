@@ -200,7 +200,7 @@ struct Object {
 /// crate drawn one-sided with back faces culled).
 pub struct OwnScene {
     /// The buoy and the crate, moved by the water (water-core's floaters).
-    pub floaters: water_core::Floaters,
+    pub floaters: water_core::interact::Floaters,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     objects: Vec<Object>,
@@ -411,18 +411,18 @@ impl OwnScene {
         let staging = vec![bytemuck::Zeroable::zeroed(); objects.len()];
         // Their floaters, in the order of the floating objects: the buoy a
         // third as dense as water, the crate 0.45 (its 2 m height 0.9 m under).
-        let mut floaters = water_core::Floaters::new();
-        let ball = water_core::FloaterDesc {
-            hull: water_core::Hull::Sphere { radius: 0.7 },
-            ..water_core::FloaterDesc::cube(Vec3::splat(1.4), 0.33)
+        let mut floaters = water_core::interact::Floaters::new();
+        let ball = water_core::interact::FloaterDesc {
+            hull: water_core::interact::Hull::Sphere { radius: 0.7 },
+            ..water_core::interact::FloaterDesc::cube(Vec3::splat(1.4), 0.33)
         };
         floaters
-            .add(ball, water_core::Pose::at(Vec3::new(-5.0, 0.0, 3.0)))
+            .add(ball, water_core::interact::Pose::at(Vec3::new(-5.0, 0.0, 3.0)))
             .expect("a valid buoy");
         floaters
             .add(
-                water_core::FloaterDesc::cube(Vec3::new(2.4, 2.0, 2.4), 0.45),
-                water_core::Pose {
+                water_core::interact::FloaterDesc::cube(Vec3::new(2.4, 2.0, 2.4), 0.45),
+                water_core::interact::Pose {
                     position: Vec3::new(3.5, 0.1, 2.0),
                     orientation: Quat::from_rotation_y(0.5),
                 },

@@ -50,7 +50,8 @@ mod engine;
 
 use engine::{DEPTH_FORMAT, Engine, FrameReport, HDR_FORMAT, SAMPLES};
 use water_core::{
-    DebugView, DepthConvention, Frame, RenderError, SceneInfo, WaterParams, WaterRenderer, WaterRendererDescriptor,
+    DebugView, DepthConvention, Frame, SceneInfo, WaterParams, WaterRenderer, WaterRendererDescriptor,
+    error::RenderError,
 };
 
 /// The renderer for the engine's main pass.
@@ -105,7 +106,8 @@ fn describe(report: &FrameReport) -> String {
 
 /// Headless: a device from water-core's `GpuContext`, one frame to a PNG.
 fn headless(args: &common::Args) -> Result<(), String> {
-    let ctx = water_core::GpuContext::new(&water_core::HeadlessOptions::default()).map_err(|e| e.to_string())?;
+    let ctx = water_core::headless::GpuContext::new(&water_core::headless::HeadlessOptions::default())
+        .map_err(|e| e.to_string())?;
     let (device, queue) = (&ctx.device, &ctx.queue);
     let started = std::time::Instant::now();
     let output_format = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -130,7 +132,7 @@ fn headless(args: &common::Args) -> Result<(), String> {
             });
             let view = target.create_view(&Default::default());
             let report = draw_frame(device, queue, &mut renderer, &mut engine, args.time, &view)?;
-            let image = water_core::read_texture(device, queue, &target)?;
+            let image = water_core::headless::read_texture(device, queue, &target)?;
             Ok((report, renderer.active_clip_mode(), image))
         })
         .map_err(|e| e.to_string())?;

@@ -154,7 +154,7 @@ fn layout(body: &WaterBody) -> Option<([f32; 4], u32, u32)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{RiverPoint, WaterShape};
+    use crate::{WaterShape, bodies::RiverPoint};
 
     #[test]
     fn a_circles_map_covers_its_disc() {

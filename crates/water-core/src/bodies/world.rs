@@ -332,7 +332,7 @@ impl WaterBodies {
     /// The body whose water lies over the point `(x, z)`: the highest whose
     /// outline holds it (with no bodies: 0, the frame's own water). Its
     /// renderer ([`WaterBodies::renderer`]) and parameters
-    /// ([`WaterBodies::body_params`]) are what a [`crate::SurfaceQuery`]
+    /// ([`WaterBodies::body_params`]) are what a [`crate::interact::SurfaceQuery`]
     /// asks about the point.
     pub fn body_at(&self, x: f32, z: f32) -> Option<usize> {
         if self.bodies.is_empty() {

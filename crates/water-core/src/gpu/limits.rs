@@ -5,12 +5,12 @@
 /// (pipelines, simulation, offscreen targets at its level).
 pub const MAX_BODIES: usize = 64;
 
-/// Most points one [`SurfaceQuery`](crate::SurfaceQuery) request asks about.
+/// Most points one [`SurfaceQuery`](crate::interact::SurfaceQuery) request asks about.
 pub const MAX_QUERY_POINTS: usize = 1024;
 
-/// [`SurfaceQuery`](crate::SurfaceQuery) requests in flight at once: the frame
+/// [`SurfaceQuery`](crate::interact::SurfaceQuery) requests in flight at once: the frame
 /// recording one, the one mapping, a spare.
 pub(crate) const QUERY_SLOTS: usize = 3;
 
-/// Most props one [`Props`](crate::Props) draws.
+/// Most props one [`Props`](crate::scene::Props) draws.
 pub const MAX_PROPS: usize = 1024;

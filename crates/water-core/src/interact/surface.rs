@@ -1,6 +1,6 @@
 //! The water's surface at a point, as it is drawn: the level and the
 //! Gerstner waves from the CPU (the twin of `gerstner` in `water.wgsl`), to
-//! which [`crate::SurfaceQuery`] adds the wave simulation's part.
+//! which [`crate::interact::SurfaceQuery`] adds the wave simulation's part.
 
 use crate::technique::params::{WAVES, WaterParams};
 use glam::{Vec2, Vec3};

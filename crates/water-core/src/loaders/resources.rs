@@ -1,5 +1,5 @@
 //! What the scene loaders share: the [`ResourceReader`] through which they
-//! read a scene's external files, its implementations, and [`SceneError`](crate::SceneError).
+//! read a scene's external files, its implementations, and [`SceneError`](crate::error::SceneError).
 //! The OBJ and glTF loaders and the format dispatch in `loader` all use
 //! this module; it uses none of them (re-exported from `loader` and the
 //! crate root).

@@ -205,7 +205,7 @@ pub struct OffscreenTarget<'a> {
 
 /// Switches for the renderer's optimisations and its GPU timer, so
 /// benchmarks and tests can compare a frame with and without each. None
-/// changes the picture. (The mesh scene has its own: [`crate::MeshTuning`].)
+/// changes the picture. (The mesh scene has its own: [`crate::scene::MeshTuning`].)
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RenderTuning {
     /// Draw the water before the scene's main pass, so what lies under the
@@ -433,7 +433,7 @@ impl WaterRenderer {
     // ---- What the app builds its pipelines from, before the first frame.
 
     /// The layout of group 0 of every scene pass: the pass's view as a
-    /// [`GpuWaterView`](crate::GpuWaterView) uniform (WGSL: [`crate::shaders::WATER_VIEW`]).
+    /// [`GpuWaterView`](crate::low_level::GpuWaterView) uniform (WGSL: [`crate::shaders::WATER_VIEW`]).
     pub fn view_layout(&self) -> &wgpu::BindGroupLayout {
         &self.views.layout
     }

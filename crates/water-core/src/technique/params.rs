@@ -616,7 +616,7 @@ impl WaterParams {
     /// Reads, parses and validates a parameter file. Errors name the file.
     /// Returns the parameters and whether the file set `water_height`. A
     /// preset's `"bodies"` list (the viewer saves its bodies of water there)
-    /// is left to [`crate::bodies_from_json`], which reads it from the same text.
+    /// is left to [`crate::bodies::bodies_from_json`], which reads it from the same text.
     pub fn load(path: &Path) -> Result<(Self, bool), ParamsError> {
         let shown = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {

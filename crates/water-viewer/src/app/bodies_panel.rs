@@ -3,7 +3,7 @@
 use super::WaterApp;
 use crate::view3d::ViewStatus;
 use egui::Slider;
-use water_core::{WaterBody, WaterExtent, WaterParams, WaterShape};
+use water_core::{WaterBody, WaterParams, WaterShape, params::WaterExtent};
 
 impl WaterApp {
     /// The bodies of water: a list to select from, add to and remove from,
@@ -285,6 +285,6 @@ impl WaterApp {
     #[cfg(not(target_arch = "wasm32"))]
     fn read_bodies(&self) -> Result<Vec<WaterBody>, String> {
         let text = std::fs::read_to_string(&self.bodies_path).map_err(|e| format!("{}: {e}", self.bodies_path))?;
-        water_core::bodies_from_json(&text, &self.params, &self.bodies_path).map_err(|e| e.to_string())
+        water_core::bodies::bodies_from_json(&text, &self.params, &self.bodies_path).map_err(|e| e.to_string())
     }
 }

@@ -11,7 +11,7 @@ use water_core::Scene;
 impl WaterApp {
     /// Loads a scene file (OBJ, glTF or GLB); on failure the current scene stays and the error is shown.
     pub fn load_scene(&mut self, path: &Path, frame: &eframe::Frame) {
-        let loaded = water_core::load_scene(path).map_err(|e| e.to_string());
+        let loaded = water_core::scene::load_scene(path).map_err(|e| e.to_string());
         self.use_scene(&path.display().to_string(), loaded, frame);
     }
 
@@ -29,7 +29,7 @@ impl WaterApp {
 
     fn use_scene(&mut self, shown: &str, loaded: Result<Scene, String>, frame: &eframe::Frame) {
         let loaded = loaded.and_then(|scene| match frame.wgpu_render_state() {
-            Some(rs) => water_core::internals::check_scene(&rs.device, &scene)
+            Some(rs) => water_core::scene::check_scene(&rs.device, &scene)
                 .map(|_| scene)
                 .map_err(|e| format!("{shown}: {e}")),
             None => Ok(scene),

@@ -18,7 +18,7 @@ use crate::view3d::{PendingShot, ViewResources, ViewStatus, WaterInbox};
 use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
-use water_core::{Aabb, DebugView, Frame, Scene, WaterBody, WaterExtent, WaterParams};
+use water_core::{DebugView, Frame, Scene, WaterBody, WaterParams, params::WaterExtent, scene::Aabb};
 
 /// What the window is started with.
 #[derive(Clone, Debug, Default)]
@@ -52,7 +52,7 @@ pub struct WaterApp {
     status: Arc<Mutex<ViewStatus>>,
     adapter: String,
     frame_times: VecDeque<f32>,
-    gpu_times: VecDeque<water_core::PassTimings>,
+    gpu_times: VecDeque<water_core::stats::PassTimings>,
     screenshot: Option<(PathBuf, u64)>,
     setup_error: Option<String>,
     /// Pushes and resets for the renderer, taken with the next painted frame.
@@ -120,7 +120,7 @@ fn sun_vector(azimuth_deg: f32, elevation_deg: f32) -> [f32; 3] {
 
 impl WaterApp {
     pub fn new(cc: &eframe::CreationContext<'_>, options: ViewerOptions) -> Self {
-        let scene = options.scene.unwrap_or_else(water_core::builtin_scene);
+        let scene = options.scene.unwrap_or_else(water_core::scene::builtin_scene);
         let defaults = WaterParams {
             water_height: scene.default_water_height(),
             ..Default::default()
@@ -201,7 +201,7 @@ impl WaterApp {
             button_rects: Vec::new(),
             bodies: Vec::new(),
             selected_body: 0,
-            level_budget: water_core::DEFAULT_LEVEL_BUDGET,
+            level_budget: water_core::bodies::DEFAULT_LEVEL_BUDGET,
             occlusion_culling: false,
             drop_crates: false,
             crate_size: 1.0,

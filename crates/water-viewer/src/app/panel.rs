@@ -158,7 +158,7 @@ impl WaterApp {
             ui.label("GPU time per pass: not available on this adapter");
         } else {
             let n = self.gpu_times.len() as f32;
-            let avg = |f: fn(&water_core::PassTimings) -> Option<f32>| {
+            let avg = |f: fn(&water_core::stats::PassTimings) -> Option<f32>| {
                 let v: Vec<f32> = self.gpu_times.iter().filter_map(f).collect();
                 if v.is_empty() {
                     "-".to_string()
@@ -178,7 +178,7 @@ impl WaterApp {
         if let Some(st) = status.stats {
             let passes = [st.reflection, st.refraction, st.water, st.scene];
             let draws: u32 = passes.iter().map(|p| p.draws).sum();
-            let triangles = |p: water_core::PassStats| format!("{}k", p.triangles.div_ceil(1000));
+            let triangles = |p: water_core::stats::PassStats| format!("{}k", p.triangles.div_ceil(1000));
             ui.label(format!(
                 "{draws} draw calls; triangles: reflection {}, refraction {}, scene {}",
                 triangles(st.reflection),

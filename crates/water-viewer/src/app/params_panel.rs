@@ -4,7 +4,9 @@ use super::{WaterApp, sun_angles, sun_vector};
 use crate::view3d::ViewStatus;
 use egui::{Color32, RichText, Slider};
 use water_core::params::range_of;
-use water_core::{ClipMode, FresnelModel, OffscreenDetail, SpecularModel, WaterExtent};
+use water_core::{
+    params::ClipMode, params::FresnelModel, params::OffscreenDetail, params::SpecularModel, params::WaterExtent,
+};
 
 impl WaterApp {
     pub(super) fn slider(ui: &mut egui::Ui, value: &mut f32, field: &str, label: &str, unit: &str) {

@@ -68,7 +68,7 @@ impl WaterApp {
     /// Reads the 3D view back (its pixel size), waiting for the GPU, and writes a PNG (native only).
     pub fn save_screenshot(&self, path: &Path, frame: &eframe::Frame) -> Result<(), String> {
         let image = Self::with_view_target(frame, |rs, target| {
-            water_core::read_texture(&rs.device, &rs.queue, target).map_err(|e| e.to_string())
+            water_core::headless::read_texture(&rs.device, &rs.queue, target).map_err(|e| e.to_string())
         })?;
         image.save(path).map_err(|e| format!("{}: {e}", path.display()))
     }
