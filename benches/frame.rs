@@ -272,11 +272,11 @@ fn gpu_passes(ctx: &GpuContext, scene: &Scene, (w, h): (u32, u32)) {
     if let Some(g) = gpu {
         let ms = |v: Option<f32>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
         println!(
-            "GPU ms per pass: reflection {}, refraction {}, water {}, scene {}",
+            "GPU ms per pass: reflection {}, refraction {}, water {}, main {}",
             ms(g.reflection_ms),
             ms(g.refraction_ms),
             ms(g.water_ms),
-            ms(g.scene_ms)
+            ms(g.main_ms)
         );
     }
 }
@@ -427,7 +427,7 @@ fn simulation(ctx: &GpuContext, frames: usize) {
             if i >= 3 {
                 for (r, passes) in [(&calm, &mut calm_passes), (&moving, &mut moving_passes)] {
                     if let Some(t) = r.renderer.pass_timings() {
-                        for (k, v) in [t.reflection_ms, t.refraction_ms, t.water_ms, t.scene_ms]
+                        for (k, v) in [t.reflection_ms, t.refraction_ms, t.water_ms, t.main_ms]
                             .into_iter()
                             .enumerate()
                         {
@@ -454,7 +454,7 @@ fn simulation(ctx: &GpuContext, frames: usize) {
         let pass = |v: &mut Vec<f64>| if v.is_empty() { f64::NAN } else { percentile(v, 0.5) };
         pass_lines.push(format!(
             "{cells}²: GPU ms per pass, calm / simulating: {}",
-            ["reflection", "refraction", "water", "scene"]
+            ["reflection", "refraction", "water", "main"]
                 .iter()
                 .enumerate()
                 .map(|(k, name)| {

@@ -422,7 +422,7 @@ fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
             let (s, stats_allocs) = count(|| r.frame_stats());
             assert_eq!(stats_allocs, 0, "frame_stats allocates");
             let ((), fp) = count(|| floor.prepare(&ctx, timed));
-            let passes = [s.reflection, s.refraction, s.water, s.scene];
+            let passes = [s.reflection, s.refraction, s.water, s.main];
             let (commands, fe) = count(|| floor.encode(&ctx, passes, timed));
             ctx.queue.submit([commands]);
             ctx.wait().unwrap();

@@ -420,7 +420,7 @@ fn the_built_in_terrain_stays_close_and_draws_fewer_triangles() {
             ..params(OffscreenDetail::FULL)
         };
         r.render(&ctx, &frame(cam, p, DebugView::Scene)).unwrap();
-        (r.read_image(&ctx).unwrap(), r.frame_stats().scene.triangles)
+        (r.read_image(&ctx).unwrap(), r.frame_stats().main.triangles)
     };
     let (full, full_triangles) = run(0.0);
     let (coarse, coarse_triangles) = run(1.0);

@@ -96,7 +96,7 @@ fn adjacent_chunks_share_draw_calls_and_culling_keeps_what_each_pass_sees() {
     for (m, s, a) in [
         (merged.reflection, sorted.reflection, all.reflection),
         (merged.refraction, sorted.refraction, all.refraction),
-        (merged.scene, sorted.scene, all.scene),
+        (merged.main, sorted.main, all.main),
     ] {
         assert!(m.recorded && m.triangles > 0);
         // The same triangles in fewer calls (chunks drawn at different
@@ -113,10 +113,10 @@ fn adjacent_chunks_share_draw_calls_and_culling_keeps_what_each_pass_sees() {
     }
     // The offscreen passes draw the coarser mesh where it is far: fewer triangles unculled.
     assert!(
-        all.reflection.triangles * 4 < all.scene.triangles * 3,
+        all.reflection.triangles * 4 < all.main.triangles * 3,
         "{} {}",
         all.reflection.triangles,
-        all.scene.triangles
+        all.main.triangles
     );
     assert_eq!(merged.water.draws, 1);
 }

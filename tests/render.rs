@@ -412,14 +412,14 @@ fn gpu_timings_cover_the_passes_that_ran() {
     for (name, ms) in [
         ("reflection", full.reflection_ms),
         ("refraction", full.refraction_ms),
-        ("scene", full.scene_ms),
+        ("main", full.main_ms),
         ("water", full.water_ms),
     ] {
         let ms = ms.unwrap_or_else(|| panic!("{name} was timed"));
         assert!(ms > 0.0 && ms < 10_000.0, "{name}: {ms} ms");
     }
     let scene_only = run(DebugView::Scene);
-    assert!(scene_only.scene_ms.is_some());
+    assert!(scene_only.main_ms.is_some());
     assert_eq!(
         (scene_only.reflection_ms, scene_only.water_ms),
         (None, None),

@@ -2,7 +2,7 @@
 //! camera, placed each frame from water-core's offscreen views, and the
 //! frame (camera, params, time, pushes) the render world draws.
 
-use crate::{NoWater, NoWaterReflection, PushWater, Water, WaterPass, WaterViewCamera};
+use crate::{NoWater, NoWaterReflection, PushWater, Water, WaterViewCamera};
 use bevy::camera::primitives::Frustum;
 use bevy::camera::visibility::{RenderLayers, VisibleEntities};
 use bevy::camera::{
@@ -20,7 +20,9 @@ use bevy::render::view::{ColorGrading, DebandDither, Msaa, Tonemapping};
 use bevy::shape::{HalfSpace, ViewFrustum};
 use bevy::time::Time;
 use bevy::transform::components::{GlobalTransform, Transform};
-use water_core::{ClipMethod, params::ClipMode, DepthConvention, Disturbance, Frame, ScenePass, WaterRendererDescriptor};
+use water_core::{
+    ClipMethod, DepthConvention, Disturbance, Frame, ScenePass, WaterRendererDescriptor, params::ClipMode,
+};
 
 /// Bevy's depth: `Depth32Float`, reversed.
 pub(crate) const DEPTH_FORMAT: TextureFormat = TextureFormat::Depth32Float;
@@ -182,7 +184,7 @@ pub(crate) fn attach_water_cameras(
         return;
     }
     for (main, camera) in &mains {
-        let mut spawn = |pass: WaterPass, order: isize| {
+        let mut spawn = |pass: ScenePass, order: isize| {
             let handle = ManualTextureViewHandle(FIRST_HANDLE + pushes.next_handle);
             pushes.next_handle += 1;
             let entity = commands
@@ -197,7 +199,7 @@ pub(crate) fn attach_water_cameras(
                     Camera {
                         order,
                         is_active: false,
-                        invert_culling: pass == WaterPass::Reflection,
+                        invert_culling: pass == ScenePass::Reflection,
                         ..Default::default()
                     },
                     RenderTarget::TextureView(handle),
@@ -208,8 +210,8 @@ pub(crate) fn attach_water_cameras(
                 .id();
             (entity, handle)
         };
-        let (reflection, reflection_handle) = spawn(WaterPass::Reflection, camera.order - 2);
-        let (refraction, refraction_handle) = spawn(WaterPass::Refraction, camera.order - 1);
+        let (reflection, reflection_handle) = spawn(ScenePass::Reflection, camera.order - 2);
+        let (refraction, refraction_handle) = spawn(ScenePass::Refraction, camera.order - 1);
         commands.entity(main).insert(WaterViews {
             reflection,
             refraction,
@@ -478,7 +480,7 @@ pub(crate) fn hide_from_reflections(
         return;
     }
     for (camera, mut visible) in &mut cameras {
-        if camera.pass != WaterPass::Reflection {
+        if camera.pass != ScenePass::Reflection {
             continue;
         }
         for list in visible.entities.values_mut() {

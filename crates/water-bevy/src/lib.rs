@@ -12,7 +12,7 @@ use bevy::math::Vec3;
 use bevy::transform::TransformSystems;
 use bevy::transform::components::Transform;
 
-pub use water_core::{self, Disturbance, params::SimArea, params::WaterExtent, WaterParams};
+pub use water_core::{self, Disturbance, ScenePass, WaterParams, params::SimArea, params::WaterExtent};
 
 /// The plugin: the water's cameras, its render passes and its simulation.
 pub struct WaterPlugin;
@@ -101,23 +101,16 @@ pub struct NoWaterReflection;
 #[derive(Component, Clone, Copy, Debug, Default)]
 pub struct NoWater;
 
-/// Which of the water's passes one of its cameras renders.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum WaterPass {
-    /// The scene above the water, mirrored about it.
-    Reflection,
-    /// The scene below the water, seen through it.
-    Refraction,
-}
-
 /// One of the two cameras the plugin spawns for a main camera. Query it
 /// to give these cameras components of your own (render layers, a skybox).
 #[derive(Component, Clone, Copy, Debug)]
 pub struct WaterViewCamera {
     /// The camera whose water this renders.
     pub main: Entity,
-    /// Which pass.
-    pub pass: WaterPass,
+    /// Which pass: [`ScenePass::Reflection`] (the scene above the water,
+    /// mirrored about it) or [`ScenePass::Refraction`] (the scene below the
+    /// water, seen through it), by water-core's names for its passes.
+    pub pass: ScenePass,
 }
 
 /// A push on the water (a stone thrown in, a paddle): rings spread from it

@@ -8,7 +8,7 @@ mod common;
 use bevy::camera::Hdr;
 use bevy::prelude::*;
 use common::*;
-use water_bevy::{NoWaterReflection, PushWater, Water, WaterPass};
+use water_bevy::{NoWaterReflection, PushWater, ScenePass, Water};
 
 const SIZE: UVec2 = UVec2::new(320, 180);
 
@@ -149,7 +149,7 @@ fn bevys_scene_is_mirrored_and_seen_through_the_water() {
         // The floor lies 4 m down: the mirror's frustum culls it, the window's keeps it.
         assert_eq!(
             floor_drawn,
-            camera.pass == WaterPass::Refraction,
+            camera.pass == ScenePass::Refraction,
             "{:?} culls the floor",
             camera.pass
         );
@@ -164,8 +164,8 @@ fn bevys_scene_is_mirrored_and_seen_through_the_water() {
     }
     h.run(2);
     let image = h.capture_final();
-    let reflection = h.capture_pass(WaterPass::Reflection);
-    let refraction = h.capture_pass(WaterPass::Refraction);
+    let reflection = h.capture_pass(ScenePass::Reflection);
+    let refraction = h.capture_pass(ScenePass::Refraction);
     save(&image, "final");
     save(&reflection, "reflection");
     save(&refraction, "refraction");
@@ -284,7 +284,7 @@ fn a_push_makes_rings() {
     h.run(20);
     let before = h.capture_final();
     let still = h.capture_final();
-    let (placed, drawn) = h.pass_projections(WaterPass::Refraction);
+    let (placed, drawn) = h.pass_projections(ScenePass::Refraction);
     assert!(
         placed.abs_diff_eq(drawn, 1e-6),
         "calm: the main world's view is the renderer's"
@@ -298,7 +298,7 @@ fn a_push_makes_rings() {
     let after = h.capture_final();
     // The simulation's crest lowers the refraction's clip plane (waves must
     // not be cut): the renderer's own view replaces the main world's.
-    let (placed, drawn) = h.pass_projections(WaterPass::Refraction);
+    let (placed, drawn) = h.pass_projections(ScenePass::Refraction);
     assert!(
         !placed.abs_diff_eq(drawn, 1e-3),
         "moving: the renderer's view, with the crest"

@@ -136,7 +136,7 @@ impl eframe::App for WebApp {
             let timings = serde_json::json!({
                 "reflection": ms(g.reflection_ms),
                 "refraction": ms(g.refraction_ms),
-                "scene": ms(g.scene_ms),
+                "main": ms(g.main_ms),
                 "water": ms(g.water_ms),
                 "simulation": ms(g.simulation_ms),
             });

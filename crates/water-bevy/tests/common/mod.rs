@@ -14,7 +14,7 @@ use bevy::time::TimeUpdateStrategy;
 use bevy::window::ExitCondition;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
-use water_bevy::{WaterPass, WaterPlugin, WaterViewCamera};
+use water_bevy::{ScenePass, WaterPlugin, WaterViewCamera};
 use water_core::image::RgbaImage;
 
 /// Whether a Vulkan adapter is there (on CI it must be: the test fails).
@@ -135,7 +135,7 @@ impl Headless {
     }
 
     /// What one of the water's cameras rendered (its offscreen texture).
-    pub fn capture_pass(&mut self, pass: WaterPass) -> RgbaImage {
+    pub fn capture_pass(&mut self, pass: ScenePass) -> RgbaImage {
         let world = self.app.world_mut();
         let target = world
             .query::<(&WaterViewCamera, &RenderTarget)>()
@@ -148,7 +148,7 @@ impl Headless {
 
     /// The clip_from_view of a water camera: as the main world placed it
     /// (without the simulation's crest), and as the render world draws it.
-    pub fn pass_projections(&mut self, pass: WaterPass) -> (Mat4, Mat4) {
+    pub fn pass_projections(&mut self, pass: ScenePass) -> (Mat4, Mat4) {
         let world = self.app.world_mut();
         let (entity, main) = world
             .query::<(Entity, &WaterViewCamera, &Camera)>()

@@ -6,12 +6,14 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The passes that are timed, in query order.
+/// The passes that are timed, in query order: the scene passes by their
+/// [`ScenePass`](crate::ScenePass) names, then the water pass and the
+/// simulation's steps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Pass {
+pub enum TimedPass {
     Reflection = 0,
     Refraction = 1,
-    Scene = 2,
+    Main = 2,
     Water = 3,
     Simulation = 4,
 }
@@ -28,7 +30,7 @@ pub struct PassTimings {
     /// The refraction pass (the scene below the water).
     pub refraction_ms: Option<f32>,
     /// The main pass: the scene and the sky into the app's target.
-    pub scene_ms: Option<f32>,
+    pub main_ms: Option<f32>,
     /// The water pass: the surface composited into the app's target.
     pub water_ms: Option<f32>,
     /// The wave simulation's steps of the frame (`None` when none ran).
@@ -41,7 +43,7 @@ impl PassTimings {
         [
             self.reflection_ms,
             self.refraction_ms,
-            self.scene_ms,
+            self.main_ms,
             self.water_ms,
             self.simulation_ms,
         ]
@@ -142,7 +144,7 @@ impl GpuTimer {
                     self.latest = Some(PassTimings {
                         reflection_ms: ms(0),
                         refraction_ms: ms(1),
-                        scene_ms: ms(2),
+                        main_ms: ms(2),
                         water_ms: ms(3),
                         simulation_ms: ms(4),
                     });
@@ -178,7 +180,7 @@ impl GpuTimer {
     }
 
     /// Timestamp writes for a pass, or `None` when no slot is free this frame.
-    pub fn pass_writes(&self, pass: Pass) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+    pub fn pass_writes(&self, pass: TimedPass) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
         self.current?;
         let i = pass as u32;
         Some(wgpu::RenderPassTimestampWrites {
@@ -190,14 +192,14 @@ impl GpuTimer {
 
     /// The query set and the indices of a pass's begin and end timestamps,
     /// for passes recorded elsewhere (the simulation's compute passes).
-    pub fn query_indices(&self, pass: Pass) -> Option<(&wgpu::QuerySet, u32, u32)> {
+    pub fn query_indices(&self, pass: TimedPass) -> Option<(&wgpu::QuerySet, u32, u32)> {
         self.current?;
         let i = pass as u32;
         Some((&self.query_set, 2 * i, 2 * i + 1))
     }
 
     /// Marks whether a pass ran this frame (for passes known only after `begin_frame`).
-    pub fn set_ran(&mut self, pass: Pass, ran: bool) {
+    pub fn set_ran(&mut self, pass: TimedPass, ran: bool) {
         if let Some(i) = self.current {
             self.slots[i].ran[pass as usize] = ran;
         }

@@ -14,7 +14,7 @@
 
 use crate::error::RenderError;
 use crate::gpu::formats::{DepthConvention, offscreen_color_format};
-use crate::gpu::gpu_timer::{GpuTimer, Pass, PassTimings};
+use crate::gpu::gpu_timer::{GpuTimer, PassTimings, TimedPass};
 use crate::gpu::gpu_types::{GpuWater, UNIFORM_ALIGN};
 use crate::simulation::{Disturbance, RAIN_STRENGTH, WaterSimulation};
 use crate::technique::blit::Blitter;
@@ -247,7 +247,7 @@ pub(crate) const REFRACTION_CLEAR: wgpu::Color = wgpu::Color {
 
 /// What the prepared frame records.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-struct Passes {
+struct PassesToRun {
     offscreen: bool,
     main: bool,
     water: bool,
@@ -272,7 +272,7 @@ pub struct WaterRenderer {
     blit_refraction: wgpu::BindGroup,
     targets: Targets,
     debug_view: DebugView,
-    passes: Passes,
+    passes: PassesToRun,
     clip: ClipMethod,
     area: WaterArea,
     timer: Option<GpuTimer>,
@@ -378,7 +378,7 @@ impl WaterRenderer {
             blit_refraction,
             targets,
             debug_view: DebugView::Final,
-            passes: Passes::default(),
+            passes: PassesToRun::default(),
             clip: ClipMethod::Oblique,
             area: WaterArea {
                 extent: [0.0; 4],

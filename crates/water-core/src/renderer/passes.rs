@@ -46,9 +46,9 @@ impl WaterRenderer {
     ) -> Option<wgpu::RenderPass<'e>> {
         let target = self.offscreen_target(pass)?;
         let timed = if pass == ScenePass::Reflection {
-            Pass::Reflection
+            TimedPass::Reflection
         } else {
-            Pass::Refraction
+            TimedPass::Refraction
         };
         Some(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(if pass == ScenePass::Reflection {
@@ -243,7 +243,7 @@ impl WaterRenderer {
         resolve: Option<&wgpu::TextureView>,
         depth: &wgpu::TextureView,
         load: bool,
-        timed: Pass,
+        timed: TimedPass,
     ) -> wgpu::RenderPass<'e> {
         encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
@@ -398,7 +398,7 @@ impl WaterRenderer {
                 resolve_water,
                 depth,
                 false,
-                Pass::Water,
+                TimedPass::Water,
             );
             for r in surfaces {
                 r.draw_water(&mut pass);
@@ -413,13 +413,21 @@ impl WaterRenderer {
                 resolve_main,
                 depth,
                 surface && water_first,
-                Pass::Scene,
+                TimedPass::Main,
             );
             scene.draw(&mut pass, &view.main_view());
             view.draw_sky(&mut pass);
         }
         if surface && !water_first {
-            let mut pass = self.main_pass(encoder, "water::water pass", color, resolve, depth, main, Pass::Water);
+            let mut pass = self.main_pass(
+                encoder,
+                "water::water pass",
+                color,
+                resolve,
+                depth,
+                main,
+                TimedPass::Water,
+            );
             for r in surfaces {
                 r.draw_water(&mut pass);
             }

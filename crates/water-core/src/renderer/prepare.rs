@@ -88,7 +88,7 @@ impl WaterRenderer {
         self.passes.offscreen &= self.borrowed.is_none();
         if let Some(timer) = &mut self.timer {
             if self.tuning.gpu_timestamps {
-                let Passes {
+                let PassesToRun {
                     offscreen,
                     main,
                     water,
@@ -122,12 +122,12 @@ impl WaterRenderer {
             .timer
             .as_ref()
             .filter(|_| self.tuning.gpu_timestamps)
-            .and_then(|t| t.query_indices(Pass::Simulation));
+            .and_then(|t| t.query_indices(TimedPass::Simulation));
         self.sim_steps_last =
             self.sim
                 .advance(device, queue, &sim_params, frame.time_seconds, &self.pushes, timestamps);
         if let Some(timer) = &mut self.timer {
-            timer.set_ran(Pass::Simulation, self.sim_steps_last > 0);
+            timer.set_ran(TimedPass::Simulation, self.sim_steps_last > 0);
         }
         self.water.write(queue, &self.water_uniform);
         self.choose_water_shader(device, p, eye_below, moving);
@@ -190,9 +190,9 @@ impl WaterRenderer {
             .intersects(&water_box)
     }
 
-    pub(super) fn passes_to_run(&self, view: DebugView, water: bool) -> Passes {
+    pub(super) fn passes_to_run(&self, view: DebugView, water: bool) -> PassesToRun {
         match view {
-            DebugView::Reflection | DebugView::Refraction => Passes {
+            DebugView::Reflection | DebugView::Refraction => PassesToRun {
                 offscreen: true,
                 main: false,
                 water: false,
@@ -202,7 +202,7 @@ impl WaterRenderer {
                     ScenePass::Refraction
                 }),
             },
-            DebugView::Scene => Passes {
+            DebugView::Scene => PassesToRun {
                 offscreen: false,
                 main: true,
                 water: false,
@@ -213,7 +213,7 @@ impl WaterRenderer {
             | DebugView::Depth
             | DebugView::Normals
             | DebugView::Height
-            | DebugView::Foam => Passes {
+            | DebugView::Foam => PassesToRun {
                 offscreen: water,
                 main: true,
                 water,
@@ -359,7 +359,7 @@ impl WaterRenderer {
             }
             s
         };
-        let Passes {
+        let PassesToRun {
             offscreen, main, water, ..
         } = self.passes;
         let triangles = if self.water_variant.grid {
@@ -383,7 +383,7 @@ impl WaterRenderer {
             } else {
                 PassStats::default()
             },
-            scene: with_sky(ScenePass::Main, true, main),
+            main: with_sky(ScenePass::Main, true, main),
         }
     }
 }

@@ -31,5 +31,5 @@ pub struct FrameStats {
     /// The water pass: the surface grid.
     pub water: PassStats,
     /// The main pass: the scene and the sky into the app's target.
-    pub scene: PassStats,
+    pub main: PassStats,
 }

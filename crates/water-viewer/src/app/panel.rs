@@ -170,20 +170,20 @@ impl WaterApp {
                 "GPU ms (mean of {n}): reflection {}, refraction {}, scene {}, water {}, simulation {}",
                 avg(|t| t.reflection_ms),
                 avg(|t| t.refraction_ms),
-                avg(|t| t.scene_ms),
+                avg(|t| t.main_ms),
                 avg(|t| t.water_ms),
                 avg(|t| t.simulation_ms),
             ));
         }
         if let Some(st) = status.stats {
-            let passes = [st.reflection, st.refraction, st.water, st.scene];
+            let passes = [st.reflection, st.refraction, st.water, st.main];
             let draws: u32 = passes.iter().map(|p| p.draws).sum();
             let triangles = |p: water_core::stats::PassStats| format!("{}k", p.triangles.div_ceil(1000));
             ui.label(format!(
                 "{draws} draw calls; triangles: reflection {}, refraction {}, scene {}",
                 triangles(st.reflection),
                 triangles(st.refraction),
-                triangles(st.scene),
+                triangles(st.main),
             ));
         }
         let behind = if status.sim_behind_s > 0.0 {
