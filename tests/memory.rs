@@ -1,7 +1,8 @@
 //! Long runs stay flat: resident memory does not grow with frames.
 //!
-//! Its own test binary, one test at a time, so no other test's allocations
-//! move the process's resident memory while it is measured.
+//! Its own test binary, its tests one at a time (a lock), so no other
+//! test's allocations move the process's resident memory while it is
+//! measured.
 
 mod common;
 
@@ -76,10 +77,14 @@ fn run(ctx: &GpuContext, frames: u32, warmup: u32, view_period: u32) -> (u64, u6
 
 const MIB: f64 = 1048576.0;
 
+/// The tests of this binary measure the process's memory: one at a time.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// A short run that catches a per-frame leak: lavapipe 22.x recompiling the
 /// water shader at every bind (its uniform inlining) grew 1.6 MiB a frame.
 #[test]
 fn three_hundred_frames_do_not_grow_resident_memory() {
+    let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some(ctx) = gpu() else { return };
     let (start, end) = run(&ctx, 300, 50, 50);
     let growth = (end as f64 - start as f64) / MIB;
@@ -93,8 +98,9 @@ fn three_hundred_frames_do_not_grow_resident_memory() {
 
 /// `cargo test --release -p water-core --test memory soak -- --ignored --nocapture`
 #[test]
-#[ignore = "a 10,000-frame soak; run by hand, figures in the README"]
+#[ignore = "a 10,000-frame soak; run by hand, figures in docs/testing.md"]
 fn soak_ten_thousand_frames_stays_flat() {
+    let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some(ctx) = gpu() else { return };
     let start = std::time::Instant::now();
     let (after_100, end) = run(&ctx, 10_000, 100, 1000);
@@ -103,6 +109,136 @@ fn soak_ten_thousand_frames_stays_flat() {
         "soak: 10000 frames in {:.1} s; RSS after 100 frames {:.1} MiB, at the end {:.1} MiB ({:+.2}%)",
         start.elapsed().as_secs_f64(),
         after_100 as f64 / MIB,
+        end as f64 / MIB,
+        growth * 100.0
+    );
+    assert!(growth.abs() <= 0.05, "resident memory grew {:.2}%", growth * 100.0);
+}
+
+/// The whole world, frame after frame: a lake and a pond at two levels and a
+/// river (bodies, their own looks and simulations), four crates dropped in
+/// one after another and a hull driven to and fro, their wakes pushed into
+/// the water, foam and rain on, drawn as props beside the built-in terrain;
+/// the eye and the time moving, waves switched on and off. Resident memory
+/// after `warmup` frames and at the end, and the wake pushes made.
+fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64) {
+    use water_core::bodies::RiverPoint;
+    use water_core::interact::{BodiesSurface, FloaterDesc, Floaters, Pose};
+    use water_core::scene::{Prop, Props, SceneLayers};
+    use water_core::{MeshScene, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
+    let scene = builtin_scene();
+    let base = scene.default_camera(55.0);
+    let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (64, 64));
+    let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
+    let river = |x: f32, z: f32| RiverPoint {
+        position: [x, z],
+        width: 4.0,
+        speed: 1.5,
+    };
+    let bodies = vec![
+        WaterBody::new("lake", 0.0, WaterShape::Rect([-40.0, -40.0, 40.0, 40.0])),
+        WaterBody::new(
+            "pond",
+            3.0,
+            WaterShape::Circle {
+                center: [30.0, -30.0],
+                radius: 6.0,
+            },
+        ),
+        WaterBody::new(
+            "river",
+            1.0,
+            WaterShape::River(vec![river(-40.0, 30.0), river(-10.0, 36.0), river(20.0, 30.0)]),
+        ),
+    ];
+    water.set_bodies(&ctx.device, &ctx.queue, bodies).unwrap();
+    let mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene).unwrap();
+    let props = Props::new(&ctx.device, water.main_renderer());
+    let mut layers = SceneLayers {
+        base: mesh,
+        over: props,
+    };
+    let mut floaters = Floaters::new();
+    for k in 0..4 {
+        let at = Vec3::new(-12.0 + 8.0 * k as f32, 1.5, 4.0 * k as f32);
+        floaters
+            .add_released(FloaterDesc::cube(Vec3::splat(1.2), 0.5), Pose::at(at), 0.5 + k as f32)
+            .unwrap();
+    }
+    floaters
+        .add_moving(FloaterDesc::cube(Vec3::new(3.0, 0.8, 1.2), 0.5), |t| {
+            Pose::at(Vec3::new(-30.0 + (t * 0.4).sin() * 25.0, 0.0, -10.0))
+        })
+        .unwrap();
+    let texture = water_core::headless::create_target(&ctx.device, descriptor.color_format, (64, 64));
+    let target = texture.create_view(&Default::default());
+    let (mut after_warmup, mut pushed) = (0, 0);
+    let mut shown = Vec::new();
+    for i in 0..frames {
+        let mut frame = frame_at(i, base, 1000);
+        frame.params.foam_strength = 1.0;
+        frame.params.foam_threshold = 0.05;
+        frame.view = DebugView::Final;
+        let list = water.bodies().to_vec();
+        let surface = BodiesSurface {
+            bodies: &list,
+            frame: &frame.params,
+        };
+        floaters.advance_to(&surface, frame.time_seconds, |_, _| {});
+        pushed += floaters.pending_wakes().len() as u64;
+        floaters.push_wakes(&mut water).unwrap();
+        shown.clear();
+        for f in floaters.list() {
+            Prop::of_floater(f, [0.6, 0.4, 0.2], 1.0, &mut shown);
+        }
+        layers.over.set(&ctx.queue, &shown);
+        ctx.checked(|| {
+            water.prepare(&ctx.device, &ctx.queue, &frame, &mut layers)?;
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            water.render(&mut encoder, &layers, &target)?;
+            ctx.queue.submit([encoder.finish()]);
+            ctx.wait()
+        })
+        .unwrap();
+        if i + 1 == warmup {
+            after_warmup = rss_bytes().expect("/proc/self/statm");
+        }
+    }
+    (after_warmup, rss_bytes().expect("/proc/self/statm"), pushed)
+}
+
+/// The whole world for 550 frames (run by `cargo test`): bodies, a river,
+/// floaters and their wakes, foam and rain do not grow resident memory once
+/// every floater is in the water and the waves have come on (frame 250: each
+/// body's renderer makes its waves' shader variant then).
+#[test]
+fn the_whole_world_does_not_grow_resident_memory() {
+    let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(ctx) = gpu() else { return };
+    let (start, end, pushed) = run_world(&ctx, 550, 260);
+    let growth = (end as f64 - start as f64) / MIB;
+    println!(
+        "the world: RSS after 260 frames {:.1} MiB, after 550 {:.1} MiB; {pushed} wake pushes",
+        start as f64 / MIB,
+        end as f64 / MIB
+    );
+    assert!(pushed > 10, "the floaters pushed the water: {pushed} wake pushes");
+    assert!(growth < 12.0, "resident memory grew {growth:.1} MiB over 290 frames");
+}
+
+/// `cargo test --release -p water-core --test memory world_soak -- --ignored --nocapture`
+#[test]
+#[ignore = "a 10,000-frame soak of the whole world; run by hand, figures in docs/testing.md"]
+fn world_soak_ten_thousand_frames_stays_flat() {
+    let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(ctx) = gpu() else { return };
+    let start = std::time::Instant::now();
+    let (after_600, end, pushed) = run_world(&ctx, 10_000, 600);
+    let growth = end as f64 / after_600 as f64 - 1.0;
+    println!(
+        "world soak: 10000 frames in {:.1} s, {pushed} wake pushes; RSS after 600 frames {:.1} MiB, at the end {:.1} MiB ({:+.2}%)",
+        start.elapsed().as_secs_f64(),
+        after_600 as f64 / MIB,
         end as f64 / MIB,
         growth * 100.0
     );

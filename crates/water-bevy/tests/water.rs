@@ -246,7 +246,7 @@ fn an_hdr_camera_gets_the_same_water() {
     let mut h = Headless::new(SIZE);
     // A clip mode Bevy's shaders cannot do is replaced by oblique clipping.
     let mut water = Water::sized(40.0, 40.0);
-    water.params.clip_mode = water_bevy::water_core::ClipMode::Hardware;
+    water.params.clip_mode = water_bevy::water_core::params::ClipMode::Hardware;
     let s = scene_with(&mut h, true, water);
     h.run(3);
     let image = h.capture_final();
