@@ -141,41 +141,34 @@ impl WaterRenderer {
     /// Whether an app's main pass of `target` fits the water's pipelines.
     pub(crate) fn check_main_pass(&self, target: &TargetKey, call: &'static str) -> Result<(), RenderError> {
         let want = self.main_view().target_key();
-        let mismatch = |what: &'static str, expected: String, got: String| RenderError::TargetMismatch {
-            call,
-            what,
-            expected,
-            got,
-        };
-        if target.color_format != want.color_format {
-            return Err(mismatch(
+        let samples = |n: u32| format!("{n} samples");
+        let differ = [
+            (
                 "colour format",
                 format!("{:?}", want.color_format),
                 format!("{:?}", target.color_format),
-            ));
-        }
-        if target.depth_format != want.depth_format {
-            return Err(mismatch(
+            ),
+            (
                 "depth format",
                 format!("{:?}", want.depth_format),
                 format!("{:?}", target.depth_format),
-            ));
-        }
-        if target.depth_compare != want.depth_compare {
-            return Err(mismatch(
+            ),
+            (
                 "depth test",
                 format!("{:?}", want.depth_compare),
                 format!("{:?}", target.depth_compare),
-            ));
+            ),
+            ("sample count", samples(want.sample_count), samples(target.sample_count)),
+        ];
+        match differ.into_iter().find(|(_, expected, got)| expected != got) {
+            Some((what, expected, got)) => Err(RenderError::TargetMismatch {
+                call,
+                what,
+                expected,
+                got,
+            }),
+            None => Ok(()),
         }
-        if target.sample_count != want.sample_count {
-            return Err(mismatch(
-                "sample count",
-                format!("{} samples", want.sample_count),
-                format!("{} samples", target.sample_count),
-            ));
-        }
-        Ok(())
     }
 
     /// Records the sky into the app's main pass, after its scene: it fills
