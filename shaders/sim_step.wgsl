@@ -10,7 +10,7 @@
 // where either side is a wall or outside the grid: every edge moves as much
 // water into one cell as out of the other, so the total volume stays put
 // (walls and the grid's border reflect). Stable while c dt / dx <= 1/sqrt(2);
-// simulation.rs keeps it at most 0.5.
+// the simulation (simulation/mod.rs) keeps it at most 0.5.
 //
 // On a flowing body (ADVECTION) the state is first carried along the flow,
 // semi-Lagrangian: the stencil is read where the water of this cell was one

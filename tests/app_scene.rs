@@ -862,7 +862,7 @@ fn targets_that_do_not_match_the_descriptor_are_refused_by_name() {
         &mut pass,
     );
     assert!(
-        e.contains("sample count") && e.contains("4 samples") && e.contains("1 samples"),
+        e.contains("sample count") && e.contains("4 sample(s)") && e.contains("1 sample(s)"),
         "{e}"
     );
     let e = refused(

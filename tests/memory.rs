@@ -96,7 +96,7 @@ fn three_hundred_frames_do_not_grow_resident_memory() {
     assert!(growth < 12.0, "resident memory grew {growth:.1} MiB over 250 frames");
 }
 
-/// `cargo test --release -p water-core --test memory soak -- --ignored --nocapture`
+/// `cargo test --release -p water-core --test memory soak_ten_thousand_frames_stays_flat -- --ignored --exact --nocapture`
 #[test]
 #[ignore = "a 10,000-frame soak; run by hand, figures in docs/testing.md"]
 fn soak_ten_thousand_frames_stays_flat() {
@@ -226,7 +226,7 @@ fn the_whole_world_does_not_grow_resident_memory() {
     assert!(growth < 12.0, "resident memory grew {growth:.1} MiB over 290 frames");
 }
 
-/// `cargo test --release -p water-core --test memory world_soak -- --ignored --nocapture`
+/// `cargo test --release -p water-core --test memory world_soak_ten_thousand_frames_stays_flat -- --ignored --exact --nocapture`
 #[test]
 #[ignore = "a 10,000-frame soak of the whole world; run by hand, figures in docs/testing.md"]
 fn world_soak_ten_thousand_frames_stays_flat() {

@@ -31,9 +31,10 @@ fn sources(dir: &std::path::Path, src: &std::path::Path, out: &mut Vec<(String, 
     }
 }
 
-/// The code of a file: comments and the test module (at its end) left out.
+/// The code of a file: comments and the test module (at its end) left out
+/// (a `#[cfg(test)]` item before it, a constant, is code).
 fn code(text: &str) -> String {
-    let text = &text[..text.find("#[cfg(test)]").unwrap_or(text.len())];
+    let text = &text[..text.find("#[cfg(test)]\nmod ").unwrap_or(text.len())];
     text.lines()
         .map(|l| l.find("//").map_or(l, |i| &l[..i]))
         .collect::<Vec<_>>()
@@ -48,10 +49,25 @@ fn named(code: &str) -> (Vec<String>, Vec<String>) {
         if code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_') {
             continue;
         }
-        let name: String = code[i + 7..]
-            .chars()
-            .take_while(|c| c.is_alphanumeric() || *c == '_')
-            .collect();
+        let rest = &code[i + 7..];
+        if let Some(group) = rest.strip_prefix('{') {
+            // `crate::{a::B, C}`: each element's first segment.
+            let end = group.find('}').unwrap_or(group.len());
+            for element in group[..end].split(',') {
+                let first: String = element
+                    .trim()
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect();
+                match first.chars().next() {
+                    Some(c) if c.is_uppercase() => roots.push(first),
+                    Some(_) => modules.push(first),
+                    None => {}
+                }
+            }
+            continue;
+        }
+        let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
         match name.chars().next() {
             Some(c) if c.is_uppercase() => roots.push(name),
             Some(_) => modules.push(name),
@@ -98,11 +114,12 @@ fn every_import_points_down_the_layers() {
 
 #[test]
 fn the_check_sees_an_upward_import() {
-    let (modules, roots) = named(&code(
-        "use crate::renderer::WaterRenderer;\nfn f(_: crate::Frame) {} // crate::mesh\n",
-    ));
-    assert_eq!(modules, ["renderer"]);
-    assert_eq!(roots, ["Frame"]);
+    let source = "use crate::renderer::WaterRenderer;\nuse crate::{mesh::props::Props, Scene};\n\
+                  fn f(_: crate::Frame) {} // crate::loaders\n#[cfg(test)]\nconst T: u8 = crate::headless::X;\n\
+                  #[cfg(test)]\nmod tests { use crate::interact::Y; }\n";
+    let (modules, roots) = named(&code(source));
+    assert_eq!(modules, ["renderer", "mesh", "headless"]);
+    assert_eq!(roots, ["Scene", "Frame"]);
     assert!(rank("renderer") > rank("technique"));
 }
 
@@ -112,6 +129,7 @@ fn root_names(lib: &str) -> Vec<String> {
     let mut names = Vec::new();
     let mut depth = 0usize;
     let mut statement = String::new();
+    let mut doctest_only = false;
     // (Comments left out; lib.rs's `#[cfg(test)]` is a module, not its end.)
     for line in lib.lines().map(|l| l.find("//").map_or(l, |i| &l[..i])) {
         let top = depth == 0;
@@ -138,6 +156,26 @@ fn root_names(lib: &str) -> Vec<String> {
             let name = line["pub mod ".len()..].trim_end_matches([';', ' ', '{']).to_string();
             names.push(name);
         }
+        // An item defined at the root is a name there too (not one that
+        // exists only for doc tests).
+        if top && line.starts_with("#[cfg(doctest)]") {
+            doctest_only = true;
+        }
+        for kind in [
+            "pub fn ",
+            "pub const ",
+            "pub static ",
+            "pub struct ",
+            "pub enum ",
+            "pub trait ",
+            "pub type ",
+        ] {
+            if let Some(rest) = line.strip_prefix(kind).filter(|_| top)
+                && !std::mem::take(&mut doctest_only)
+            {
+                names.push(rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect());
+            }
+        }
         depth += line.matches('{').count();
         depth -= line.matches('}').count();
     }
@@ -156,7 +194,9 @@ fn the_crate_root_has_at_most_40_names() {
         names.len(),
         names.join(", ")
     );
-    let counted =
-        root_names("pub use a::{B, C};\npub mod m {\n    pub use x::Y;\n}\npub use d::{\n    E,\n    F,\n};\n");
-    assert_eq!(counted, ["B", "C", "m", "E", "F"]);
+    let counted = root_names(
+        "pub use a::{B, C};\npub mod m {\n    pub use x::Y;\n    pub fn inner() {}\n}\npub use d::{\n    E,\n    F,\n};\n\
+         pub fn g() {}\n#[cfg(doctest)]\npub struct Docs;\n",
+    );
+    assert_eq!(counted, ["B", "C", "m", "E", "F", "g"]);
 }

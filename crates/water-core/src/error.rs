@@ -110,13 +110,15 @@ pub enum RenderError {
         /// The colour or depth format that does not allow it.
         format: wgpu::TextureFormat,
     },
-    /// A target handed to a call differs in format, sample count or size
-    /// from what the renderer was made for.
+    /// A target handed to a call (or an app's pass, as its formats are
+    /// stated to `draw_water_checked`) differs in format, depth test, sample
+    /// count or size from what the renderer was made for.
     #[error("the {what} handed to {call} is {got}, but the renderer was made for {expected}")]
     TargetMismatch {
         /// The call the target was handed to.
         call: &'static str,
-        /// Which target: colour or depth.
+        /// What differs: the colour or depth target, or (for an app's
+        /// pass) its colour format, depth format, depth test or sample count.
         what: &'static str,
         /// What the renderer's descriptor asks for.
         expected: String,

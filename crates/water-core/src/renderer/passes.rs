@@ -133,7 +133,7 @@ impl WaterRenderer {
     /// with [`RenderError::TargetMismatch`] naming what differs, instead of
     /// wgpu's validation error (a panic under its default handler).
     pub fn draw_water_checked(&self, pass: &mut wgpu::RenderPass<'_>, target: &TargetKey) -> Result<(), RenderError> {
-        self.check_main_pass(target, "draw_water_checked")?;
+        self.check_main_pass(target, "WaterRenderer::draw_water_checked")?;
         self.draw_water(pass);
         Ok(())
     }
@@ -141,7 +141,7 @@ impl WaterRenderer {
     /// Whether an app's main pass of `target` fits the water's pipelines.
     pub(crate) fn check_main_pass(&self, target: &TargetKey, call: &'static str) -> Result<(), RenderError> {
         let want = self.main_view().target_key();
-        let samples = |n: u32| format!("{n} samples");
+        let samples = |n: u32| format!("{n} sample(s) per pixel");
         let differ = [
             (
                 "colour format",

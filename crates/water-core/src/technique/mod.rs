@@ -1,8 +1,8 @@
 //! The water technique: a frame's inputs (camera, parameters), its views
 //! (the mirror, the clip planes, the oblique projections), the scene
 //! interface, the offscreen targets, and the passes that draw it: the
-//! water surface, the sky, the debug blit. `renderer.rs` beside this folder
-//! runs them, with the wave simulation (`simulation.rs`).
+//! water surface, the sky, the debug blit. `renderer/` beside this folder
+//! runs them, with the wave simulation (`simulation/`).
 
 pub(crate) mod blit;
 pub(crate) mod bounds;
