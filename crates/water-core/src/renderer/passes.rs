@@ -141,34 +141,37 @@ impl WaterRenderer {
     /// Whether an app's main pass of `target` fits the water's pipelines.
     pub(crate) fn check_main_pass(&self, target: &TargetKey, call: &'static str) -> Result<(), RenderError> {
         let want = self.main_view().target_key();
+        // Compared first; the message's strings are made only for a mismatch.
         let samples = |n: u32| format!("{n} sample(s) per pixel");
-        let differ = [
+        let (what, expected, got) = if target.color_format != want.color_format {
             (
                 "colour format",
                 format!("{:?}", want.color_format),
                 format!("{:?}", target.color_format),
-            ),
+            )
+        } else if target.depth_format != want.depth_format {
             (
                 "depth format",
                 format!("{:?}", want.depth_format),
                 format!("{:?}", target.depth_format),
-            ),
+            )
+        } else if target.depth_compare != want.depth_compare {
             (
                 "depth test",
                 format!("{:?}", want.depth_compare),
                 format!("{:?}", target.depth_compare),
-            ),
-            ("sample count", samples(want.sample_count), samples(target.sample_count)),
-        ];
-        match differ.into_iter().find(|(_, expected, got)| expected != got) {
-            Some((what, expected, got)) => Err(RenderError::TargetMismatch {
-                call,
-                what,
-                expected,
-                got,
-            }),
-            None => Ok(()),
-        }
+            )
+        } else if target.sample_count != want.sample_count {
+            ("sample count", samples(want.sample_count), samples(target.sample_count))
+        } else {
+            return Ok(());
+        };
+        Err(RenderError::TargetMismatch {
+            call,
+            what,
+            expected,
+            got,
+        })
     }
 
     /// Records the sky into the app's main pass, after its scene: it fills
