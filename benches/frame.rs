@@ -202,7 +202,7 @@ fn measure(ctx: &GpuContext, scene: &Scene, size: (u32, u32), variants: &[Varian
     let mut times = vec![Vec::new(); variants.len()];
     for i in 0..frames + 3 {
         for (k, v) in variants.iter().enumerate() {
-            r.renderer.set_tuning(v.tuning);
+            r.water.set_tuning(v.tuning);
             r.scene.set_tuning(v.mesh);
             let frame = Frame {
                 camera,
@@ -254,7 +254,7 @@ fn frame_tables(ctx: &GpuContext, sizes: &[(u32, u32)], frames: usize) {
 /// GPU time per pass of the default full frame, from the renderer's timestamp queries.
 fn gpu_passes(ctx: &GpuContext, scene: &Scene, (w, h): (u32, u32)) {
     let mut r = HeadlessRenderer::new(ctx, scene, w, h).expect("renderer");
-    r.renderer.set_tuning(RenderTuning {
+    r.water.set_tuning(RenderTuning {
         gpu_timestamps: true,
         ..RenderTuning::default()
     });
@@ -267,7 +267,7 @@ fn gpu_passes(ctx: &GpuContext, scene: &Scene, (w, h): (u32, u32)) {
             view: DebugView::Final,
         };
         r.render(ctx, &frame).expect("frame");
-        gpu = r.renderer.pass_timings().or(gpu);
+        gpu = r.water.main_renderer().pass_timings().or(gpu);
     }
     if let Some(g) = gpu {
         let ms = |v: Option<f32>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
@@ -296,12 +296,12 @@ fn cpu_side(ctx: &GpuContext, frames: usize) {
             view: DebugView::Final,
         };
         let t0 = Instant::now();
-        r.renderer
+        r.water
             .prepare(&ctx.device, &ctx.queue, &frame, &mut r.scene)
             .expect("prepare");
         let t1 = Instant::now();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        r.renderer
+        r.water
             .render(&mut encoder, &r.scene, r.target_view())
             .expect("render");
         let t2 = Instant::now();
@@ -378,7 +378,7 @@ fn simulation(ctx: &GpuContext, frames: usize) {
         let mut calm = HeadlessRenderer::new(ctx, &scene, 1280, 720).expect("renderer");
         let mut moving = HeadlessRenderer::new(ctx, &scene, 1280, 720).expect("renderer");
         for r in [&mut calm, &mut moving] {
-            r.renderer.set_tuning(RenderTuning {
+            r.water.set_tuning(RenderTuning {
                 gpu_timestamps: true,
                 ..RenderTuning::default()
             });
@@ -388,7 +388,7 @@ fn simulation(ctx: &GpuContext, frames: usize) {
         // the wall time of a step, which lavapipe's compute timestamps do not.
         let mut burst = HeadlessRenderer::new(ctx, &scene, 1280, 720).expect("renderer");
         for r in [&mut moving, &mut burst] {
-            r.renderer
+            r.water
                 .push_disturbance(Disturbance::at(0.0, -12.0, 0.0))
                 .expect("push");
         }
@@ -417,16 +417,16 @@ fn simulation(ctx: &GpuContext, frames: usize) {
                     times.push(start.elapsed().as_secs_f64() * 1e3);
                 }
             }
-            steps = moving.renderer.simulation_steps_last_frame();
-            burst_steps = burst.renderer.simulation_steps_last_frame();
+            steps = moving.water.main_renderer().simulation_steps_last_frame();
+            burst_steps = burst.water.main_renderer().simulation_steps_last_frame();
             if i >= 3
-                && let Some(ms) = moving.renderer.pass_timings().and_then(|t| t.simulation_ms)
+                && let Some(ms) = moving.water.main_renderer().pass_timings().and_then(|t| t.simulation_ms)
             {
                 gpu.push(f64::from(ms));
             }
             if i >= 3 {
                 for (r, passes) in [(&calm, &mut calm_passes), (&moving, &mut moving_passes)] {
-                    if let Some(t) = r.renderer.pass_timings() {
+                    if let Some(t) = r.water.main_renderer().pass_timings() {
                         for (k, v) in [t.reflection_ms, t.refraction_ms, t.water_ms, t.main_ms]
                             .into_iter()
                             .enumerate()

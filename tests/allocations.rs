@@ -399,7 +399,7 @@ fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
         .checked(|| Ok(Floor::new(&ctx)))
         .expect("the floor's pipelines and bind groups are valid");
     for timed in [false, true] {
-        r.renderer.set_tuning(RenderTuning {
+        r.water.set_tuning(RenderTuning {
             gpu_timestamps: timed,
             ..Default::default()
         });
@@ -410,11 +410,11 @@ fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
                 time_seconds: i as f32 / 60.0,
                 ..frame(camera, WaterParams::default(), DebugView::Final)
             };
-            let (prepared, p) = count(|| r.renderer.prepare(&ctx.device, &ctx.queue, &frame, &mut r.scene));
+            let (prepared, p) = count(|| r.water.prepare(&ctx.device, &ctx.queue, &frame, &mut r.scene));
             prepared.unwrap();
             let (commands, e) = count(|| {
                 let mut encoder = ctx.device.create_command_encoder(&Default::default());
-                r.renderer.render(&mut encoder, &r.scene, r.target_view()).unwrap();
+                r.water.render(&mut encoder, &r.scene, r.target_view()).unwrap();
                 encoder.finish()
             });
             ctx.queue.submit([commands]);

@@ -893,7 +893,8 @@ fn targets_that_do_not_match_the_descriptor_are_refused_by_name() {
 struct Engine {
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    /// One camera uniform and bind group per view: reflection, refraction, main.
+    /// One camera uniform and bind group per view: reflection and
+    /// refraction of up to two levels, then main.
     cameras: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
     pipelines: Vec<((TargetKey, wgpu::FrontFace, bool), wgpu::RenderPipeline)>,
     /// The heights each object spans: what the engine culls with.
@@ -916,7 +917,7 @@ impl Engine {
                 count: None,
             }],
         });
-        let cameras = (0..3)
+        let cameras = (0..5)
             .map(|_| {
                 let buffer = device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("engine camera"),
@@ -1091,6 +1092,137 @@ fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
     );
 }
 
+/// The app's main pass on its own targets, cleared: the objects drawn
+/// before the water, the water (`draw`), the sky.
+fn main_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    app: &App,
+    draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("app main pass"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &app.view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &app.depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    draw(&mut pass);
+}
+
+/// Bodies at two levels through the engine path: `Water::prepare_views`
+/// hands out every visible level's offscreen views, the engine renders
+/// each with its own cameras, and the frame is the one the crate draws
+/// through the scene (`Water::prepare`). Before, an engine could draw one
+/// level only.
+#[test]
+fn an_engine_draws_bodies_at_two_levels_from_the_waters_views() {
+    use water_core::{Water, WaterBody, WaterShape};
+    let Some(ctx) = gpu() else { return };
+    let f = frame(camera(), params(ClipMode::Oblique), DebugView::Final);
+    let app = App::new(&ctx);
+    let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::OBLIQUE_ONLY);
+    let mut water = Water::new(&ctx.device, &ctx.queue, &srgb_descriptor()).unwrap();
+    let bodies = vec![
+        WaterBody::new("west", 0.0, WaterShape::Rect([-40.0, -40.0, 0.5, 40.0])),
+        WaterBody::new("east", 0.6, WaterShape::Rect([0.5, -40.0, 40.0, 40.0])),
+    ];
+    water.set_bodies(&ctx.device, &ctx.queue, bodies).unwrap();
+    // The crate's path: the scene drawn through `SceneDrawer`.
+    water.prepare(&ctx.device, &ctx.queue, &f, &mut scene).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    main_pass(&mut encoder, &app, |pass| {
+        let main = water.main_view();
+        scene.record(pass, &main, false);
+        water.draw_water(pass);
+        scene.record(pass, &main, true);
+        water.draw_sky(pass);
+    });
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().unwrap();
+    let drawer = app.read(&ctx);
+    // The engine's: every level's views, its own cameras and culling.
+    let bounds = [(-5.0, -4.0), (1.0, 3.0), (-3.0, -1.0), (-4.0, 4.0), (0.0, 1.5)];
+    let mut engine = Engine::new(&ctx, &bounds);
+    water
+        .prepare_views(&ctx.device, &ctx.queue, &f, water_core::SceneInfo::default())
+        .unwrap();
+    let levels: Vec<f32> = water.levels().map(|l| l.level()).collect();
+    assert_eq!(levels.len(), 2, "two levels in view: {levels:?}");
+    assert!(levels.contains(&0.0) && levels.contains(&0.6), "{levels:?}");
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let mut slot = 0;
+    for level in water.levels() {
+        for pass in level.passes() {
+            let view = level.pass_view(pass);
+            let mut rpass = level.begin_pass(&mut encoder, pass).unwrap();
+            engine.draw(&ctx, &mut rpass, &scene, &view, slot, None);
+            level.draw_offscreen_sky(&mut rpass, pass);
+            slot += 1;
+        }
+    }
+    assert_eq!(slot, 4, "each level's reflection and refraction");
+    main_pass(&mut encoder, &app, |pass| {
+        let main = water.main_view();
+        engine.draw(&ctx, pass, &scene, &main, 4, Some(false));
+        water.draw_water(pass);
+        water.draw_sky(pass);
+    });
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().unwrap();
+    let own = app.read(&ctx);
+    own.save(out_dir().join("engine-two-levels.png")).ok();
+    drawer.save(out_dir().join("engine-two-levels-drawer.png")).ok();
+    let (mean, off) = difference(&drawer, &own);
+    println!(
+        "two levels, engine views against the SceneDrawer path: mean {mean:.4}, {:.3}% off by > 24",
+        off * 100.0
+    );
+    assert!(mean < 0.05 && off < 0.001, "mean {mean}, {off}");
+    // Without the second level's passes rendered, its water shows cleared
+    // targets: the engine's views of that level are what the frame shows.
+    water
+        .prepare_views(&ctx.device, &ctx.queue, &f, water_core::SceneInfo::default())
+        .unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    for (k, level) in water.levels().enumerate() {
+        for (j, pass) in level.passes().enumerate() {
+            let view = level.pass_view(pass);
+            let mut rpass = level.begin_pass(&mut encoder, pass).unwrap();
+            if k == 0 {
+                engine.draw(&ctx, &mut rpass, &scene, &view, j, None);
+            }
+            level.draw_offscreen_sky(&mut rpass, pass);
+        }
+    }
+    main_pass(&mut encoder, &app, |pass| {
+        let main = water.main_view();
+        engine.draw(&ctx, pass, &scene, &main, 4, Some(false));
+        water.draw_water(pass);
+        water.draw_sky(pass);
+    });
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().unwrap();
+    let (mean, _) = difference(&drawer, &app.read(&ctx));
+    println!("without the second level's views: mean {mean:.3}");
+    assert!(mean > 1.0, "the second level's views change the frame (mean {mean})");
+}
+
 /// What an engine's main world computes before any renderer exists
 /// (`WaterRendererDescriptor::pass_views`: water-bevy places its Bevy
 /// cameras with it) is what the renderer itself computes: above and below
@@ -1180,7 +1312,7 @@ fn an_infinite_far_plane_renders_the_same_water() {
     let shot = |far: f32| {
         let mut f = frame(Camera { far, ..camera() }, params(ClipMode::Oblique), DebugView::Final);
         f.params.water_extent = water_core::params::WaterExtent::Rect([-20.0, -30.0, 20.0, 10.0]);
-        let mut renderer = WaterRenderer::new(
+        let mut water = water_core::Water::new(
             &ctx.device,
             &ctx.queue,
             &WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (W, H))
@@ -1189,7 +1321,7 @@ fn an_infinite_far_plane_renders_the_same_water() {
         .unwrap();
         let target = create_target(&ctx.device, wgpu::TextureFormat::Rgba8UnormSrgb, (W, H));
         let view = target.create_view(&Default::default());
-        water_core::headless::render_scene(&ctx, &mut renderer, &mut water_core::SceneInfo::default(), &f, &view)
+        water_core::headless::render_scene(&ctx, &mut water, &mut water_core::SceneInfo::default(), &f, &view)
             .unwrap();
         read_texture(&ctx.device, &ctx.queue, &target).unwrap()
     };

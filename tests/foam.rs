@@ -51,7 +51,7 @@ impl Run {
     fn new(ctx: &GpuContext, pushes: &[(f32, f32)]) -> Self {
         let mut r = HeadlessRenderer::new(ctx, &island(), 160, 120).unwrap();
         for &(x, z) in pushes {
-            r.renderer
+            r.water
                 .push_disturbance(Disturbance {
                     radius: 1.5,
                     strength: 0.5,
@@ -69,7 +69,7 @@ impl Run {
             ..frame(camera(), self.p, DebugView::Final)
         };
         self.r.render(ctx, &f).unwrap();
-        let sim = self.r.renderer.simulation();
+        let sim = self.r.water.main_renderer().simulation();
         assert_eq!(sim.resolution(), 256);
         sim.read_foam(&ctx.device, &ctx.queue).unwrap()
     }
@@ -168,7 +168,7 @@ fn foam_is_drawn_white_and_zero_strength_changes_nothing() {
     let draw = |p: WaterParams, view| {
         let mut r = HeadlessRenderer::new(&ctx, &island(), 240, 160).unwrap();
         for x in [-10.0, 2.0] {
-            r.renderer
+            r.water
                 .push_disturbance(Disturbance {
                     radius: 1.5,
                     strength: 0.5,
@@ -199,12 +199,12 @@ fn foam_is_drawn_white_and_zero_strength_changes_nothing() {
     );
     let generic = {
         let mut r = HeadlessRenderer::new(&ctx, &island(), 240, 160).unwrap();
-        r.renderer.set_tuning(water_core::RenderTuning {
+        r.water.set_tuning(water_core::RenderTuning {
             specialize_shaders: false,
             ..Default::default()
         });
         for x in [-10.0, 2.0] {
-            r.renderer
+            r.water
                 .push_disturbance(Disturbance {
                     radius: 1.5,
                     strength: 0.5,

@@ -56,12 +56,12 @@ fn run(ctx: &GpuContext, frames: u32, warmup: u32, view_period: u32) -> (u64, u6
         // inputs grow by one each time (a few bytes), its GPU state not at all.
         if i % 100 == 0 {
             let at = (i / 100) as f32;
-            r.renderer
+            r.water
                 .push_disturbance(Disturbance::at(at.sin() * 20.0, at.cos() * 20.0, frame.time_seconds))
                 .unwrap();
         }
         r.render(ctx, &frame).unwrap();
-        steps += r.renderer.simulation_steps_last_frame();
+        steps += r.water.main_renderer().simulation_steps_last_frame();
         if i + 1 == warmup {
             after_warmup = rss_bytes().expect("/proc/self/statm");
         }

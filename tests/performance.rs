@@ -28,7 +28,7 @@ fn the_optimisations_change_no_pixel_away_from_the_shore() {
     };
     let render_with = |tuning: (RenderTuning, MeshTuning), params: WaterParams, view: DebugView| {
         let mut r = HeadlessRenderer::new(&ctx, &scene, w, h).unwrap();
-        r.renderer.set_tuning(tuning.0);
+        r.water.set_tuning(tuning.0);
         r.scene.set_tuning(tuning.1);
         r.render(&ctx, &at(params, view)).unwrap();
         r.read_image(&ctx).unwrap()
@@ -133,7 +133,7 @@ fn shader_variants_are_made_once_each_and_only_when_needed() {
             f.time_seconds = i as f32 / 60.0;
             r.render(&ctx, &f).unwrap();
         }
-        r.renderer.pipeline_variants() + r.scene.pipeline_count()
+        r.water.main_renderer().pipeline_variants() + r.scene.pipeline_count()
     };
     let above = scene.default_camera(55.0).eye.y;
     // Reflection without caustics, refraction with, main without (the water

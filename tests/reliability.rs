@@ -194,7 +194,7 @@ fn a_texture_larger_than_the_device_allows_is_downscaled() {
     let max = ctx.device.limits().max_texture_dimension_2d;
     let wide = image::RgbaImage::from_pixel(max + 1, 2, image::Rgba([128, 128, 255, 255]));
     ctx.checked(|| {
-        r.renderer.set_normal_map(&ctx.device, &ctx.queue, &wide);
+        r.water.set_normal_map(&ctx.device, &ctx.queue, &wide);
         Ok(())
     })
     .unwrap();
@@ -340,7 +340,7 @@ fn pushes_at_their_limits_keep_the_frame_finite() {
     for p in &pushes {
         p.validate().unwrap();
     }
-    r.renderer.set_disturbances(&pushes).unwrap();
+    r.water.set_disturbances(&pushes).unwrap();
     let p = WaterParams {
         sim_resolution: 512,
         ..WaterParams::default()
@@ -354,7 +354,7 @@ fn pushes_at_their_limits_keep_the_frame_finite() {
             assert_finite(&ctx, &mut r, &f, &format!("pushes at their limits, {t} s, {view:?}"));
         }
     }
-    let state = r.renderer.simulation().read_state(&ctx.device, &ctx.queue).unwrap();
+    let state = r.water.main_renderer().simulation().read_state(&ctx.device, &ctx.queue).unwrap();
     assert!(state.iter().all(|s| s[0].is_finite() && s[1].is_finite()));
     let deepest = state.iter().map(|s| s[0]).fold(0.0, f32::min);
     assert!(deepest < -1.0, "the pushes moved the water: {deepest}");
@@ -364,13 +364,13 @@ fn pushes_at_their_limits_keep_the_frame_finite() {
         sim_area: water_core::params::SimArea::Rect([-0.032, -0.032, 0.032, 0.032]),
         ..WaterParams::default()
     };
-    r.renderer.set_disturbances(&[push(0.0, 1000.0, 0.5, 0.0)]).unwrap();
+    r.water.set_disturbances(&[push(0.0, 1000.0, 0.5, 0.0)]).unwrap();
     let f = water_core::Frame {
         time_seconds: 0.01,
         ..frame(camera, tiny, DebugView::Height)
     };
     assert_finite(&ctx, &mut r, &f, "a kilometre-wide push on millimetre cells");
-    let state = r.renderer.simulation().read_state(&ctx.device, &ctx.queue).unwrap();
+    let state = r.water.main_renderer().simulation().read_state(&ctx.device, &ctx.queue).unwrap();
     assert_eq!(state.len(), 64 * 64);
     assert!(state.iter().any(|s| s[0] != 0.0), "the push reached the grid");
 }

@@ -116,7 +116,7 @@ fn every_clip_mode_gives_the_same_image() {
                 ..Default::default()
             };
             r.render(&ctx, &frame(camera, params, view)).unwrap();
-            assert_eq!(r.renderer.active_clip_mode(), mode);
+            assert_eq!(r.water.main_renderer().active_clip_mode(), mode);
             images.push(r.read_image(&ctx).unwrap());
         }
     }
@@ -351,14 +351,14 @@ fn offscreen_targets_follow_their_scales() {
     let camera = scene.default_camera(55.0);
     r.render(&ctx, &frame(camera, WaterParams::default(), DebugView::Final))
         .unwrap();
-    assert_eq!(r.renderer.offscreen_sizes(), ((100, 50), (100, 50)));
+    assert_eq!(r.water.main_renderer().offscreen_sizes(), ((100, 50), (100, 50)));
     let params = WaterParams {
         reflection_scale: 0.25,
         refraction_scale: 1.0,
         ..Default::default()
     };
     r.render(&ctx, &frame(camera, params, DebugView::Final)).unwrap();
-    assert_eq!(r.renderer.offscreen_sizes(), ((50, 25), (200, 100)));
+    assert_eq!(r.water.main_renderer().offscreen_sizes(), ((50, 25), (200, 100)));
 }
 
 #[test]
@@ -397,8 +397,8 @@ fn gpu_timings_cover_the_passes_that_ran() {
         r.render(&ctx, &frame(camera, WaterParams::default(), DebugView::Final))
             .unwrap();
     }
-    assert_eq!(r.renderer.pass_timings(), None);
-    r.renderer.set_tuning(water_core::RenderTuning {
+    assert_eq!(r.water.main_renderer().pass_timings(), None);
+    r.water.set_tuning(water_core::RenderTuning {
         gpu_timestamps: true,
         ..Default::default()
     });
@@ -406,7 +406,7 @@ fn gpu_timings_cover_the_passes_that_ran() {
         for _ in 0..4 {
             r.render(&ctx, &frame(camera, WaterParams::default(), view)).unwrap();
         }
-        r.renderer.pass_timings().expect("timings arrive within a few frames")
+        r.water.main_renderer().pass_timings().expect("timings arrive within a few frames")
     };
     let full = run(DebugView::Final);
     for (name, ms) in [
@@ -444,8 +444,8 @@ fn replacing_the_maps_replaces_the_ripples() {
     // Uniform maps: a constant offset and a constant normal, so nothing moves.
     let dudv = image::RgbaImage::from_pixel(8, 8, image::Rgba([160, 100, 0, 255]));
     let normal = image::RgbaImage::from_pixel(8, 8, image::Rgba([128, 128, 255, 255]));
-    r.renderer.set_dudv_map(&ctx.device, &ctx.queue, &dudv);
-    r.renderer.set_normal_map(&ctx.device, &ctx.queue, &normal);
+    r.water.set_dudv_map(&ctx.device, &ctx.queue, &dudv);
+    r.water.set_normal_map(&ctx.device, &ctx.queue, &normal);
     let flat = shot(&mut r, 1.0);
     assert!(mean_diff(&flat, &procedural, 0, H / 2, W, H) > 1.0, "the maps are used");
     assert_eq!(
@@ -521,7 +521,7 @@ fn the_mesh_scene_draws_the_same_water_into_every_target() {
                 strength: 0.5,
                 time_seconds: 0.0,
             };
-            r.renderer.push_disturbance(push).unwrap();
+            r.water.push_disturbance(push).unwrap();
             f.time_seconds = 1.0;
             f.view = DebugView::Height;
             // Cells of 6 cm: the pole and the green box are walls.
@@ -565,8 +565,8 @@ fn the_mesh_scene_draws_the_same_water_into_every_target() {
 fn props_are_drawn_on_every_target() {
     use water_core::DepthConvention::{Forward, Reversed};
     use water_core::{
-        MeshScene, WaterRenderer, headless::create_target, headless::render_scene, scene::Prop, scene::PropShape,
-        scene::Props, scene::SceneLayers,
+        MeshScene, Water, WaterRenderer, headless::create_target, headless::render_scene, scene::Prop,
+        scene::PropShape, scene::Props, scene::SceneLayers,
     };
     use wgpu::TextureFormat as F;
     let Some(ctx) = gpu() else { return };
@@ -604,8 +604,8 @@ fn props_are_drawn_on_every_target() {
     let mut props = Props::new(&ctx.device, &plain);
     props.set(&ctx.queue, &[red_box]);
     for (name, descriptor) in &targets {
-        let mut renderer = WaterRenderer::new(&ctx.device, &ctx.queue, descriptor).unwrap();
-        let mesh = MeshScene::new(&ctx.device, &ctx.queue, &renderer, &scene).unwrap();
+        let mut water = Water::new(&ctx.device, &ctx.queue, descriptor).unwrap();
+        let mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene).unwrap();
         let mut layers = SceneLayers {
             base: mesh,
             over: props,
@@ -614,7 +614,7 @@ fn props_are_drawn_on_every_target() {
         let view = target.create_view(&Default::default());
         let mut shot = |debug: DebugView| {
             let f = frame(camera, calm_params(), debug);
-            render_scene(&ctx, &mut renderer, &mut layers, &f, &view).unwrap();
+            render_scene(&ctx, &mut water, &mut layers, &f, &view).unwrap();
             if descriptor.color_format == F::Rgba16Float {
                 encode_srgb8(
                     &water_core::headless::read_texture_floats(&ctx.device, &ctx.queue, &target).unwrap(),

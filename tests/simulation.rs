@@ -61,14 +61,14 @@ impl Sim {
     }
 
     fn push(&mut self, d: Disturbance) {
-        self.r.renderer.push_disturbance(d).unwrap();
+        self.r.water.push_disturbance(d).unwrap();
     }
 
     fn at(&mut self, ctx: &GpuContext, p: WaterParams, t: f32) -> Field {
         let mut f = frame(self.camera, p, DebugView::Final);
         f.time_seconds = t;
         self.r.render(ctx, &f).unwrap();
-        let sim = self.r.renderer.simulation();
+        let sim = self.r.water.main_renderer().simulation();
         let n = sim.resolution() as usize;
         let state = sim.read_state(&ctx.device, &ctx.queue).expect("state");
         let speeds = sim.read_speeds(&ctx.device, &ctx.queue).expect("speeds");
@@ -83,7 +83,7 @@ impl Sim {
     }
 
     fn renderer(&self) -> &WaterRenderer {
-        &self.r.renderer
+        self.r.water.main_renderer()
     }
 }
 
@@ -411,7 +411,7 @@ fn simulating_again_is_bounded_and_a_budget_catches_up() {
     ];
     let start = |budget: Option<u32>| {
         let mut s = Sim::new(&ctx, &scene, 64.0);
-        s.r.renderer.set_simulation_step_budget(budget);
+        s.r.water.set_simulation_step_budget(budget);
         for d in pushes {
             s.push(d);
         }
@@ -427,7 +427,7 @@ fn simulating_again_is_bounded_and_a_budget_catches_up() {
     let replayed = fresh.at(&ctx, p, 20.0);
     let f = fresh.renderer().simulation().steps_per_second();
     let ran = fresh.renderer().simulation_steps_last_frame();
-    let window = (f64::from(water_core::internals::history_seconds(1.0)) * f64::from(f)).ceil() as u64;
+    let window = (f64::from(water_core::low_level::history_seconds(1.0)) * f64::from(f)).ceil() as u64;
     let mean = |f: &Field| (f.volume() / f.h.len() as f64) as f32;
     let level = mean(&stepped) - mean(&replayed);
     let diff = stepped
@@ -498,7 +498,7 @@ fn bad_simulation_parameters_name_their_field() {
     };
     let Some(ctx) = gpu() else { return };
     let mut r = HeadlessRenderer::new(&ctx, &pool(8.0, 4.0, &[]), 16, 16).unwrap();
-    let e = r.renderer.push_disturbance(bad).unwrap_err().to_string();
+    let e = r.water.push_disturbance(bad).unwrap_err().to_string();
     assert!(e.contains("radius"), "{e}");
 }
 
@@ -510,7 +510,7 @@ fn final_image(
     times: &[f32],
 ) -> image::RgbaImage {
     let mut r = HeadlessRenderer::new(ctx, scene, 96, 64).unwrap();
-    r.renderer.set_disturbances(pushes).unwrap();
+    r.water.set_disturbances(pushes).unwrap();
     for &t in times {
         let mut f = frame(looking_down(24.0), p, DebugView::Final);
         f.time_seconds = t;
@@ -565,7 +565,7 @@ fn the_height_view_shows_the_simulated_surface() {
     let Some(ctx) = gpu() else { return };
     let scene = pool(24.0, 3.0, &[]);
     let mut r = HeadlessRenderer::new(&ctx, &scene, 96, 64).unwrap();
-    r.renderer.push_disturbance(Disturbance::at(0.0, 0.0, 0.0)).unwrap();
+    r.water.push_disturbance(Disturbance::at(0.0, 0.0, 0.0)).unwrap();
     let mut f = frame(looking_down(24.0), params(4.0, 0.0), DebugView::Height);
     f.time_seconds = 0.05;
     r.render(&ctx, &f).unwrap();
@@ -604,7 +604,7 @@ fn the_simulated_slope_tilts_the_normal() {
     let normals = |push: bool| {
         let mut r = HeadlessRenderer::new(&ctx, &scene, 192, 128).unwrap();
         if push {
-            r.renderer.push_disturbance(Disturbance::at(0.0, 0.0, 0.0)).unwrap();
+            r.water.push_disturbance(Disturbance::at(0.0, 0.0, 0.0)).unwrap();
         }
         let mut f = frame(camera, p, DebugView::Normals);
         f.time_seconds = 0.05;
@@ -653,7 +653,7 @@ fn the_simulated_slope_is_smooth_across_cells() {
     };
     let (w, h) = (256u32, 192u32);
     let mut r = HeadlessRenderer::new(&ctx, &scene, w, h).unwrap();
-    r.renderer
+    r.water
         .push_disturbance(Disturbance {
             radius: 3.0,
             strength: 0.5,
@@ -721,7 +721,7 @@ fn view_at(
 ) -> image::RgbaImage {
     let mut r = HeadlessRenderer::new(ctx, scene, 192, 128).unwrap();
     if let Some(strength) = push {
-        r.renderer
+        r.water
             .push_disturbance(Disturbance {
                 strength,
                 ..Disturbance::at(0.0, 0.0, 0.0)

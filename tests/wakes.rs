@@ -45,7 +45,7 @@ fn run_to(
     t: f32,
 ) {
     floaters.advance_to(p, t, |_, _| {});
-    floaters.push_wakes(&mut r.renderer).unwrap();
+    floaters.push_wakes(&mut r.water).unwrap();
     let f = water_core::Frame {
         time_seconds: t,
         ..frame(camera(), *p, DebugView::Final)
@@ -55,7 +55,7 @@ fn run_to(
 
 /// The simulation's heights, row by row along +z, and its cell size.
 fn heights(ctx: &water_core::headless::GpuContext, r: &HeadlessRenderer) -> (Vec<f32>, usize, f32) {
-    let sim = r.renderer.simulation();
+    let sim = r.water.main_renderer().simulation();
     let n = sim.resolution() as usize;
     let h = sim
         .read_state(&ctx.device, &ctx.queue)
@@ -196,17 +196,17 @@ fn time_going_back_takes_the_wakes_back_and_makes_them_again() {
         )
         .unwrap();
     run_to(&ctx, &mut r, &mut floaters, &p, 1.0);
-    let forward = r.renderer.disturbances().to_vec();
+    let forward = r.water.main_renderer().disturbances().to_vec();
     assert!(!forward.is_empty(), "no wake");
     run_to(&ctx, &mut r, &mut floaters, &p, 0.5);
-    let back = r.renderer.disturbances().to_vec();
+    let back = r.water.main_renderer().disturbances().to_vec();
     assert!(
         back.len() < forward.len() && back.iter().all(|d| d.time_seconds <= 0.5),
         "{} pushes",
         back.len()
     );
     run_to(&ctx, &mut r, &mut floaters, &p, 1.0);
-    assert_eq!(r.renderer.disturbances(), &forward[..], "not the same wake again");
+    assert_eq!(r.water.main_renderer().disturbances(), &forward[..], "not the same wake again");
 }
 
 /// A loaded model can float as a whole: `MeshScene::set_pose` draws it
@@ -226,14 +226,15 @@ fn a_floating_model_is_drawn_at_its_pose_and_is_no_wall() {
         };
         r.render(&ctx, &f).unwrap();
         let walls = r
-            .renderer
+            .water
+            .main_renderer()
             .simulation()
             .read_speeds(&ctx.device, &ctx.queue)
             .map_or(0, |s| s.iter().filter(|c| c[0] == 0.0).count());
         (r.read_image(&ctx).unwrap(), walls)
     };
     // A push, so the simulation runs and reads its ground.
-    r.renderer
+    r.water
         .push_disturbance(water_core::Disturbance::at(-8.0, 0.0, 0.1))
         .unwrap();
     let (standing, walls_standing) = draw(&mut r);
@@ -263,4 +264,190 @@ fn a_floating_model_is_drawn_at_its_pose_and_is_no_wall() {
     let (back, _) = draw(&mut r);
     let (mean, _) = difference(&standing, &back);
     assert!(mean < 0.5, "not back where it stood: {mean}");
+}
+
+/// `Water` steps its own world: floaters added to it are stepped to each
+/// frame's time, their wakes pushed into the body under them and their
+/// boxes drawn, and the frames are byte for byte those of the frame script
+/// an app wrote before (`advance_to`, `push_wakes`, props, `prepare`,
+/// `render` on `WaterBodies`).
+#[test]
+fn the_water_steps_its_floaters_as_the_frame_script_did() {
+    use water_core::scene::{Prop, Props, SceneLayers};
+    use water_core::{MeshScene, Water, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
+    let Some(ctx) = gpu() else { return };
+    let scene = box_scene(&[], true);
+    let p = WaterParams {
+        sim_damping: 0.2,
+        ..params(6.0)
+    };
+    let bodies = || {
+        vec![
+            WaterBody::new("bay", 0.0, WaterShape::Rect([-20.0, -20.0, 4.0, 20.0])),
+            WaterBody::new("pool", 0.4, WaterShape::Rect([4.0, -20.0, 20.0, 20.0])),
+        ]
+    };
+    let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (160, 120));
+    let drops = [(-6.0, 2.0, 0.2), (0.0, -3.0, 0.6), (10.0, 1.0, 1.0)];
+    let desc = FloaterDesc::cube(Vec3::splat(1.4), 0.5);
+    let target = water_core::headless::create_target(&ctx.device, descriptor.color_format, (160, 120));
+    let view = target.create_view(&Default::default());
+    let times = [0.3, 0.9, 1.6, 2.4];
+    let read = || water_core::headless::read_texture(&ctx.device, &ctx.queue, &target).unwrap();
+    let frame_at = |t: f32| water_core::Frame {
+        time_seconds: t,
+        ..frame(camera(), p, DebugView::Final)
+    };
+
+    // The script, as the examples wrote it.
+    let mut old = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
+    old.set_bodies(&ctx.device, &ctx.queue, bodies()).unwrap();
+    let mesh = MeshScene::new(&ctx.device, &ctx.queue, old.main_renderer(), &scene).unwrap();
+    let props = Props::new(&ctx.device, old.main_renderer());
+    let mut layers = SceneLayers { base: mesh, over: props };
+    let mut floaters = Floaters::new();
+    for (x, z, at) in drops {
+        floaters
+            .add_released(desc.clone(), Pose::at(Vec3::new(x, 1.2, z)), at)
+            .unwrap();
+    }
+    let mut scripted = Vec::new();
+    let mut shown = Vec::new();
+    for t in times {
+        let f = frame_at(t);
+        let list = old.bodies().to_vec();
+        let surface = water_core::interact::BodiesSurface {
+            bodies: &list,
+            frame: &f.params,
+        };
+        floaters.advance_to(&surface, t, |_, _| {});
+        floaters.push_wakes(&mut old).unwrap();
+        shown.clear();
+        for fl in floaters.list() {
+            Prop::of_floater(fl, [0.55, 0.36, 0.18], 1.0, &mut shown);
+        }
+        layers.over.set(&ctx.queue, &shown);
+        old.prepare(&ctx.device, &ctx.queue, &f, &mut layers).unwrap();
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        old.render(&mut encoder, &layers, &view).unwrap();
+        ctx.queue.submit([encoder.finish()]);
+        ctx.wait().unwrap();
+        scripted.push(read());
+    }
+
+    // The one water: the floaters are its own.
+    let mut water = Water::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
+    water.set_bodies(&ctx.device, &ctx.queue, bodies()).unwrap();
+    let mut mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene).unwrap();
+    for (x, z, at) in drops {
+        water
+            .floaters_mut()
+            .add_released(desc.clone(), Pose::at(Vec3::new(x, 1.2, z)), at)
+            .unwrap();
+    }
+    for (k, t) in times.into_iter().enumerate() {
+        water.prepare(&ctx.device, &ctx.queue, &frame_at(t), &mut mesh).unwrap();
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        water.render(&mut encoder, &mesh, &view).unwrap();
+        ctx.queue.submit([encoder.finish()]);
+        ctx.wait().unwrap();
+        let img = read();
+        if k + 1 == times.len() {
+            img.save(out_dir().join("water-floaters.png")).unwrap();
+        }
+        let differ = img.as_raw().iter().zip(scripted[k].as_raw()).filter(|(a, b)| a != b).count();
+        assert_eq!(differ, 0, "frame at {t} s: {differ} bytes differ from the script's");
+    }
+    assert_eq!(water.disturbance_count(), old.disturbance_count());
+    assert!(water.disturbance_count() > 0, "no wake pushed");
+    let last = water.floaters().list().iter().map(|f| f.pose().position).collect::<Vec<_>>();
+    assert!(
+        last.iter().all(|p| p.y < 1.0),
+        "every crate dropped onto its body's water: {last:?}"
+    );
+
+    // Not drawn: the boxes are gone from the frame, the wakes stay.
+    water.set_draw_floaters(false);
+    water.prepare(&ctx.device, &ctx.queue, &frame_at(2.4), &mut mesh).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    water.render(&mut encoder, &mesh, &view).unwrap();
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().unwrap();
+    let (mean, off) = difference(&read(), scripted.last().unwrap());
+    println!("without the floaters' boxes: mean {mean:.3}, {:.2}% off", off * 100.0);
+    // Three boxes 1.4 m wide, about 5 px each seen from 36 m up at 160x120.
+    let changed = off * 160.0 * 120.0;
+    assert!(changed > 30.0, "the boxes were drawn: {changed:.0} pixels change");
+}
+
+/// A push is an input only while it can still move the water: twice the
+/// damping's history (`history_seconds`) after it, it is forgotten, so
+/// a long run's pushes stay bounded, and by then its waves are gone: the
+/// state differs from a fresh simulation that never had it by under a
+/// millimetre (a 0.5 m push), beside the level its volume left.
+#[test]
+fn spent_pushes_are_forgotten_and_moved_the_water_no_more() {
+    let Some(ctx) = gpu() else { return };
+    let scene = box_scene(&[], true);
+    let p = WaterParams {
+        sim_damping: 2.0,
+        ..params(6.0)
+    };
+    let history = water_core::low_level::history_seconds(2.0);
+    let at = |t: f32| water_core::Frame {
+        time_seconds: t,
+        ..frame(camera(), p, DebugView::Final)
+    };
+    let old = water_core::Disturbance {
+        strength: 0.5,
+        ..water_core::Disturbance::at(-4.0, 2.0, 0.5)
+    };
+    let late_time = 2.0 * history + 1.0;
+    let late = water_core::Disturbance::at(3.0, -1.0, late_time);
+    let end = 2.0 * history + 2.5;
+    let mut r = HeadlessRenderer::new(&ctx, &scene, 64, 48).unwrap();
+    r.water.push_disturbance(old).unwrap();
+    r.render(&ctx, &at(1.0)).unwrap();
+    r.water.push_disturbance(late).unwrap();
+    assert_eq!(r.water.main_renderer().disturbances().len(), 2);
+    assert!(r.water.main_renderer().pushes_kept_since() < 0.0, "nothing forgotten yet");
+    // Frame by frame, 0.25 s apart, to the end.
+    let mut t = 1.0;
+    while t < end {
+        t = (t + 0.25).min(end);
+        r.render(&ctx, &at(t)).unwrap();
+    }
+    let kept: Vec<f32> = r.water.main_renderer().disturbances().iter().map(|d| d.time_seconds).collect();
+    println!(
+        "history {history:.2} s; at {end:.2} s pushes kept since {:.2} s: {kept:?}",
+        r.water.main_renderer().pushes_kept_since()
+    );
+    assert_eq!(kept, [late_time], "the spent push is forgotten, the late one kept");
+    let state = |r: &HeadlessRenderer| -> Vec<f32> {
+        let s = r.water.main_renderer().simulation().read_state(&ctx.device, &ctx.queue).unwrap();
+        s.iter().map(|c| c[0]).collect()
+    };
+    let long = state(&r);
+    // A fresh simulation with the late push alone.
+    let mut fresh = HeadlessRenderer::new(&ctx, &scene, 64, 48).unwrap();
+    fresh.water.push_disturbance(late).unwrap();
+    fresh.render(&ctx, &at(end)).unwrap();
+    let short = state(&fresh);
+    // The volume the push took out stays, spread over the whole area as a
+    // level (the simulation keeps volume; a fresh run replaying the
+    // history misses it alike): its waves are what must be gone.
+    let mean = |h: &[f32]| h.iter().sum::<f32>() / h.len() as f32;
+    let (level_long, level_short) = (mean(&long), mean(&short));
+    let worst = long
+        .iter()
+        .zip(&short)
+        .map(|(a, b)| ((a - level_long) - (b - level_short)).abs())
+        .fold(0.0f32, f32::max);
+    println!(
+        "largest wave height difference from a fresh run: {worst:.2e} m (the push was {} m; the level it left {:.2e} m)",
+        old.strength,
+        level_long - level_short
+    );
+    assert!(worst < 1e-3, "{worst} m");
+    assert!(long.iter().any(|h| h.abs() > 1e-3), "the late push rings the water");
 }

@@ -51,7 +51,7 @@ fn render_from(
         ..WaterParams::default()
     };
     r.render(ctx, &frame(camera, params, DebugView::Final)).unwrap();
-    (r.read_image(ctx).unwrap(), r.renderer.water_extent())
+    (r.read_image(ctx).unwrap(), r.water.main_renderer().water_extent())
 }
 
 /// The largest change between the mean colours of adjacent rows from `y0`

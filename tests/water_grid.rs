@@ -164,7 +164,7 @@ fn the_waves_are_shaded_per_pixel_not_per_cell() {
     let t = 0.5;
     let mut r = HeadlessRenderer::new(&ctx, &scene, W, H).expect("renderer");
     let flat = image::RgbaImage::from_pixel(8, 8, image::Rgba([128, 128, 255, 255]));
-    r.renderer.set_normal_map(&ctx.device, &ctx.queue, &flat);
+    r.water.set_normal_map(&ctx.device, &ctx.queue, &flat);
     r.render(
         &ctx,
         &Frame {

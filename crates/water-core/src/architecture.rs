@@ -11,6 +11,7 @@ const LAYERS: &[&[&str]] = &[
     &["bodies"],
     &["interact"],
     &["mesh", "loaders"],
+    &["water"],
     &["headless"],
 ];
 

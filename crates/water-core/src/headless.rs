@@ -4,10 +4,11 @@
 
 use crate::mesh::mesh_scene::MeshScene;
 use crate::mesh::scene::Scene;
-use crate::renderer::{WaterRenderer, WaterRendererDescriptor};
+use crate::renderer::WaterRendererDescriptor;
 use crate::technique::frame::{Frame, check_size};
 use crate::technique::stats::FrameStats;
 use crate::technique::view::SceneDrawer;
+use crate::water::Water;
 
 pub use crate::gpu::readback::{create_target, read_texture, read_texture_floats};
 use std::sync::{Arc, Mutex};
@@ -163,10 +164,11 @@ impl GpuContext {
     }
 }
 
-/// A renderer, an uploaded scene and an offscreen target.
+/// The water, an uploaded scene and an offscreen target.
 pub struct HeadlessRenderer {
-    /// The renderer, made for the target's format and size.
-    pub renderer: WaterRenderer,
+    /// The water, made for the target's format and size: one plane until
+    /// it is given bodies ([`Water::set_bodies`]), with whatever floats on it.
+    pub water: Water,
     /// The scene, uploaded to the device.
     pub scene: MeshScene,
     target: wgpu::Texture,
@@ -201,11 +203,11 @@ impl HeadlessRenderer {
         let (width, height) = descriptor.size;
         check_size(&ctx.device, width, height)?;
         ctx.checked(|| {
-            let renderer = WaterRenderer::new(&ctx.device, &ctx.queue, descriptor)?;
-            let gpu_scene = MeshScene::new(&ctx.device, &ctx.queue, &renderer, scene)?;
+            let water = Water::new(&ctx.device, &ctx.queue, descriptor)?;
+            let gpu_scene = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), scene)?;
             let target = create_target(&ctx.device, descriptor.color_format, (width, height));
             Ok(Self {
-                renderer,
+                water,
                 scene: gpu_scene,
                 target_view: target.create_view(&Default::default()),
                 target,
@@ -216,17 +218,17 @@ impl HeadlessRenderer {
     /// Prepares, records and submits one frame, and waits for it.
     pub fn render(&mut self, ctx: &GpuContext, frame: &Frame) -> Result<(), HeadlessError> {
         let Self {
-            renderer,
+            water,
             scene,
             target_view,
             ..
         } = self;
-        render_scene(ctx, renderer, scene, frame, target_view)
+        render_scene(ctx, water, scene, frame, target_view)
     }
 
     /// What the last prepared frame records, pass by pass.
     pub fn frame_stats(&self) -> FrameStats {
-        self.renderer.frame_stats(|p| self.scene.pass_stats(p))
+        self.water.main_renderer().frame_stats(|p| self.scene.pass_stats(p))
     }
 
     /// The texture frames are rendered into.
@@ -249,17 +251,17 @@ impl HeadlessRenderer {
 /// [`SceneDrawer`] or a [`MeshScene`]) into `target`, and waits for it.
 pub fn render_scene(
     ctx: &GpuContext,
-    renderer: &mut WaterRenderer,
+    water: &mut Water,
     scene: &mut dyn SceneDrawer,
     frame: &Frame,
     target: &wgpu::TextureView,
 ) -> Result<(), HeadlessError> {
     ctx.checked(|| {
-        renderer.prepare(&ctx.device, &ctx.queue, frame, scene)?;
+        water.prepare(&ctx.device, &ctx.queue, frame, scene)?;
         let mut encoder = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("water::headless frame"),
         });
-        renderer.render(&mut encoder, scene, target)?;
+        water.render(&mut encoder, scene, target)?;
         ctx.queue.submit([encoder.finish()]);
         ctx.wait()
     })

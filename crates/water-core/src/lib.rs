@@ -98,8 +98,10 @@ mod renderer;
 pub mod shaders;
 mod simulation;
 mod technique;
+mod water;
 
 // ---- Set up: the water and the targets it draws into.
+pub use water::{LevelView, Water};
 pub use bodies::world::WaterBodies;
 pub use gpu::formats::DepthConvention;
 pub use renderer::{RenderTuning, WaterRenderer, WaterRendererDescriptor};
@@ -160,7 +162,7 @@ pub mod stats {
 pub mod low_level {
     pub use crate::gpu::gpu_types::GpuWaterView;
     pub use crate::renderer::OffscreenTarget;
-    pub use crate::simulation::WaterSimulation;
+    pub use crate::simulation::{WaterSimulation, history_seconds};
     pub use crate::technique::blit::Blitter;
     pub use crate::technique::water_pass::WAVE_GRID_COLUMNS;
     pub use crate::technique::{mirror, oblique};
@@ -175,7 +177,7 @@ pub mod internals {
     pub use crate::gpu::gpu_util::{
         buffer_binding, pipeline_layout, sampler_entry, shader_module, texture_entry, uniform_entry,
     };
-    pub use crate::simulation::{MAX_STEPS_PER_SECOND, history_seconds};
+    pub use crate::simulation::MAX_STEPS_PER_SECOND;
     pub use crate::technique::targets::DEPTH_FORMAT;
     pub use crate::technique::view::{VIEW_BUFFER_SIZE, view_layout};
 }

@@ -352,6 +352,15 @@ impl WaterBodies {
         self.renderers.iter_mut().map(|r| r.remove_disturbances(pushes)).sum()
     }
 
+    /// The earliest of the bodies' [`WaterRenderer::pushes_kept_since`]:
+    /// every body has forgotten the pushes before it.
+    pub fn pushes_kept_since(&self) -> f32 {
+        self.renderers
+            .iter()
+            .map(WaterRenderer::pushes_kept_since)
+            .fold(f32::INFINITY, f32::min)
+    }
+
     /// Pushes body `i`'s water (a viewer pushing the body its cursor ray
     /// met first, where outlines overlap at different levels).
     pub fn push_disturbance_on(&mut self, i: usize, d: Disturbance) -> Result<(), RenderError> {
@@ -364,6 +373,28 @@ impl WaterBodies {
             Some(r) => r.push_disturbance(d),
             None => Ok(()),
         }
+    }
+
+    /// Replaces every push: each to the body under it (for no bodies,
+    /// the frame's own water), those on none dropped; as
+    /// [`WaterRenderer::set_disturbances`] on each body.
+    pub fn set_disturbances(&mut self, pushes: &[Disturbance]) -> Result<(), RenderError> {
+        for d in pushes {
+            d.validate().map_err(RenderError::Disturbance)?;
+        }
+        if self.bodies.is_empty() {
+            return self.renderers[0].set_disturbances(pushes);
+        }
+        let mut each = vec![Vec::new(); self.bodies.len()];
+        for d in pushes {
+            if let Some(i) = self.body_at(d.x, d.z) {
+                each[i].push(*d);
+            }
+        }
+        for (r, list) in self.renderers.iter_mut().zip(&each) {
+            r.set_disturbances(list)?;
+        }
+        Ok(())
     }
 
     /// Calm water on every body.
@@ -392,6 +423,20 @@ impl WaterBodies {
         queue: &wgpu::Queue,
         frame: &Frame,
         scene: &mut dyn SceneDrawer,
+    ) -> Result<(), RenderError> {
+        self.prepare_frame(device, queue, frame, scene, true)
+    }
+
+    /// [`WaterBodies::prepare`]; with `record_offscreen` false each
+    /// visible level's offscreen passes are left for an engine to render
+    /// from [`WaterBodies::level_renderers`].
+    pub(crate) fn prepare_frame(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &Frame,
+        scene: &mut dyn SceneDrawer,
+        record_offscreen: bool,
     ) -> Result<(), RenderError> {
         frame.params.validate()?;
         frame.camera.validate()?;
@@ -456,7 +501,7 @@ impl WaterBodies {
                 ..*frame
             };
             r.prepare(device, queue, &body_frame, scene)?;
-            if r.offscreen_passes().next().is_some() {
+            if record_offscreen && r.offscreen_passes().next().is_some() {
                 let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("water::body offscreen passes"),
                 });
@@ -488,6 +533,17 @@ impl WaterBodies {
         Ok(())
     }
 
+    /// Each visible level that has its own offscreen passes this frame,
+    /// nearest first: its level and the renderer whose targets and views
+    /// they are (the first body's at it; one plane's without bodies).
+    pub(crate) fn level_renderers(&self) -> impl Iterator<Item = (f32, &WaterRenderer)> {
+        self.stats
+            .levels
+            .iter()
+            .filter(|l| l.passes)
+            .filter_map(|l| Some((l.level, self.renderers.get(*l.bodies.first()?)?)))
+    }
+
     /// A frame without bodies: the frame's own water, one plane.
     fn prepare_plane(
         &mut self,
@@ -497,25 +553,31 @@ impl WaterBodies {
         scene: &mut dyn SceneDrawer,
     ) -> Result<(), RenderError> {
         self.main = 0;
-        self.drawn = vec![0];
+        // (Every frame alike: the lists are kept, not made again.)
+        self.drawn.clear();
+        self.drawn.push(0);
         let r = &mut self.renderers[0];
         r.borrow_offscreen(device, None);
         r.set_crest_floor(0.0);
         r.prepare(device, queue, frame, scene)?;
-        let drawn = r.water_drawn();
-        self.stats = BodiesStats {
-            bodies: Vec::new(),
-            levels: if drawn {
-                vec![LevelStats {
-                    level: frame.params.water_height,
-                    bodies: vec![0],
-                    passes: true,
-                }]
-            } else {
-                Vec::new()
-            },
-            offscreen_pairs: usize::from(r.offscreen_passes().next().is_some()),
-        };
+        let stats = &mut self.stats;
+        stats.bodies.clear();
+        stats.offscreen_pairs = usize::from(r.offscreen_passes().next().is_some());
+        if !r.water_drawn() {
+            stats.levels.clear();
+        } else if let [one] = &mut stats.levels[..]
+            && one.bodies == [0]
+        {
+            one.level = frame.params.water_height;
+            one.passes = true;
+        } else {
+            stats.levels.clear();
+            stats.levels.push(LevelStats {
+                level: frame.params.water_height,
+                bodies: vec![0],
+                passes: true,
+            });
+        }
         Ok(())
     }
 

@@ -496,6 +496,8 @@ pub struct Floaters {
     pub(crate) wakes_sent: Vec<Disturbance>,
     /// Wake pushes to take away at the next [`Floaters::push_wakes`].
     pub(crate) wakes_undone: Vec<Disturbance>,
+    /// `wakes_sent` holds none from before this time (the target forgot them).
+    pub(crate) wakes_forgotten_before: f32,
 }
 
 impl Floaters {

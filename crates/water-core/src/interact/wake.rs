@@ -20,6 +20,12 @@ pub trait WakeTarget {
     fn push_wake(&mut self, d: Disturbance) -> Result<Option<Disturbance>, RenderError>;
     /// Takes away pushes given before (time went back).
     fn remove_wakes(&mut self, pushes: &[Disturbance]);
+    /// Pushes before this time are spent and forgotten by the target, so
+    /// the floaters need not keep them to take away
+    /// ([`WaterRenderer::pushes_kept_since`]).
+    fn kept_since(&self) -> f32 {
+        f32::NEG_INFINITY
+    }
 }
 
 /// At least 2.5 cells wide (a narrower bump is lost between the cells'
@@ -54,6 +60,10 @@ impl WakeTarget for WaterRenderer {
     fn remove_wakes(&mut self, pushes: &[Disturbance]) {
         self.remove_disturbances(pushes);
     }
+
+    fn kept_since(&self) -> f32 {
+        self.pushes_kept_since()
+    }
 }
 
 impl WakeTarget for WaterBodies {
@@ -70,6 +80,10 @@ impl WakeTarget for WaterBodies {
     fn remove_wakes(&mut self, pushes: &[Disturbance]) {
         self.remove_disturbances(pushes);
     }
+
+    fn kept_since(&self) -> f32 {
+        self.pushes_kept_since()
+    }
 }
 
 impl Floaters {
@@ -85,6 +99,13 @@ impl Floaters {
             if let Some(stored) = target.push_wake(d)? {
                 self.wakes_sent.push(stored);
             }
+        }
+        // The pushes the target has forgotten need not be taken away: once
+        // a second more of them is spent, they go (a bounded list).
+        let since = target.kept_since();
+        if since >= self.wakes_forgotten_before + 1.0 {
+            self.wakes_sent.retain(|d| d.time_seconds >= since);
+            self.wakes_forgotten_before = since;
         }
         Ok(())
     }

@@ -281,6 +281,9 @@ pub struct WaterRenderer {
     sim: WaterSimulation,
     /// The pushes of the frame's inputs, sorted by time.
     pushes: Vec<Disturbance>,
+    /// Pushes before this time were spent and forgotten
+    /// ([`WaterRenderer::pushes_kept_since`]).
+    kept_since: f32,
     /// Steps the last `prepare` simulated (for tests and the readout).
     sim_steps_last: u64,
     /// The generation of another renderer's offscreen targets this one
@@ -390,6 +393,7 @@ impl WaterRenderer {
             time_seconds: 0.0,
             sim,
             pushes: Vec::new(),
+            kept_since: f32::NEG_INFINITY,
             sim_steps_last: 0,
             borrowed: None,
             crest_floor: 0.0,

@@ -129,6 +129,7 @@ impl WaterRenderer {
         if let Some(timer) = &mut self.timer {
             timer.set_ran(TimedPass::Simulation, self.sim_steps_last > 0);
         }
+        self.forget_spent_pushes(p.sim_damping);
         self.water.write(queue, &self.water_uniform);
         self.choose_water_shader(device, p, eye_below, moving);
         Ok(())

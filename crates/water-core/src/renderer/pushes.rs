@@ -15,6 +15,13 @@ impl WaterRenderer {
     /// (through [`WaterRenderer::simulation`]) says whether it lands. For an
     /// app's own scene the rectangle is its [`SceneDrawer::bounds`], often
     /// tighter than the water drawn.
+    ///
+    /// Pushes are kept as inputs until spent: twice the damping's history
+    /// ([`crate::low_level::history_seconds`], 55 s at the default
+    /// `sim_damping` 0.25) before the time simulated, after which they move
+    /// the water by under a thousandth of their height and are forgotten,
+    /// so a long run's list stays bounded. A frame asked for at a time
+    /// further back than that is simulated without them.
     pub fn push_disturbance(&mut self, d: Disturbance) -> Result<(), RenderError> {
         d.validate().map_err(RenderError::Disturbance)?;
         let at = self.pushes.partition_point(|p| p.time_seconds <= d.time_seconds);
@@ -61,6 +68,33 @@ impl WaterRenderer {
             self.sim.reset();
         }
         before - self.pushes.len()
+    }
+
+    /// Forgets the pushes spent: those more than twice the damping's
+    /// history ([`crate::simulation::history_seconds`]: a wave is under
+    /// `HISTORY_FALLOFF` of its height after it) before the time simulated.
+    /// They move no frame from then on, and a long run keeps a bounded
+    /// list (a floater's wake pushes a few hundred a second). Without
+    /// damping nothing is forgotten.
+    pub(super) fn forget_spent_pushes(&mut self, damping: f32) {
+        let history = crate::simulation::history_seconds(damping);
+        if !history.is_finite() {
+            return;
+        }
+        let simulated = self.sim.steps_done() as f64 / f64::from(self.sim.steps_per_second().max(1));
+        let horizon = (simulated - 2.0 * f64::from(history)) as f32;
+        if horizon <= self.kept_since {
+            return;
+        }
+        self.kept_since = horizon;
+        let spent = self.pushes.partition_point(|d| d.time_seconds < horizon);
+        self.pushes.drain(..spent);
+    }
+
+    /// The time before which pushes were spent and forgotten (see
+    /// [`WaterRenderer::push_disturbance`]); minus infinity until then.
+    pub fn pushes_kept_since(&self) -> f32 {
+        self.kept_since
     }
 
     /// Forgets every push and the simulated state: calm water again.
