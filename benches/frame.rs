@@ -301,9 +301,7 @@ fn cpu_side(ctx: &GpuContext, frames: usize) {
             .expect("prepare");
         let t1 = Instant::now();
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        r.water
-            .render(&mut encoder, &r.scene, r.target_view())
-            .expect("render");
+        r.water.render(&mut encoder, &r.scene, r.target_view()).expect("render");
         let t2 = Instant::now();
         let commands = encoder.finish();
         let t3 = Instant::now();
@@ -420,7 +418,11 @@ fn simulation(ctx: &GpuContext, frames: usize) {
             steps = moving.water.main_renderer().simulation_steps_last_frame();
             burst_steps = burst.water.main_renderer().simulation_steps_last_frame();
             if i >= 3
-                && let Some(ms) = moving.water.main_renderer().pass_timings().and_then(|t| t.simulation_ms)
+                && let Some(ms) = moving
+                    .water
+                    .main_renderer()
+                    .pass_timings()
+                    .and_then(|t| t.simulation_ms)
             {
                 gpu.push(f64::from(ms));
             }

@@ -1094,11 +1094,7 @@ fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
 
 /// The app's main pass on its own targets, cleared: the objects drawn
 /// before the water, the water (`draw`), the sky.
-fn main_pass(
-    encoder: &mut wgpu::CommandEncoder,
-    app: &App,
-    draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
-) {
+fn main_pass(encoder: &mut wgpu::CommandEncoder, app: &App, draw: impl FnOnce(&mut wgpu::RenderPass<'_>)) {
     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("app main pass"),
         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -1321,8 +1317,7 @@ fn an_infinite_far_plane_renders_the_same_water() {
         .unwrap();
         let target = create_target(&ctx.device, wgpu::TextureFormat::Rgba8UnormSrgb, (W, H));
         let view = target.create_view(&Default::default());
-        water_core::headless::render_scene(&ctx, &mut water, &mut water_core::SceneInfo::default(), &f, &view)
-            .unwrap();
+        water_core::headless::render_scene(&ctx, &mut water, &mut water_core::SceneInfo::default(), &f, &view).unwrap();
         read_texture(&ctx.device, &ctx.queue, &target).unwrap()
     };
     let (finite, infinite) = (shot(1e5), shot(f32::INFINITY));

@@ -120,16 +120,16 @@ fn soak_ten_thousand_frames_stays_flat() {
 /// one after another and a hull driven to and fro, their wakes pushed into
 /// the water, foam and rain on, drawn as props beside the built-in terrain;
 /// the eye and the time moving, waves switched on and off. Resident memory
-/// after `warmup` frames and at the end, and the wake pushes made.
-fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64) {
+/// after `warmup` frames and at the end, the wake pushes made, and the most
+/// pushes the water kept as inputs at once.
+fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64, usize) {
     use water_core::bodies::RiverPoint;
-    use water_core::interact::{BodiesSurface, FloaterDesc, Floaters, Pose};
-    use water_core::scene::{Prop, Props, SceneLayers};
-    use water_core::{MeshScene, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
+    use water_core::interact::{FloaterDesc, Pose};
+    use water_core::{MeshScene, Water, WaterBody, WaterRendererDescriptor, WaterShape};
     let scene = builtin_scene();
     let base = scene.default_camera(55.0);
     let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (64, 64));
-    let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
+    let mut water = Water::new(&ctx.device, &ctx.queue, &descriptor).unwrap();
     let river = |x: f32, z: f32| RiverPoint {
         position: [x, z],
         width: 4.0,
@@ -152,13 +152,8 @@ fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64) {
         ),
     ];
     water.set_bodies(&ctx.device, &ctx.queue, bodies).unwrap();
-    let mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene).unwrap();
-    let props = Props::new(&ctx.device, water.main_renderer());
-    let mut layers = SceneLayers {
-        base: mesh,
-        over: props,
-    };
-    let mut floaters = Floaters::new();
+    let mut mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene).unwrap();
+    let floaters = water.floaters_mut();
     for k in 0..4 {
         let at = Vec3::new(-12.0 + 8.0 * k as f32, 1.5, 4.0 * k as f32);
         floaters
@@ -172,39 +167,23 @@ fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64) {
         .unwrap();
     let texture = water_core::headless::create_target(&ctx.device, descriptor.color_format, (64, 64));
     let target = texture.create_view(&Default::default());
-    let (mut after_warmup, mut pushed) = (0, 0);
-    let mut shown = Vec::new();
+    let (mut after_warmup, mut pushed, mut most_kept) = (0, 0, 0);
     for i in 0..frames {
         let mut frame = frame_at(i, base, 1000);
         frame.params.foam_strength = 1.0;
         frame.params.foam_threshold = 0.05;
         frame.view = DebugView::Final;
-        let list = water.bodies().to_vec();
-        let surface = BodiesSurface {
-            bodies: &list,
-            frame: &frame.params,
-        };
-        floaters.advance_to(&surface, frame.time_seconds, |_, _| {});
-        pushed += floaters.pending_wakes().len() as u64;
-        floaters.push_wakes(&mut water).unwrap();
-        shown.clear();
-        for f in floaters.list() {
-            Prop::of_floater(f, [0.6, 0.4, 0.2], 1.0, &mut shown);
-        }
-        layers.over.set(&ctx.queue, &shown);
-        ctx.checked(|| {
-            water.prepare(&ctx.device, &ctx.queue, &frame, &mut layers)?;
-            let mut encoder = ctx.device.create_command_encoder(&Default::default());
-            water.render(&mut encoder, &layers, &target)?;
-            ctx.queue.submit([encoder.finish()]);
-            ctx.wait()
-        })
-        .unwrap();
+        let kept = water.disturbance_count();
+        water_core::headless::render_scene(ctx, &mut water, &mut mesh, &frame, &target).unwrap();
+        // The water steps its floaters in the frame and keeps their wakes
+        // (at least this many new: it forgets spent ones as it goes).
+        pushed += water.disturbance_count().saturating_sub(kept) as u64;
+        most_kept = most_kept.max(water.disturbance_count());
         if i + 1 == warmup {
             after_warmup = rss_bytes().expect("/proc/self/statm");
         }
     }
-    (after_warmup, rss_bytes().expect("/proc/self/statm"), pushed)
+    (after_warmup, rss_bytes().expect("/proc/self/statm"), pushed, most_kept)
 }
 
 /// The whole world for 550 frames (run by `cargo test`): bodies, a river,
@@ -215,7 +194,7 @@ fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64) {
 fn the_whole_world_does_not_grow_resident_memory() {
     let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some(ctx) = gpu() else { return };
-    let (start, end, pushed) = run_world(&ctx, 550, 260);
+    let (start, end, pushed, _) = run_world(&ctx, 550, 260);
     let growth = (end as f64 - start as f64) / MIB;
     println!(
         "the world: RSS after 260 frames {:.1} MiB, after 550 {:.1} MiB; {pushed} wake pushes",
@@ -233,10 +212,11 @@ fn world_soak_ten_thousand_frames_stays_flat() {
     let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some(ctx) = gpu() else { return };
     let start = std::time::Instant::now();
-    let (after_600, end, pushed) = run_world(&ctx, 10_000, 600);
+    let (after_600, end, pushed, most_kept) = run_world(&ctx, 10_000, 600);
     let growth = end as f64 / after_600 as f64 - 1.0;
     println!(
-        "world soak: 10000 frames in {:.1} s, {pushed} wake pushes; RSS after 600 frames {:.1} MiB, at the end {:.1} MiB ({:+.2}%)",
+        "world soak: 10000 frames in {:.1} s, {pushed} wake pushes, at most {most_kept} kept at once; \
+         RSS after 600 frames {:.1} MiB, at the end {:.1} MiB ({:+.2}%)",
         start.elapsed().as_secs_f64(),
         after_600 as f64 / MIB,
         end as f64 / MIB,

@@ -354,7 +354,12 @@ fn pushes_at_their_limits_keep_the_frame_finite() {
             assert_finite(&ctx, &mut r, &f, &format!("pushes at their limits, {t} s, {view:?}"));
         }
     }
-    let state = r.water.main_renderer().simulation().read_state(&ctx.device, &ctx.queue).unwrap();
+    let state = r
+        .water
+        .main_renderer()
+        .simulation()
+        .read_state(&ctx.device, &ctx.queue)
+        .unwrap();
     assert!(state.iter().all(|s| s[0].is_finite() && s[1].is_finite()));
     let deepest = state.iter().map(|s| s[0]).fold(0.0, f32::min);
     assert!(deepest < -1.0, "the pushes moved the water: {deepest}");
@@ -370,7 +375,12 @@ fn pushes_at_their_limits_keep_the_frame_finite() {
         ..frame(camera, tiny, DebugView::Height)
     };
     assert_finite(&ctx, &mut r, &f, "a kilometre-wide push on millimetre cells");
-    let state = r.water.main_renderer().simulation().read_state(&ctx.device, &ctx.queue).unwrap();
+    let state = r
+        .water
+        .main_renderer()
+        .simulation()
+        .read_state(&ctx.device, &ctx.queue)
+        .unwrap();
     assert_eq!(state.len(), 64 * 64);
     assert!(state.iter().any(|s| s[0] != 0.0), "the push reached the grid");
 }

@@ -406,7 +406,10 @@ fn gpu_timings_cover_the_passes_that_ran() {
         for _ in 0..4 {
             r.render(&ctx, &frame(camera, WaterParams::default(), view)).unwrap();
         }
-        r.water.main_renderer().pass_timings().expect("timings arrive within a few frames")
+        r.water
+            .main_renderer()
+            .pass_timings()
+            .expect("timings arrive within a few frames")
     };
     let full = run(DebugView::Final);
     for (name, ms) in [

@@ -206,7 +206,11 @@ fn time_going_back_takes_the_wakes_back_and_makes_them_again() {
         back.len()
     );
     run_to(&ctx, &mut r, &mut floaters, &p, 1.0);
-    assert_eq!(r.water.main_renderer().disturbances(), &forward[..], "not the same wake again");
+    assert_eq!(
+        r.water.main_renderer().disturbances(),
+        &forward[..],
+        "not the same wake again"
+    );
 }
 
 /// A loaded model can float as a whole: `MeshScene::set_pose` draws it
@@ -304,7 +308,10 @@ fn the_water_steps_its_floaters_as_the_frame_script_did() {
     old.set_bodies(&ctx.device, &ctx.queue, bodies()).unwrap();
     let mesh = MeshScene::new(&ctx.device, &ctx.queue, old.main_renderer(), &scene).unwrap();
     let props = Props::new(&ctx.device, old.main_renderer());
-    let mut layers = SceneLayers { base: mesh, over: props };
+    let mut layers = SceneLayers {
+        base: mesh,
+        over: props,
+    };
     let mut floaters = Floaters::new();
     for (x, z, at) in drops {
         floaters
@@ -355,12 +362,22 @@ fn the_water_steps_its_floaters_as_the_frame_script_did() {
         if k + 1 == times.len() {
             img.save(out_dir().join("water-floaters.png")).unwrap();
         }
-        let differ = img.as_raw().iter().zip(scripted[k].as_raw()).filter(|(a, b)| a != b).count();
+        let differ = img
+            .as_raw()
+            .iter()
+            .zip(scripted[k].as_raw())
+            .filter(|(a, b)| a != b)
+            .count();
         assert_eq!(differ, 0, "frame at {t} s: {differ} bytes differ from the script's");
     }
     assert_eq!(water.disturbance_count(), old.disturbance_count());
     assert!(water.disturbance_count() > 0, "no wake pushed");
-    let last = water.floaters().list().iter().map(|f| f.pose().position).collect::<Vec<_>>();
+    let last = water
+        .floaters()
+        .list()
+        .iter()
+        .map(|f| f.pose().position)
+        .collect::<Vec<_>>();
     assert!(
         last.iter().all(|p| p.y < 1.0),
         "every crate dropped onto its body's water: {last:?}"
@@ -368,7 +385,9 @@ fn the_water_steps_its_floaters_as_the_frame_script_did() {
 
     // Not drawn: the boxes are gone from the frame, the wakes stay.
     water.set_draw_floaters(false);
-    water.prepare(&ctx.device, &ctx.queue, &frame_at(2.4), &mut mesh).unwrap();
+    water
+        .prepare(&ctx.device, &ctx.queue, &frame_at(2.4), &mut mesh)
+        .unwrap();
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     water.render(&mut encoder, &mesh, &view).unwrap();
     ctx.queue.submit([encoder.finish()]);
@@ -410,21 +429,35 @@ fn spent_pushes_are_forgotten_and_moved_the_water_no_more() {
     r.render(&ctx, &at(1.0)).unwrap();
     r.water.push_disturbance(late).unwrap();
     assert_eq!(r.water.main_renderer().disturbances().len(), 2);
-    assert!(r.water.main_renderer().pushes_kept_since() < 0.0, "nothing forgotten yet");
+    assert!(
+        r.water.main_renderer().pushes_kept_since() < 0.0,
+        "nothing forgotten yet"
+    );
     // Frame by frame, 0.25 s apart, to the end.
     let mut t = 1.0;
     while t < end {
         t = (t + 0.25).min(end);
         r.render(&ctx, &at(t)).unwrap();
     }
-    let kept: Vec<f32> = r.water.main_renderer().disturbances().iter().map(|d| d.time_seconds).collect();
+    let kept: Vec<f32> = r
+        .water
+        .main_renderer()
+        .disturbances()
+        .iter()
+        .map(|d| d.time_seconds)
+        .collect();
     println!(
         "history {history:.2} s; at {end:.2} s pushes kept since {:.2} s: {kept:?}",
         r.water.main_renderer().pushes_kept_since()
     );
     assert_eq!(kept, [late_time], "the spent push is forgotten, the late one kept");
     let state = |r: &HeadlessRenderer| -> Vec<f32> {
-        let s = r.water.main_renderer().simulation().read_state(&ctx.device, &ctx.queue).unwrap();
+        let s = r
+            .water
+            .main_renderer()
+            .simulation()
+            .read_state(&ctx.device, &ctx.queue)
+            .unwrap();
         s.iter().map(|c| c[0]).collect()
     };
     let long = state(&r);

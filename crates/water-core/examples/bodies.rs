@@ -12,7 +12,7 @@
 
 use glam::{Vec2, Vec3};
 use water_core::{
-    Camera, DebugView, Frame, MeshScene, WaterBodies, WaterBody, WaterParams, WaterRendererDescriptor, WaterShape,
+    Camera, DebugView, Frame, MeshScene, Water, WaterBody, WaterParams, WaterRendererDescriptor, WaterShape,
     bodies::RiverPoint, headless::GpuContext, headless::create_target, headless::read_texture, scene::load_obj_bytes,
 };
 
@@ -190,7 +190,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let ctx = GpuContext::new(&Default::default())?;
     let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (w, h));
-    let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor)?;
+    let mut water = Water::new(&ctx.device, &ctx.queue, &descriptor)?;
     water.set_bodies(&ctx.device, &ctx.queue, bodies)?;
     let mut mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene)?;
     let target = create_target(&ctx.device, descriptor.color_format, (w, h));
@@ -207,13 +207,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         time_seconds: time,
         view: DebugView::Final,
     };
-    ctx.checked(|| {
-        water.prepare(&ctx.device, &ctx.queue, &frame, &mut mesh)?;
-        let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        water.render(&mut encoder, &mesh, &view)?;
-        ctx.queue.submit([encoder.finish()]);
-        ctx.wait()
-    })?;
+    water_core::headless::render_scene(&ctx, &mut water, &mut mesh, &frame, &view)?;
     let image = read_texture(&ctx.device, &ctx.queue, &target)?;
     image.save(&out)?;
     let stats = water.stats();

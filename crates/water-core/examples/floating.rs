@@ -6,15 +6,15 @@
 //! cargo run -p water-core --example floating -- --out floating.png [--size 960x540] [--time 8]
 //! ```
 //!
-//! The floaters are stepped to the frame's time on the water's level and
-//! waves, their wakes pushed into its simulation, and drawn as props beside
-//! the scene, as an app would draw its own meshes at their poses.
+//! The floaters are the water's own: each frame steps them to its time on
+//! the water's level and waves, pushes their wakes into its simulation and
+//! draws them as boxes and balls beside the scene.
 
 use glam::{Quat, Vec2, Vec3};
 use water_core::{
-    Camera, DebugView, Frame, MeshScene, WaterParams, WaterRenderer, WaterRendererDescriptor, headless::GpuContext,
-    headless::create_target, headless::read_texture, interact::FloaterDesc, interact::Floaters, interact::Hull,
-    interact::Pose, params::SimArea, scene::Prop, scene::Props, scene::SceneLayers, scene::load_obj_bytes,
+    Camera, DebugView, Frame, MeshScene, Water, WaterParams, WaterRendererDescriptor, headless::GpuContext,
+    headless::create_target, headless::read_texture, interact::FloaterDesc, interact::Hull, interact::Pose,
+    params::SimArea, scene::load_obj_bytes,
 };
 
 const SIZE: f32 = 200.0;
@@ -90,8 +90,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..WaterParams::default()
     };
 
-    // Crates dropped one after another, a buoy, and a hull driven along x.
-    let mut floaters = Floaters::new();
+    let ctx = GpuContext::new(&Default::default())?;
+    let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (w, h));
+    let mut water = Water::new(&ctx.device, &ctx.queue, &descriptor)?;
+    let mut mesh = MeshScene::new(&ctx.device, &ctx.queue, water.main_renderer(), &scene)?;
+
+    // Crates dropped one after another, a buoy, and a hull driven along x:
+    // the water steps them to each frame's time, pushes their wakes and
+    // draws them beside the scene.
+    let floaters = water.floaters_mut();
     for (x, z, size, density, at) in [
         (-8.0, 6.0, 2.0, 0.5, 0.4),
         (2.0, 14.0, 1.5, 0.7, 1.2),
@@ -109,33 +116,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         position: Vec3::new(-50.0 + HULL_SPEED * t, 0.0, -14.0),
         orientation: Quat::IDENTITY,
     })?;
-    floaters.advance_to(&params, time, |_, _| {});
-
-    let ctx = GpuContext::new(&Default::default())?;
-    let descriptor = WaterRendererDescriptor::new(water_core::headless::HEADLESS_FORMAT, (w, h));
-    let mut water = WaterRenderer::new(&ctx.device, &ctx.queue, &descriptor)?;
-    // Every wake push so far, each at its own time: the simulation steps
-    // through them from time 0 in this one frame.
-    floaters.push_wakes(&mut water)?;
-    let mesh = MeshScene::new(&ctx.device, &ctx.queue, &water, &scene)?;
-    let mut props = Props::new(&ctx.device, &water);
-    let mut shown = Vec::new();
-    let colors = [
-        [0.55, 0.36, 0.18],
-        [0.5, 0.33, 0.2],
-        [0.6, 0.42, 0.22],
-        [1.0, 0.4, 0.05],
-        [0.85, 0.85, 0.8],
-    ];
-    for (f, color) in floaters.list().iter().zip(colors) {
-        let checker = if color[2] > 0.5 { 0.0 } else { 1.0 };
-        Prop::of_floater(f, color, checker, &mut shown);
+    // The first crate keeps the default look (brown, checkered).
+    for (i, color, checker) in [
+        (1, [0.5, 0.33, 0.2], 1.0),
+        (2, [0.6, 0.42, 0.22], 1.0),
+        (3, [1.0, 0.4, 0.05], 1.0),
+        (4, [0.85, 0.85, 0.8], 0.0),
+    ] {
+        water.set_floater_look(i, color, checker);
     }
-    props.set(&ctx.queue, &shown);
-    let mut layers = SceneLayers {
-        base: mesh,
-        over: props,
-    };
     let target = create_target(&ctx.device, descriptor.color_format, (w, h));
     let view = target.create_view(&Default::default());
     let frame = Frame {
@@ -150,20 +139,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         time_seconds: time,
         view: DebugView::Final,
     };
-    ctx.checked(|| {
-        water.prepare(&ctx.device, &ctx.queue, &frame, &mut layers)?;
-        let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        water.render(&mut encoder, &layers, &view)?;
-        ctx.queue.submit([encoder.finish()]);
-        ctx.wait()
-    })?;
+    // One frame at `time`: every wake push since 0, each at its own time,
+    // is simulated in it.
+    water_core::headless::render_scene(&ctx, &mut water, &mut mesh, &frame, &view)?;
     let image = read_texture(&ctx.device, &ctx.queue, &target)?;
     image.save(&out)?;
-    let hull = floaters.list().last().map(|f| f.pose().position).unwrap_or_default();
+    let hull = water
+        .floaters()
+        .list()
+        .last()
+        .map(|f| f.pose().position)
+        .unwrap_or_default();
     eprintln!(
         "wrote {out} ({w}x{h}): {} floaters, {} wake pushes, the hull at x {:.1} (its cone's half-angle asin(c / v) = {:.1} deg)",
-        floaters.list().len(),
-        water.disturbances().len(),
+        water.floaters().list().len(),
+        water.disturbance_count(),
         hull.x,
         (WAVE_SPEED / HULL_SPEED).asin().to_degrees()
     );

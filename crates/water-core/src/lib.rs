@@ -24,19 +24,22 @@
 //!
 //! ## What an app does, and where it finds it
 //!
-//! - **Set up**: [`WaterRenderer`] (one level) or [`WaterBodies`] (bodies
-//!   of water at their levels) from a [`WaterRendererDescriptor`] (the
-//!   target's formats, [`DepthConvention`], sample count), switches in
-//!   [`RenderTuning`]; without a window [`headless::GpuContext`] and
-//!   [`headless::HeadlessRenderer`].
+//! - **Set up**: [`Water`], the water of a world (one plane, or bodies at
+//!   their levels, and what floats on them), from a
+//!   [`WaterRendererDescriptor`] (the target's formats, [`DepthConvention`],
+//!   sample count), switches in [`RenderTuning`]; without a window
+//!   [`headless::GpuContext`] and [`headless::HeadlessRenderer`]. Under it,
+//!   [`WaterBodies`] (the bodies alone) and [`WaterRenderer`] (one level).
 //! - **Describe the world**: [`WaterParams`] (and the kinds in [`params`]),
 //!   [`WaterBody`] and [`WaterShape`] (and the rest of [`bodies`]), pushes
 //!   ([`Disturbance`]), things that float ([`interact::Floaters`]), the
 //!   [`Camera`]; a scene from a file or the built-in terrain ([`scene`]).
-//! - **Each frame**: a [`Frame`] and its [`DebugView`]; `prepare`, then
-//!   `render` / `render_to` or the split API (the offscreen passes through
-//!   [`SceneDrawer`], or an engine's own cameras from each [`PassView`] of a
-//!   [`ScenePass`], then `draw_water` into the app's pass of [`TargetKey`]).
+//! - **Each frame**: a [`Frame`] and its [`DebugView`];
+//!   [`Water::prepare`] (the world stepped, the offscreen passes through
+//!   [`SceneDrawer`]), then `render` / `render_to` or `draw_water` into the
+//!   app's pass of [`TargetKey`]; or, for an engine's own cameras,
+//!   [`Water::prepare_views`] and each [`LevelView`]'s [`PassView`] of a
+//!   [`ScenePass`].
 //! - **Read back**: [`stats`] (passes, draws, GPU times, bodies),
 //!   [`interact::SurfaceQuery`] (heights, normals, velocities),
 //!   [`headless::read_texture`]; every error in [`error`].
@@ -46,14 +49,14 @@
 //!
 //! ```no_run
 //! use water_core::scene::builtin_scene;
-//! use water_core::{DebugView, Frame, MeshScene, WaterParams, WaterRenderer, WaterRendererDescriptor};
+//! use water_core::{DebugView, Frame, MeshScene, Water, WaterParams, WaterRendererDescriptor};
 //!
 //! # fn run(device: &wgpu::Device, queue: &wgpu::Queue, target: &wgpu::TextureView)
 //! #     -> Result<(), water_core::error::RenderError> {
 //! let scene = builtin_scene();
 //! let descriptor = WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (1280, 720));
-//! let mut renderer = WaterRenderer::new(device, queue, &descriptor)?;
-//! let mut mesh = MeshScene::new(device, queue, &renderer, &scene)?;
+//! let mut renderer = Water::new(device, queue, &descriptor)?;
+//! let mut mesh = MeshScene::new(device, queue, renderer.main_renderer(), &scene)?;
 //! let frame = Frame {
 //!     camera: scene.default_camera(55.0),
 //!     params: WaterParams::default(),
@@ -101,10 +104,10 @@ mod technique;
 mod water;
 
 // ---- Set up: the water and the targets it draws into.
-pub use water::{LevelView, Water};
 pub use bodies::world::WaterBodies;
 pub use gpu::formats::DepthConvention;
 pub use renderer::{RenderTuning, WaterRenderer, WaterRendererDescriptor};
+pub use water::{LevelView, Water};
 
 // ---- Describe the world: its look, its bodies, the pushes, the camera.
 pub use bodies::shape::{WaterBody, WaterShape};

@@ -4,10 +4,9 @@ use crate::cli::{CliError, RenderArgs};
 use crate::setup;
 use std::time::Instant;
 use water_core::{
-    Frame, MeshScene, WaterBodies, WaterRendererDescriptor, headless::GpuContext, headless::HEADLESS_FORMAT,
+    Frame, MeshScene, Water, WaterRendererDescriptor, headless::GpuContext, headless::HEADLESS_FORMAT,
     headless::HeadlessOptions, headless::create_target, headless::read_texture, interact::BodiesSurface,
-    interact::FloatSurface, interact::FloaterDesc, interact::Floaters, interact::Pose, scene::Prop, scene::Props,
-    scene::SceneLayers,
+    interact::FloatSurface, interact::FloaterDesc, interact::Pose,
 };
 
 pub fn run(args: &RenderArgs) -> Result<(), CliError> {
@@ -24,8 +23,8 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
     let ctx = GpuContext::new(&HeadlessOptions::default())?;
     let (w, h) = args.size;
     let descriptor = WaterRendererDescriptor::new(HEADLESS_FORMAT, (w, h));
-    let (mut water, mesh, target) = ctx.checked(|| {
-        let mut water = WaterBodies::new(&ctx.device, &ctx.queue, &descriptor)?;
+    let (mut water, mut mesh, target) = ctx.checked(|| {
+        let mut water = Water::new(&ctx.device, &ctx.queue, &descriptor)?;
         water
             .set_bodies(&ctx.device, &ctx.queue, bodies)
             .map_err(water_core::error::RenderError::Body)?;
@@ -67,29 +66,22 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         }
     }
     // Crates dropped on the water: held a quarter of their size above it
-    // until their time, then floating; drawn as props beside the scene.
-    let bodies = water.bodies().to_vec();
-    let surface = BodiesSurface {
-        bodies: &bodies,
-        frame: &params,
-    };
-    let mut floaters = Floaters::new();
+    // until their time, then floating; the water steps and draws them.
     for f in &args.floats {
+        let surface = BodiesSurface {
+            bodies: water.bodies(),
+            frame: &params,
+        };
         let Some((s, _)) = surface.surface(glam::Vec2::new(f.x, f.z), f.time) else {
             eprintln!("warning: --float {},{} lies on no water; it is not dropped", f.x, f.z);
             continue;
         };
         let pose = Pose::at(glam::Vec3::new(f.x, s.height + 0.75 * f.size, f.z));
-        floaters
+        water
+            .floaters_mut()
             .add_released(FloaterDesc::cube(glam::Vec3::splat(f.size), f.density), pose, f.time)
             .map_err(|e| CliError::Input(format!("--float: {e}")))?;
     }
-    let props = Props::new(&ctx.device, water.main_renderer());
-    let mut scene = SceneLayers {
-        base: mesh,
-        over: props,
-    };
-    let mut shown = Vec::new();
     let target_view = target.create_view(&Default::default());
     let frames = args.frames.unwrap_or(1);
     let mut times_ms = Vec::with_capacity(frames as usize);
@@ -101,22 +93,7 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             view: args.view,
         };
         let start = Instant::now();
-        ctx.checked(|| {
-            if !args.floats.is_empty() {
-                floaters.advance_to(&surface, frame.time_seconds, |_, _| {});
-                floaters.push_wakes(&mut water)?;
-                shown.clear();
-                for f in floaters.list() {
-                    Prop::of_floater(f, crate::view3d::CRATE_COLOR, 1.0, &mut shown);
-                }
-                scene.over.set(&ctx.queue, &shown);
-            }
-            water.prepare(&ctx.device, &ctx.queue, &frame, &mut scene)?;
-            let mut encoder = ctx.device.create_command_encoder(&Default::default());
-            water.render(&mut encoder, &scene, &target_view)?;
-            ctx.queue.submit([encoder.finish()]);
-            ctx.wait()
-        })?;
+        water_core::headless::render_scene(&ctx, &mut water, &mut mesh, &frame, &target_view)?;
         times_ms.push(start.elapsed().as_secs_f64() * 1000.0);
     }
     let sim = water.main_renderer().simulation();
