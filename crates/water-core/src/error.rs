@@ -125,6 +125,25 @@ pub enum RenderError {
         /// What the target is.
         got: String,
     },
+    /// A view of [`Water`](crate::Water) that was never added.
+    #[error("view {view} of the water does not exist ({views} views: 0 to {last}; Water::add_view adds one)", last = views - 1)]
+    NoSuchView {
+        /// The view asked for.
+        view: usize,
+        /// How many the water has (the main view, 0, and those added).
+        views: usize,
+    },
+    /// Another view was prepared at a time the main view (0) was not
+    /// prepared at first: the world steps with the main view's `prepare`.
+    #[error(
+        "view {view} was prepared at {time} s before the main view was: call Water::prepare (view 0) first each frame, then prepare_view for the others"
+    )]
+    ViewBeforeMain {
+        /// The view prepared.
+        view: usize,
+        /// The frame's time, seconds.
+        time: f32,
+    },
     /// A [`Disturbance`](crate::Disturbance) pushed on the water is not
     /// finite or out of range (the message says which field).
     #[error("invalid disturbance: {0}")]

@@ -533,6 +533,24 @@ impl WaterBodies {
         Ok(())
     }
 
+    /// Draws `primary`'s simulation of each body at the frame's time (the
+    /// same bodies in another view): the next `prepare` steps none here.
+    /// `primary` was just prepared for `frame`.
+    pub(crate) fn follow(&mut self, primary: &WaterBodies, frame: &Frame) {
+        let t = frame.time_seconds;
+        for (i, r) in self.renderers.iter_mut().enumerate() {
+            let Some(own) = primary.renderers.get(i) else {
+                r.set_follow(None);
+                continue;
+            };
+            let p = self
+                .bodies
+                .get(i)
+                .map_or(frame.params, |b| body_params(&frame.params, b));
+            r.set_follow(Some(own.follow_of(&p, t)));
+        }
+    }
+
     /// Each visible level that has its own offscreen passes this frame,
     /// nearest first: its level and the renderer whose targets and views
     /// they are (the first body's at it; one plane's without bodies).

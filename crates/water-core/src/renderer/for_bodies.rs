@@ -1,6 +1,7 @@
 //! What `bodies::WaterBodies` drives in each body's renderer: its offscreen
 //! targets shared by the bodies at its level, its outline and flow, the
-//! crest its clip planes allow for.
+//! crest its clip planes allow for, and the simulation of the same body in
+//! another view that it draws.
 
 use super::*;
 
@@ -85,5 +86,47 @@ impl WaterRenderer {
             .unwrap_or_else(|| crate::gpu::maps::blank_body_map(device, queue));
         self.sim.set_outline(device, outline, self.body_map.1);
         self.water.set_body_map(device, queue, view, &self.targets);
+    }
+}
+
+/// What a renderer of another view draws of a body's simulation: its
+/// surface (the bind group the water and the scene's caustics read), whether
+/// it moves and the crest it may raise, as of the frame its owner was just
+/// prepared for. Its follower steps nothing.
+#[derive(Clone)]
+pub(crate) struct Follow {
+    bind_group: wgpu::BindGroup,
+    moving: bool,
+    pub(super) crest: f32,
+}
+
+impl WaterRenderer {
+    /// What a renderer of another view follows of this one's simulation at
+    /// `t` (this one prepared for it) with the body's parameters `p`.
+    pub(crate) fn follow_of(&self, p: &WaterParams, t: f32) -> Follow {
+        Follow {
+            bind_group: self.sim_bind_group().clone(),
+            moving: self.simulation_moves(p, t),
+            crest: self.simulated_crest_at(p, t),
+        }
+    }
+
+    /// Draws `follow`'s simulation from the next `prepare` on, stepping
+    /// none of its own (`None`: its own again).
+    pub(crate) fn set_follow(&mut self, follow: Option<Follow>) {
+        self.follow = follow;
+    }
+
+    /// The simulation's bind group the frame reads: the followed one's, or its own.
+    pub(super) fn sim_bind_group(&self) -> &wgpu::BindGroup {
+        self.follow.as_ref().map_or(self.sim.bind_group(), |f| &f.bind_group)
+    }
+
+    /// Whether the simulated water moves at `t` (followed or its own).
+    pub(super) fn simulation_moves(&self, p: &WaterParams, t: f32) -> bool {
+        match &self.follow {
+            Some(f) => f.moving,
+            None => self.sim.moves_by(p, t, &self.pushes),
+        }
     }
 }

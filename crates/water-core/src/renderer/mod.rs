@@ -31,6 +31,7 @@ use crate::technique::water_pass::{WaterPass, WaterVariant};
 use glam::{Vec2, Vec3, Vec4};
 
 mod for_bodies;
+pub(crate) use for_bodies::Follow;
 mod passes;
 mod prepare;
 mod pushes;
@@ -290,6 +291,9 @@ pub struct WaterRenderer {
     /// draws its water from (a body at the same level), running no
     /// offscreen passes of its own.
     borrowed: Option<u64>,
+    /// Another renderer's simulation this one draws (the same body in
+    /// another view): it steps none of its own.
+    follow: Option<Follow>,
     /// The least crest the clip planes allow for (the highest of the bodies
     /// sharing this renderer's level, so their views are the same).
     crest_floor: f32,
@@ -396,6 +400,7 @@ impl WaterRenderer {
             kept_since: f32::NEG_INFINITY,
             sim_steps_last: 0,
             borrowed: None,
+            follow: None,
             crest_floor: 0.0,
             body_map: (false, false),
             main_targets: true,

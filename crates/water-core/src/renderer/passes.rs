@@ -119,7 +119,7 @@ impl WaterRenderer {
             None if self.passes.water => self.water.draw(
                 pass,
                 self.views.bind_group(ScenePass::Main),
-                self.sim.bind_group(),
+                self.sim_bind_group(),
                 self.water_variant,
             ),
             None => {}

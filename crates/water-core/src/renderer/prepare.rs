@@ -55,13 +55,15 @@ impl WaterRenderer {
             },
             ..*p
         };
-        let ground_needed = self.sim.configure(
-            device,
-            &sim_params,
-            scene.bounds(),
-            self.area.open_water,
-            scene.revision(),
-        );
+        // (A renderer following another view's simulation reads no ground.)
+        let ground_needed = self.follow.is_none()
+            && self.sim.configure(
+                device,
+                &sim_params,
+                scene.bounds(),
+                self.area.open_water,
+                scene.revision(),
+            );
         let crest = self.simulated_crest(p).max(self.crest_floor);
         let (reflection_size, refraction_size) = self.offscreen_sizes();
         self.view_data = compute_views(&ViewSetup {
@@ -81,7 +83,7 @@ impl WaterRenderer {
             crest,
         });
         let ground = if ground_needed { self.sim.ground_view() } else { None };
-        let moving = self.sim.moves_by(p, frame.time_seconds, &self.pushes);
+        let moving = self.simulation_moves(p, frame.time_seconds);
         let eye_below = self.view_data.eye_below_water;
         self.passes = self.passes_to_run(frame.view, self.water_in_view(p, crest));
         // A body drawing from another's targets: that one renders them.
@@ -123,9 +125,12 @@ impl WaterRenderer {
             .as_ref()
             .filter(|_| self.tuning.gpu_timestamps)
             .and_then(|t| t.query_indices(TimedPass::Simulation));
-        self.sim_steps_last =
+        self.sim_steps_last = if self.follow.is_some() {
+            0
+        } else {
             self.sim
-                .advance(device, queue, &sim_params, frame.time_seconds, &self.pushes, timestamps);
+                .advance(device, queue, &sim_params, frame.time_seconds, &self.pushes, timestamps)
+        };
         if let Some(timer) = &mut self.timer {
             timer.set_ran(TimedPass::Simulation, self.sim_steps_last > 0);
         }
@@ -315,7 +320,7 @@ impl WaterRenderer {
         let i = pass.index().min(self.view_data.views.len() - 1);
         PassView {
             bind_group: Some(self.views.bind_group(pass)),
-            simulation: Some(self.sim.bind_group()),
+            simulation: Some(self.sim_bind_group()),
             ..self.view_data.views[i]
         }
     }

@@ -142,6 +142,9 @@ impl WaterRenderer {
 
     /// The same at time `t`.
     pub(crate) fn simulated_crest_at(&self, p: &WaterParams, t: f32) -> f32 {
+        if let Some(f) = &self.follow {
+            return f.crest;
+        }
         if !self.sim.available() {
             return 0.0;
         }

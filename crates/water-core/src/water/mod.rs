@@ -15,6 +15,7 @@
 
 mod layers;
 mod levels;
+mod views;
 
 pub use levels::LevelView;
 
@@ -54,7 +55,15 @@ const FLOATER_COLOR: [f32; 3] = [0.55, 0.36, 0.18];
 /// # Ok(()) }
 /// ```
 pub struct Water {
+    /// The main view's bodies: their simulations are the world's.
     bodies: WaterBodies,
+    /// The other views' (1, 2, ...): the same bodies, drawing the main
+    /// view's simulations ([`Water::add_view`]).
+    views: Vec<WaterBodies>,
+    /// The time the main view was last prepared at.
+    prepared_at: Option<f32>,
+    /// What every view is drawn with, for views added later.
+    settings: Settings,
     floaters: Floaters,
     /// Each floater's colour and checker, where the app set one.
     looks: Vec<Option<([f32; 3], f32)>>,
@@ -75,6 +84,9 @@ impl Water {
         let props = Props::new(device, bodies.main_renderer());
         Ok(Self {
             bodies,
+            views: Vec::new(),
+            prepared_at: None,
+            settings: Settings::default(),
             floaters: Floaters::new(),
             looks: Vec::new(),
             draw_floaters: true,
@@ -93,7 +105,19 @@ impl Water {
         queue: &wgpu::Queue,
         bodies: Vec<WaterBody>,
     ) -> Result<(), BodyError> {
-        self.bodies.set_bodies(device, queue, bodies)
+        // A body whose outline changes loses its flow map, as in each view.
+        let old = self.bodies.bodies().to_vec();
+        self.bodies.set_bodies(device, queue, bodies.clone())?;
+        for view in &mut self.views {
+            view.set_bodies(device, queue, bodies.clone())?;
+        }
+        for (i, flow) in self.settings.flows.iter_mut().enumerate() {
+            if old.get(i).map(|b| &b.shape) != bodies.get(i).map(|b| &b.shape) {
+                *flow = None;
+            }
+        }
+        self.settings.flows.truncate(bodies.len());
+        Ok(())
     }
 
     /// The bodies.
@@ -119,7 +143,15 @@ impl Water {
         i: usize,
         flow: Option<(&image::RgbaImage, f32)>,
     ) -> Result<(), BodyError> {
-        self.bodies.set_flow_map(device, queue, i, flow)
+        self.bodies.set_flow_map(device, queue, i, flow)?;
+        for view in &mut self.views {
+            view.set_flow_map(device, queue, i, flow)?;
+        }
+        if self.settings.flows.len() <= i {
+            self.settings.flows.resize(i + 1, None);
+        }
+        self.settings.flows[i] = flow.map(|(image, speed)| (image.clone(), speed));
+        Ok(())
     }
 
     /// Pushes the water under the push's point (the body under it); which
@@ -184,17 +216,26 @@ impl Water {
 
     /// Replaces the procedural DU/DV map on every body.
     pub fn set_dudv_map(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, image: &image::RgbaImage) {
-        self.bodies.set_dudv_map(device, queue, image);
+        for b in std::iter::once(&mut self.bodies).chain(&mut self.views) {
+            b.set_dudv_map(device, queue, image);
+        }
+        self.settings.maps[0] = Some(image.clone());
     }
 
     /// Replaces the procedural normal map on every body.
     pub fn set_normal_map(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, image: &image::RgbaImage) {
-        self.bodies.set_normal_map(device, queue, image);
+        for b in std::iter::once(&mut self.bodies).chain(&mut self.views) {
+            b.set_normal_map(device, queue, image);
+        }
+        self.settings.maps[1] = Some(image.clone());
     }
 
     /// The renderer's switches, for every body.
     pub fn set_tuning(&mut self, tuning: RenderTuning) {
-        self.bodies.set_tuning(tuning);
+        for b in std::iter::once(&mut self.bodies).chain(&mut self.views) {
+            b.set_tuning(tuning);
+        }
+        self.settings.tuning = Some(tuning);
     }
 
     /// At most `budget` simulation steps per frame (`None`: every step).
@@ -204,16 +245,22 @@ impl Water {
 
     /// Distinct visible levels that get their own offscreen passes.
     pub fn set_level_budget(&mut self, levels: usize) {
-        self.bodies.set_level_budget(levels);
+        for b in std::iter::once(&mut self.bodies).chain(&mut self.views) {
+            b.set_level_budget(levels);
+        }
+        self.settings.level_budget = Some(levels);
     }
 
     /// Skips the passes of bodies hidden behind the scene (off by default;
     /// [`WaterBodies::set_occlusion_culling`]).
     pub fn set_occlusion_culling(&mut self, device: &wgpu::Device, on: bool) {
-        self.bodies.set_occlusion_culling(device, on);
+        for b in std::iter::once(&mut self.bodies).chain(&mut self.views) {
+            b.set_occlusion_culling(device, on);
+        }
+        self.settings.occlusion = on;
     }
 
-    /// A new target size.
+    /// A new target size for the main view.
     pub fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), RenderError> {
         self.bodies.resize(device, size)
     }
@@ -231,7 +278,9 @@ impl Water {
         scene: &mut dyn SceneDrawer,
     ) -> Result<(), RenderError> {
         self.step_world(queue, frame)?;
-        self.prepare_bodies(device, queue, frame, scene, true)
+        self.prepare_bodies(device, queue, frame, scene, true)?;
+        self.prepared_at = Some(frame.time_seconds);
+        Ok(())
     }
 
     /// The engine path: steps the world and prepares every body as
@@ -246,7 +295,9 @@ impl Water {
         mut info: SceneInfo,
     ) -> Result<(), RenderError> {
         self.step_world(queue, frame)?;
-        self.prepare_bodies(device, queue, frame, &mut info, false)
+        self.prepare_bodies(device, queue, frame, &mut info, false)?;
+        self.prepared_at = Some(frame.time_seconds);
+        Ok(())
     }
 
     /// The floaters stepped to the frame's time on the bodies' waves and
@@ -281,15 +332,14 @@ impl Water {
         scene: &mut dyn SceneDrawer,
         record_offscreen: bool,
     ) -> Result<(), RenderError> {
-        if self.shown.is_empty() {
-            return self.bodies.prepare_frame(device, queue, frame, scene, record_offscreen);
-        }
-        let mut layers = Preparing {
+        prepare_with_props(
+            &mut self.bodies,
+            &mut self.props,
+            !self.shown.is_empty(),
+            (device, queue, frame),
             scene,
-            props: &mut self.props,
-        };
-        self.bodies
-            .prepare_frame(device, queue, frame, &mut layers, record_offscreen)
+            record_offscreen,
+        )
     }
 
     /// Records the main pass into `target`: the scene with the main view,
@@ -391,4 +441,31 @@ impl WakeTarget for Water {
     fn kept_since(&self) -> f32 {
         self.bodies.kept_since()
     }
+}
+
+/// What every view is drawn with, kept for views added later.
+#[derive(Default)]
+struct Settings {
+    maps: [Option<image::RgbaImage>; 2],
+    tuning: Option<RenderTuning>,
+    level_budget: Option<usize>,
+    occlusion: bool,
+    flows: Vec<Option<(image::RgbaImage, f32)>>,
+}
+
+/// Prepares `bodies` for the frame with the floaters' props beside the
+/// scene when there are any.
+fn prepare_with_props(
+    bodies: &mut WaterBodies,
+    props: &mut Props,
+    with_props: bool,
+    (device, queue, frame): (&wgpu::Device, &wgpu::Queue, &Frame),
+    scene: &mut dyn SceneDrawer,
+    record_offscreen: bool,
+) -> Result<(), RenderError> {
+    if !with_props {
+        return bodies.prepare_frame(device, queue, frame, scene, record_offscreen);
+    }
+    let mut layers = Preparing { scene, props };
+    bodies.prepare_frame(device, queue, frame, &mut layers, record_offscreen)
 }
