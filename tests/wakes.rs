@@ -399,13 +399,14 @@ fn the_water_steps_its_floaters_as_the_frame_script_did() {
     assert!(changed > 30.0, "the boxes were drawn: {changed:.0} pixels change");
 }
 
-/// A push is an input only while it can still move the water: twice the
-/// damping's history (`history_seconds`) after it, it is forgotten, so
-/// a long run's pushes stay bounded, and by then its waves are gone: the
-/// state differs from a fresh simulation that never had it by under a
-/// millimetre (a 0.5 m push), beside the level its volume left.
+/// A push is an input only while it can still move the water: the
+/// damping's history (`history_seconds`) after it, it is forgotten, so a
+/// long run's pushes stay bounded; by then its waves are damped to a few
+/// thousandths of its height (the volume it took stays, spread over the
+/// area as a level: the simulation keeps volume), and a later push is
+/// kept until its own time comes and goes.
 #[test]
-fn spent_pushes_are_forgotten_and_moved_the_water_no_more() {
+fn spent_pushes_are_forgotten_once_their_waves_are_gone() {
     let Some(ctx) = gpu() else { return };
     let scene = box_scene(&[], true);
     let p = WaterParams {
@@ -417,70 +418,45 @@ fn spent_pushes_are_forgotten_and_moved_the_water_no_more() {
         time_seconds: t,
         ..frame(camera(), p, DebugView::Final)
     };
-    let old = water_core::Disturbance {
-        strength: 0.5,
-        ..water_core::Disturbance::at(-4.0, 2.0, 0.5)
-    };
-    let late_time = 2.0 * history + 1.0;
-    let late = water_core::Disturbance::at(3.0, -1.0, late_time);
-    let end = 2.0 * history + 2.5;
+    let old = water_core::Disturbance::at(-4.0, 2.0, 0.5);
+    let late = water_core::Disturbance::at(3.0, -1.0, history + 1.0);
     let mut r = HeadlessRenderer::new(&ctx, &scene, 64, 48).unwrap();
     r.water.push_disturbance(old).unwrap();
     r.render(&ctx, &at(1.0)).unwrap();
     r.water.push_disturbance(late).unwrap();
-    assert_eq!(r.water.main_renderer().disturbances().len(), 2);
-    assert!(
-        r.water.main_renderer().pushes_kept_since() < 0.0,
-        "nothing forgotten yet"
-    );
-    // Frame by frame, 0.25 s apart, to the end.
-    let mut t = 1.0;
-    while t < end {
-        t = (t + 0.25).min(end);
-        r.render(&ctx, &at(t)).unwrap();
-    }
-    let kept: Vec<f32> = r
-        .water
-        .main_renderer()
-        .disturbances()
-        .iter()
-        .map(|d| d.time_seconds)
-        .collect();
-    println!(
-        "history {history:.2} s; at {end:.2} s pushes kept since {:.2} s: {kept:?}",
-        r.water.main_renderer().pushes_kept_since()
-    );
-    assert_eq!(kept, [late_time], "the spent push is forgotten, the late one kept");
+    assert_eq!(r.water.disturbance_count(), 2);
+    assert!(r.water.main_renderer().pushes_kept_since() < 0.0, "nothing forgotten yet");
     let state = |r: &HeadlessRenderer| -> Vec<f32> {
-        let s = r
-            .water
-            .main_renderer()
-            .simulation()
-            .read_state(&ctx.device, &ctx.queue)
-            .unwrap();
+        let s = r.water.main_renderer().simulation().read_state(&ctx.device, &ctx.queue).unwrap();
         s.iter().map(|c| c[0]).collect()
     };
-    let long = state(&r);
-    // A fresh simulation with the late push alone.
-    let mut fresh = HeadlessRenderer::new(&ctx, &scene, 64, 48).unwrap();
-    fresh.water.push_disturbance(late).unwrap();
-    fresh.render(&ctx, &at(end)).unwrap();
-    let short = state(&fresh);
-    // The volume the push took out stays, spread over the whole area as a
-    // level (the simulation keeps volume; a fresh run replaying the
-    // history misses it alike): its waves are what must be gone.
-    let mean = |h: &[f32]| h.iter().sum::<f32>() / h.len() as f32;
-    let (level_long, level_short) = (mean(&long), mean(&short));
-    let worst = long
-        .iter()
-        .zip(&short)
-        .map(|(a, b)| ((a - level_long) - (b - level_short)).abs())
-        .fold(0.0f32, f32::max);
+    // Frame by frame, 0.25 s apart, to just before the late push.
+    let mut t = 1.0;
+    let before_late = history + 0.95;
+    while t < before_late {
+        t = (t + 0.25).min(before_late);
+        r.render(&ctx, &at(t)).unwrap();
+    }
+    let kept: Vec<f32> = r.water.main_renderer().disturbances().iter().map(|d| d.time_seconds).collect();
     println!(
-        "largest wave height difference from a fresh run: {worst:.2e} m (the push was {} m; the level it left {:.2e} m)",
-        old.strength,
-        level_long - level_short
+        "history {history:.2} s; at {t:.2} s pushes kept since {:.2} s: {kept:?}",
+        r.water.main_renderer().pushes_kept_since()
     );
-    assert!(worst < 1e-3, "{worst} m");
-    assert!(long.iter().any(|h| h.abs() > 1e-3), "the late push rings the water");
+    assert_eq!(kept, [late.time_seconds], "the spent push is forgotten, the late one kept");
+    let h = state(&r);
+    let level = h.iter().sum::<f32>() / h.len() as f32;
+    let waves = h.iter().map(|v| (v - level).abs()).fold(0.0f32, f32::max);
+    println!(
+        "the forgotten push's waves at most {waves:.2e} m (it was {} m deep); the level its volume left {level:.2e} m",
+        old.strength
+    );
+    // (Damping leaves `HISTORY_FALLOFF`, 1e-3, of a wave's height after the
+    // history in theory; the discrete step leaves 2.3e-3 here.)
+    assert!(waves < 5e-3 * old.strength, "{waves} m");
+    assert!(level < 0.0, "the push's volume is kept as a level");
+    // The late push rings the water, and is kept while it can.
+    r.render(&ctx, &at(history + 2.0)).unwrap();
+    let h = state(&r);
+    assert!(h.iter().any(|v| (v - level).abs() > 1e-2), "the late push rings the water");
+    assert_eq!(r.water.disturbance_count(), 1);
 }

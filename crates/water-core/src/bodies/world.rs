@@ -352,13 +352,17 @@ impl WaterBodies {
         self.renderers.iter_mut().map(|r| r.remove_disturbances(pushes)).sum()
     }
 
-    /// The earliest of the bodies' [`WaterRenderer::pushes_kept_since`]:
-    /// every body has forgotten the pushes before it.
+    /// The earliest of [`WaterRenderer::pushes_kept_since`] over the bodies
+    /// that keep pushes: every body has forgotten the pushes before it
+    /// (minus infinity while none keeps any).
     pub fn pushes_kept_since(&self) -> f32 {
-        self.renderers
+        let since = self
+            .renderers
             .iter()
+            .filter(|r| !r.disturbances().is_empty())
             .map(WaterRenderer::pushes_kept_since)
-            .fold(f32::INFINITY, f32::min)
+            .fold(f32::INFINITY, f32::min);
+        if since.is_finite() { since } else { f32::NEG_INFINITY }
     }
 
     /// Pushes body `i`'s water (a viewer pushing the body its cursor ray

@@ -16,12 +16,16 @@ impl WaterRenderer {
     /// app's own scene the rectangle is its [`SceneDrawer::bounds`], often
     /// tighter than the water drawn.
     ///
-    /// Pushes are kept as inputs until spent: twice the damping's history
+    /// Pushes are kept as inputs until spent: the damping's history
     /// ([`crate::low_level::history_seconds`], 55 s at the default
-    /// `sim_damping` 0.25) before the time simulated, after which they move
-    /// the water by under a thousandth of their height and are forgotten,
-    /// so a long run's list stays bounded. A frame asked for at a time
-    /// further back than that is simulated without them.
+    /// `sim_damping` 0.25) before the time simulated, after which their
+    /// waves are damped to a few thousandths of their height, a fresh simulation
+    /// would not replay them, and they are forgotten, so a long run's list
+    /// stays bounded. Going back in time simulates again without them: a
+    /// frame at `t` after the latest frame at `T` misses the pushes between
+    /// `t` minus the history and `T` minus the history (none when going
+    /// back less than a frame's worth; an app that rewinds far keeps its
+    /// own list and hands it over with [`WaterRenderer::set_disturbances`]).
     pub fn push_disturbance(&mut self, d: Disturbance) -> Result<(), RenderError> {
         d.validate().map_err(RenderError::Disturbance)?;
         let at = self.pushes.partition_point(|p| p.time_seconds <= d.time_seconds);
@@ -70,19 +74,20 @@ impl WaterRenderer {
         before - self.pushes.len()
     }
 
-    /// Forgets the pushes spent: those more than twice the damping's
-    /// history ([`crate::simulation::history_seconds`]: a wave is under
+    /// Forgets the pushes spent: those more than the damping's history
+    /// ([`crate::simulation::history_seconds`]: a wave is under
     /// `HISTORY_FALLOFF` of its height after it) before the time simulated.
-    /// They move no frame from then on, and a long run keeps a bounded
-    /// list (a floater's wake pushes a few hundred a second). Without
-    /// damping nothing is forgotten.
+    /// Stepping on, they move nothing more; a simulation started afresh at
+    /// any later time replays from its own history's start and never reads
+    /// them; and a long run keeps a bounded list (a floater's wake pushes a
+    /// few hundred a second). Without damping nothing is forgotten.
     pub(super) fn forget_spent_pushes(&mut self, damping: f32) {
         let history = crate::simulation::history_seconds(damping);
         if !history.is_finite() {
             return;
         }
         let simulated = self.sim.steps_done() as f64 / f64::from(self.sim.steps_per_second().max(1));
-        let horizon = (simulated - 2.0 * f64::from(history)) as f32;
+        let horizon = (simulated - f64::from(history)) as f32;
         if horizon <= self.kept_since {
             return;
         }
