@@ -3,13 +3,18 @@
 // slope and vertical velocity, read from the latest state as the water
 // draws it (sim_sample.wgsl: the four cells around the point blended
 // bilinearly, each cell's slope by central differences, faded over the last
-// 8 cells of the rectangle and 0 outside it).
+// 8 cells of the rectangle and 0 outside it), and whether the cell under
+// the point is water at all (a wall: ground at or above the surface, or
+// outside a body's outline, has no wave speed).
 
 @group(0) @binding(1) var state: texture_2d<f32>;
 // x, z of each point (m).
 @group(0) @binding(2) var<storage, read> points: array<vec2<f32>>;
-// Per point: height (m), dh/dx, dh/dz, vertical velocity (m/s).
+// Per point two: height (m), dh/dx, dh/dz, vertical velocity (m/s); then
+// x: 1 over water, 0 on a wall.
 @group(0) @binding(3) var<storage, read_write> answers: array<vec4<f32>>;
+// The cells' wave speed squared (x): 0 on walls.
+@group(0) @binding(5) var speeds: texture_2d<f32>;
 
 struct QueryCount {
     count: u32,
@@ -53,5 +58,10 @@ fn sample_points(@builtin(global_invocation_id) id: vec3<u32>) {
     let s01 = cell_surface(c + vec2<i32>(0, 1), n);
     let s11 = cell_surface(c + vec2<i32>(1, 1), n);
     let s = mix(mix(s00, s10, w.x), mix(s01, s11, w.x), w.y);
-    answers[i] = s * fade(xz);
+    answers[2u * i] = s * fade(xz);
+    // The cell the point lies in; outside the rectangle nothing is known of walls.
+    let inside = all(xz >= sim.rect.xy) & all(xz < sim.rect.zw);
+    let cell = clamp(vec2<i32>(floor(f + 0.5)), vec2<i32>(0), vec2<i32>(n - 1));
+    let wall = inside && textureLoad(speeds, cell, 0).x <= 0.0;
+    answers[2u * i + 1u] = vec4<f32>(select(1.0, 0.0, wall), 0.0, 0.0, 0.0);
 }

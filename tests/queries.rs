@@ -167,9 +167,12 @@ fn drawn_against_queried(ctx: &GpuContext, app: &mut App, frame: &Frame) -> f32 
         drawn.push(p.y);
     }
     let mut query = SurfaceQuery::new(&ctx.device);
-    let samples = query
+    let samples: Vec<_> = query
         .query_blocking(&ctx.device, &ctx.queue, &app.water, frame, &points)
-        .unwrap();
+        .unwrap()
+        .into_iter()
+        .map(|s| s.expect("water under every pixel asked"))
+        .collect();
     let mut e: Vec<(f32, Vec2)> = samples
         .iter()
         .zip(&drawn)
@@ -233,6 +236,9 @@ fn the_answer_holds_the_ripples_and_their_motion() {
         query
             .query_blocking(&ctx.device, &ctx.queue, &app.water, &f, &ring)
             .unwrap()
+            .into_iter()
+            .map(|s| s.expect("water on the ring"))
+            .collect::<Vec<_>>()
     };
     at(&mut app, 0.5);
     // Two frames one step of the simulation apart: its heights move by
@@ -319,7 +325,7 @@ fn asynchronous_answers_come_within_two_frames() {
         .unwrap();
     assert_eq!(answer.samples, blocking);
     assert!(
-        blocking.iter().any(|s| (s.height - 0.5).abs() > 0.01),
+        blocking.iter().flatten().any(|s| (s.height - 0.5).abs() > 0.01),
         "no waves in the answer"
     );
     // Too many points, or one not finite: refused by name.
@@ -348,4 +354,44 @@ fn asynchronous_answers_come_within_two_frames() {
         )
         .unwrap_err();
     assert!(matches!(e, QueryError::NotFinite { index: 0, .. }), "{e}");
+}
+
+/// A sample can say "no water here": beyond the water's extent, and, with
+/// the simulation running, inside a pillar that stands through the surface
+/// (a wall of the simulation); beside it the water answers as before.
+#[test]
+fn a_point_off_the_water_or_inside_a_pillar_has_no_water() {
+    let Some(ctx) = gpu() else { return };
+    let scene = box_scene(&[(Vec3::new(-1.0, -4.0, -1.0), Vec3::new(1.0, 4.0, 1.0), RED)], true);
+    let mut r = water_core::headless::HeadlessRenderer::new(&ctx, &scene, 96, 72).unwrap();
+    let params = WaterParams {
+        water_height: 0.0,
+        water_extent: water_core::params::WaterExtent::Rect([-10.0, -10.0, 10.0, 10.0]),
+        ..calm_params()
+    };
+    let f = Frame {
+        time_seconds: 0.5,
+        ..frame(camera(), params, DebugView::Final)
+    };
+    let points = [Vec2::new(0.0, 0.0), Vec2::new(4.0, 0.0), Vec2::new(30.0, 0.0)];
+    let mut query = SurfaceQuery::new(&ctx.device);
+    let ask = |r: &water_core::headless::HeadlessRenderer, query: &mut SurfaceQuery| {
+        query
+            .query_blocking(&ctx.device, &ctx.queue, r.water.main_renderer(), &f, &points)
+            .unwrap()
+    };
+    // Calm: the extent alone says where the water is.
+    r.render(&ctx, &f).unwrap();
+    let calm = ask(&r, &mut query);
+    println!("calm: {calm:?}");
+    assert!(calm[1].is_some_and(|s| s.height.abs() < 1e-4), "{:?}", calm[1]);
+    assert_eq!(calm[2], None, "30 m out, beyond the 10 m water");
+    // A push far from the pillar: the simulation runs, its walls are known.
+    r.water.push_disturbance(Disturbance::at(6.0, 6.0, 0.0)).unwrap();
+    r.render(&ctx, &f).unwrap();
+    let moving = ask(&r, &mut query);
+    println!("simulated: {moving:?}");
+    assert_eq!(moving[0], None, "inside the pillar");
+    assert!(moving[1].is_some_and(|s| s.height.abs() < 0.2), "{:?}", moving[1]);
+    assert_eq!(moving[2], None);
 }

@@ -27,8 +27,11 @@ pub struct SurfaceAnswer {
     pub request: u64,
     /// The animation time of the frame it was asked in.
     pub time_seconds: f32,
-    /// One per point, in the order asked.
-    pub samples: Vec<SurfaceSample>,
+    /// One per point, in the order asked: `None` where there is no water
+    /// (beyond the water's extent; with the simulation running, on a wall
+    /// of it too: inside ground that stands at or above the surface, such
+    /// as a pillar, or outside a body's outline).
+    pub samples: Vec<Option<SurfaceSample>>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -52,6 +55,8 @@ struct Slot {
     params: WaterParams,
     time_seconds: f32,
     xz: Vec<Vec2>,
+    /// The water's drawn extent when asked (x0, z0, x1, z1).
+    extent: [f32; 4],
     /// Whether the GPU reads the simulation's part.
     simulated: bool,
 }
@@ -128,10 +133,10 @@ impl SurfaceQuery {
             .map(|_| Slot {
                 state: SlotState::Free,
                 points: buffer("water::query points", n * 8, storage | wgpu::BufferUsages::COPY_DST),
-                answers: buffer("water::query answers", n * 16, storage | wgpu::BufferUsages::COPY_SRC),
+                answers: buffer("water::query answers", n * 32, storage | wgpu::BufferUsages::COPY_SRC),
                 readback: buffer(
                     "water::query readback",
-                    n * 16,
+                    n * 32,
                     wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                 ),
                 count_uniform: buffer(
@@ -145,6 +150,7 @@ impl SurfaceQuery {
                 params: WaterParams::default(),
                 time_seconds: 0.0,
                 xz: Vec::with_capacity(MAX_QUERY_POINTS),
+                extent: [f32::NEG_INFINITY, f32::NEG_INFINITY, f32::INFINITY, f32::INFINITY],
                 simulated: false,
             })
             .collect();
@@ -173,6 +179,14 @@ impl SurfaceQuery {
                 entry(2, storage(true)),
                 entry(3, storage(false)),
                 entry(4, uniform()),
+                entry(
+                    5,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                ),
             ],
         });
         let module = crate::gpu::gpu_util::shader_module(device, "water::surface query", shaders::SIM_QUERY);
@@ -224,8 +238,9 @@ impl SurfaceQuery {
         slot.time_seconds = frame.time_seconds;
         slot.xz.clear();
         slot.xz.extend_from_slice(points);
+        slot.extent = renderer.water_extent();
         let source = renderer.simulation().query_source();
-        let Some(((sim_uniform, state), (pipeline, layout))) =
+        let Some(((sim_uniform, state, speeds), (pipeline, layout))) =
             source.zip(self.gpu.as_ref()).filter(|_| !points.is_empty())
         else {
             // The level and the waves alone (calm simulation, or none).
@@ -272,6 +287,10 @@ impl SurfaceQuery {
                             binding: 4,
                             resource: slot.count_uniform.as_entire_binding(),
                         },
+                        wgpu::BindGroupEntry {
+                            binding: 5,
+                            resource: wgpu::BindingResource::TextureView(speeds),
+                        },
                     ],
                 });
                 slot.groups.push((state.clone(), sim_uniform.clone(), bind_group));
@@ -287,7 +306,7 @@ impl SurfaceQuery {
             pass.set_bind_group(0, &slot.groups[group].2, &[]);
             pass.dispatch_workgroups(points.len().div_ceil(64) as u32, 1, 1);
         }
-        let bytes = points.len() as u64 * 16;
+        let bytes = points.len() as u64 * 32;
         encoder.copy_buffer_to_buffer(&slot.answers, 0, &slot.readback, 0, bytes);
         // Mapped once this encoder is submitted (never before).
         slot.mapped.store(WAITING, Ordering::Release);
@@ -331,17 +350,27 @@ impl SurfaceQuery {
         finished.sort_by_key(|&i| self.slots[i].request);
         for i in finished {
             let slot = &mut self.slots[i];
-            let mut samples: Vec<SurfaceSample> = slot
+            // Beyond the water's extent: no water.
+            let [x0, z0, x1, z1] = slot.extent;
+            let mut samples: Vec<Option<SurfaceSample>> = slot
                 .xz
                 .iter()
-                .map(|&xz| wave_surface(&slot.params, xz, slot.time_seconds))
+                .map(|&xz| {
+                    (xz.x >= x0 && xz.x <= x1 && xz.y >= z0 && xz.y <= z1)
+                        .then(|| wave_surface(&slot.params, xz, slot.time_seconds))
+                })
                 .collect();
             if slot.simulated {
-                let bytes = slot.xz.len() as u64 * 16;
+                let bytes = slot.xz.len() as u64 * 32;
                 if let Ok(data) = slot.readback.slice(..bytes).get_mapped_range() {
-                    let sim: &[[f32; 4]] = bytemuck::cast_slice(&data);
-                    for (s, &[h, dx, dz, v]) in samples.iter_mut().zip(sim) {
-                        add_simulation(s, h, Vec2::new(dx, dz), v);
+                    let sim: &[[[f32; 4]; 2]] = bytemuck::cast_slice(&data);
+                    for (sample, &[[h, dx, dz, v], [wet, ..]]) in samples.iter_mut().zip(sim) {
+                        if wet < 0.5 {
+                            *sample = None;
+                        }
+                        if let Some(s) = sample {
+                            add_simulation(s, h, Vec2::new(dx, dz), v);
+                        }
                     }
                 }
                 slot.readback.unmap();
@@ -366,7 +395,7 @@ impl SurfaceQuery {
         renderer: &WaterRenderer,
         frame: &Frame,
         points: &[Vec2],
-    ) -> Result<Vec<SurfaceSample>, QueryError> {
+    ) -> Result<Vec<Option<SurfaceSample>>, QueryError> {
         // Answers already waiting stay for `poll`.
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("water::surface query"),

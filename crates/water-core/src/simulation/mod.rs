@@ -461,15 +461,16 @@ impl WaterSimulation {
         &self.render_group
     }
 
-    /// The grid's uniform and its latest state, for reading the surface at
-    /// points (`SurfaceQuery`); `None` until the water has moved (the
-    /// surface is then the unsimulated one).
-    pub(crate) fn query_source(&self) -> Option<(&wgpu::Buffer, &wgpu::TextureView)> {
+    /// The grid's uniform, its latest state and its wave speeds (0 on
+    /// walls: ground above the water, or outside a body's outline), for
+    /// reading the surface at points (`SurfaceQuery`); `None` until the
+    /// water has moved (the surface is then the unsimulated one).
+    pub(crate) fn query_source(&self) -> Option<(&wgpu::Buffer, &wgpu::TextureView, &wgpu::TextureView)> {
         if !self.moved {
             return None;
         }
         let g = self.grid.as_ref()?;
-        Some((&self.uniform, &g.state_views[self.current]))
+        Some((&self.uniform, &g.state_views[self.current], &g.speed_view))
     }
 
     /// Whether the water has moved since the last reset (pushes or rain
