@@ -8,14 +8,10 @@ use std::sync::{Arc, Mutex};
 // on native and performance.now() in a browser.
 use water_core::low_level::Blitter;
 use water_core::{
-    Frame, MeshScene, Scene, SceneDrawer, WaterBodies, WaterBody, WaterRendererDescriptor, interact::BodiesSurface,
-    interact::FloatSurface, interact::FloaterDesc, interact::Floaters, interact::Pose, params::ClipMode, scene::Prop,
-    scene::Props, scene::SceneLayers,
+    Frame, MeshScene, Scene, SceneDrawer, Water, WaterBody, WaterRendererDescriptor, interact::BodiesSurface,
+    interact::FloatSurface, interact::FloaterDesc, interact::Floaters, interact::Pose, params::ClipMode,
 };
 use web_time::Instant;
-
-/// The crates' colour (linear RGB), here and in `render --float`.
-pub const CRATE_COLOR: [f32; 3] = [0.55, 0.36, 0.18];
 
 /// Format of the 3D view's own target (what screenshots read back).
 pub const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -84,14 +80,11 @@ pub struct WaterInbox {
 
 /// Lives in egui-wgpu's callback resources for the whole run.
 pub struct ViewResources {
-    water: WaterBodies,
-    /// The scene, and the crates drawn beside it.
-    scene: SceneLayers<MeshScene, Props>,
-    /// The crates, floating on the bodies (a copy of their list).
-    floaters: Floaters,
-    float_bodies: Vec<WaterBody>,
-    shown: Vec<Prop>,
-    /// The model itself floats (asked), and its floater over its bounds.
+    /// The water, and the crates it floats and draws.
+    water: Water,
+    scene: MeshScene,
+    /// The model itself floats (asked), and its floater over its bounds
+    /// (the model is drawn where it floats: not one of the water's crates).
     model_floats: bool,
     model_floater: Option<Floaters>,
     blitter: Blitter,
@@ -133,7 +126,7 @@ impl ViewResources {
         inbox: Arc<Mutex<WaterInbox>>,
     ) -> Result<Self, water_core::error::RenderError> {
         let size = (64, 64);
-        let mut water = WaterBodies::new(device, queue, &WaterRendererDescriptor::new(VIEW_FORMAT, size))?;
+        let mut water = Water::new(device, queue, &WaterRendererDescriptor::new(VIEW_FORMAT, size))?;
         // The readout shows GPU time per pass.
         water.set_tuning(water_core::RenderTuning {
             gpu_timestamps: true,
@@ -148,16 +141,9 @@ impl ViewResources {
             s.hardware_clip_available = water.main_renderer().hardware_clip_available();
             s.simulation_available = water.main_renderer().simulation().available();
         }
-        let props = Props::new(device, water.main_renderer());
         Ok(Self {
             water,
-            scene: SceneLayers {
-                base: gpu_scene,
-                over: props,
-            },
-            floaters: Floaters::new(),
-            float_bodies: Vec::new(),
-            shown: Vec::new(),
+            scene: gpu_scene,
             model_floats: false,
             model_floater: None,
             blitter,
@@ -200,7 +186,7 @@ impl ViewResources {
         let mut result = Ok(());
         match MeshScene::new(device, queue, self.water.main_renderer(), scene) {
             Ok(s) => {
-                self.scene.base = s;
+                self.scene = s;
                 // A new model floats (or not) from where it stands; the
                 // old one's wakes go with it.
                 if let Some(mut old) = self.model_floater.take() {
@@ -217,10 +203,11 @@ impl ViewResources {
 
     /// Drops the crates afresh: all of them, held where they are until let go.
     fn drop_crates(&mut self, crates: Vec<CrateDrop>) {
-        self.floaters.clear();
+        let floaters = self.water.floaters_mut();
+        floaters.clear();
         for c in crates {
             let desc = FloaterDesc::cube(glam::Vec3::splat(c.size), c.density);
-            if let Err(e) = self.floaters.add_released(desc, Pose::at(c.at), c.time) {
+            if let Err(e) = floaters.add_released(desc, Pose::at(c.at), c.time) {
                 log::warn!("crate not dropped: {e}");
             }
         }
@@ -244,9 +231,9 @@ impl ViewResources {
                 }
             }
             self.model_floater = model_floats.then(|| {
-                let b = self.scene.base.bounds().unwrap_or(water_core::scene::Aabb::EMPTY);
+                let b = self.scene.bounds().unwrap_or(water_core::scene::Aabb::EMPTY);
                 let level = BodiesSurface {
-                    bodies: &self.float_bodies,
+                    bodies: self.water.bodies(),
                     frame: &frame.params,
                 }
                 .surface(glam::Vec2::new(b.center().x, b.center().z), 0.0)
@@ -260,14 +247,14 @@ impl ViewResources {
                 f
             });
             if !model_floats {
-                self.scene.base.set_pose(None);
+                self.scene.set_pose(None);
             }
         }
         if let Some(mf) = &mut self.model_floater
-            && let Some(centre) = self.scene.base.bounds().map(|b| b.center())
+            && let Some(centre) = self.scene.bounds().map(|b| b.center())
         {
             let surface = BodiesSurface {
-                bodies: &self.float_bodies,
+                bodies: self.water.bodies(),
                 frame: &frame.params,
             };
             mf.advance_to(&surface, frame.time_seconds, |_, _| {});
@@ -278,25 +265,7 @@ impl ViewResources {
                 let p = f.pose();
                 let m = glam::Mat4::from_rotation_translation(p.orientation, p.position)
                     * glam::Mat4::from_translation(-centre);
-                self.scene.base.set_pose(Some(m));
-            }
-        }
-        result
-    }
-
-    /// The crates floated to this frame's time, their wakes pushed into the water.
-    fn float_crates(&mut self, frame: &Frame) -> Result<(), water_core::error::RenderError> {
-        let mut result = Ok(());
-        // The crates float to this frame's time on the bodies (or the
-        // frame's own water), their wakes pushed into it.
-        if !self.floaters.list().is_empty() {
-            let surface = BodiesSurface {
-                bodies: &self.float_bodies,
-                frame: &frame.params,
-            };
-            self.floaters.advance_to(&surface, frame.time_seconds, |_, _| {});
-            if let Err(e) = self.floaters.push_wakes(&mut self.water) {
-                result = result.and(Err(e));
+                self.scene.set_pose(Some(m));
             }
         }
         result
@@ -315,11 +284,11 @@ impl ViewResources {
                 s.size = size;
                 // (The first renderer records the main pass and its timestamps.)
                 s.gpu = self.water.renderer(0).and_then(|r| r.pass_timings());
-                s.stats = Some(main.frame_stats(|p| self.scene.base.pass_stats(p)));
+                s.stats = Some(main.frame_stats(|p| self.scene.pass_stats(p)));
                 s.pushes = self.water.disturbance_count();
                 s.sim_steps = main.simulation_steps_last_frame();
                 s.bodies = (!self.water.bodies().is_empty()).then(|| self.water.stats().clone());
-                s.crates = self.floaters.list().len();
+                s.crates = self.water.floaters().list().len();
                 let sim = main.simulation();
                 s.sim_behind_s = sim.steps_behind() as f32 / sim.steps_per_second().max(1) as f32;
             }
@@ -372,18 +341,12 @@ impl CallbackTrait for WaterCallback {
             res.water.set_occlusion_culling(device, occlusion);
         }
         if let Some(bodies) = bodies {
-            match res.water.set_bodies(device, queue, bodies) {
-                Ok(()) => res.float_bodies = res.water.bodies().to_vec(),
-                Err(e) => result = result.and(Err(water_core::error::RenderError::Body(e))),
+            if let Err(e) = res.water.set_bodies(device, queue, bodies) {
+                result = result.and(Err(water_core::error::RenderError::Body(e)));
             }
         }
+        // (The crates are the water's: its prepare floats and draws them.)
         result = result.and(res.float_model(float_model, &self.frame));
-        result = result.and(res.float_crates(&self.frame));
-        res.shown.clear();
-        for f in res.floaters.list() {
-            Prop::of_floater(f, CRATE_COLOR, 1.0, &mut res.shown);
-        }
-        res.scene.over.set(queue, &res.shown);
         if reset {
             res.water.clear_disturbances();
         }
