@@ -19,7 +19,7 @@ use water_core::{
     DebugView, Frame, RenderTuning, Scene, WaterParams, headless::GpuContext, headless::HeadlessOptions,
     headless::HeadlessRenderer, params::OffscreenDetail, scene::MeshTuning, scene::builtin_scene,
 };
-use water_core::{MeshScene, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
+use water_core::{MeshScene, WaterBody, WaterRendererDescriptor, WaterShape, low_level::WaterBodies};
 use water_core::{scene::TerrainOptions, scene::terrain_scene};
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {

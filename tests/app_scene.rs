@@ -11,8 +11,8 @@ use image::RgbaImage;
 use water_core::internals::{pipeline_layout, shader_module};
 use water_core::{
     Camera, ClipMethod, ClipSupport, DebugView, DepthConvention, Frame, FrameViews, PassView, SceneDrawer, ScenePass,
-    TargetKey, WaterParams, WaterRenderer, WaterRendererDescriptor, error::RenderError, headless::GpuContext,
-    params::ClipMode,
+    TargetKey, WaterParams, WaterRendererDescriptor, error::RenderError, headless::GpuContext,
+    low_level::WaterRenderer, params::ClipMode,
 };
 use water_core::{headless::create_target, headless::read_texture};
 

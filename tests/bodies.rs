@@ -8,9 +8,9 @@ use common::*;
 use glam::{Vec2, Vec3};
 use image::RgbaImage;
 use water_core::{
-    Camera, DebugView, Disturbance, Frame, MeshScene, Scene, ScenePass, WaterBodies, WaterBody, WaterParams,
+    Camera, DebugView, Disturbance, Frame, MeshScene, Scene, ScenePass, WaterBody, WaterParams,
     WaterRendererDescriptor, WaterShape, bodies::RiverPoint, headless::GpuContext, headless::create_target,
-    headless::read_texture, scene::builtin_scene, stats::BodyDraw,
+    headless::read_texture, low_level::WaterBodies, scene::builtin_scene, stats::BodyDraw,
 };
 
 const W: u32 = 256;

@@ -290,7 +290,9 @@ fn steep_gerstner_crests_foam_and_gentle_ones_do_not() {
 /// lies 6 m further down a river at 3 m/s after 2 s than on still water.
 #[test]
 fn a_rivers_foam_drifts_downstream_with_it() {
-    use water_core::{MeshScene, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape, bodies::RiverPoint};
+    use water_core::{
+        MeshScene, WaterBody, WaterRendererDescriptor, WaterShape, bodies::RiverPoint, low_level::WaterBodies,
+    };
     let Some(ctx) = gpu() else { return };
     let mut scene = box_scene(&[], true);
     scene.water_height = None;

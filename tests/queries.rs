@@ -6,8 +6,8 @@ mod common;
 use common::*;
 use glam::{Vec2, Vec3, Vec4};
 use water_core::{
-    Camera, DebugView, DepthConvention, Disturbance, Frame, MeshScene, WaterParams, WaterRenderer,
-    WaterRendererDescriptor, error::QueryError, headless::GpuContext, interact::SurfaceQuery,
+    Camera, DebugView, DepthConvention, Disturbance, Frame, MeshScene, WaterParams, WaterRendererDescriptor,
+    error::QueryError, headless::GpuContext, interact::SurfaceQuery, low_level::WaterRenderer,
 };
 
 const W: u32 = 320;

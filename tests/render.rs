@@ -568,7 +568,7 @@ fn the_mesh_scene_draws_the_same_water_into_every_target() {
 fn props_are_drawn_on_every_target() {
     use water_core::DepthConvention::{Forward, Reversed};
     use water_core::{
-        MeshScene, Water, WaterRenderer, headless::create_target, headless::render_scene, scene::Prop,
+        MeshScene, Water, headless::create_target, headless::render_scene, low_level::WaterRenderer, scene::Prop,
         scene::PropShape, scene::Props, scene::SceneLayers,
     };
     use wgpu::TextureFormat as F;

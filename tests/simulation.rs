@@ -9,8 +9,8 @@ mod common;
 use common::*;
 use glam::Vec3;
 use water_core::{
-    Camera, DebugView, Disturbance, Scene, WaterParams, WaterRenderer, headless::GpuContext,
-    headless::HeadlessRenderer, params::SimArea,
+    Camera, DebugView, Disturbance, Scene, WaterParams, headless::GpuContext, headless::HeadlessRenderer,
+    low_level::WaterRenderer, params::SimArea,
 };
 
 /// A square of water `size` metres wide over a floor `depth` metres down,

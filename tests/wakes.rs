@@ -278,7 +278,7 @@ fn a_floating_model_is_drawn_at_its_pose_and_is_no_wall() {
 #[test]
 fn the_water_steps_its_floaters_as_the_frame_script_did() {
     use water_core::scene::{Prop, Props, SceneLayers};
-    use water_core::{MeshScene, Water, WaterBodies, WaterBody, WaterRendererDescriptor, WaterShape};
+    use water_core::{MeshScene, Water, WaterBody, WaterRendererDescriptor, WaterShape, low_level::WaterBodies};
     let Some(ctx) = gpu() else { return };
     let scene = box_scene(&[], true);
     let p = WaterParams {
@@ -425,9 +425,17 @@ fn spent_pushes_are_forgotten_once_their_waves_are_gone() {
     r.render(&ctx, &at(1.0)).unwrap();
     r.water.push_disturbance(late).unwrap();
     assert_eq!(r.water.disturbance_count(), 2);
-    assert!(r.water.main_renderer().pushes_kept_since() < 0.0, "nothing forgotten yet");
+    assert!(
+        r.water.main_renderer().pushes_kept_since() < 0.0,
+        "nothing forgotten yet"
+    );
     let state = |r: &HeadlessRenderer| -> Vec<f32> {
-        let s = r.water.main_renderer().simulation().read_state(&ctx.device, &ctx.queue).unwrap();
+        let s = r
+            .water
+            .main_renderer()
+            .simulation()
+            .read_state(&ctx.device, &ctx.queue)
+            .unwrap();
         s.iter().map(|c| c[0]).collect()
     };
     // Frame by frame, 0.25 s apart, to just before the late push.
@@ -437,12 +445,22 @@ fn spent_pushes_are_forgotten_once_their_waves_are_gone() {
         t = (t + 0.25).min(before_late);
         r.render(&ctx, &at(t)).unwrap();
     }
-    let kept: Vec<f32> = r.water.main_renderer().disturbances().iter().map(|d| d.time_seconds).collect();
+    let kept: Vec<f32> = r
+        .water
+        .main_renderer()
+        .disturbances()
+        .iter()
+        .map(|d| d.time_seconds)
+        .collect();
     println!(
         "history {history:.2} s; at {t:.2} s pushes kept since {:.2} s: {kept:?}",
         r.water.main_renderer().pushes_kept_since()
     );
-    assert_eq!(kept, [late.time_seconds], "the spent push is forgotten, the late one kept");
+    assert_eq!(
+        kept,
+        [late.time_seconds],
+        "the spent push is forgotten, the late one kept"
+    );
     let h = state(&r);
     let level = h.iter().sum::<f32>() / h.len() as f32;
     let waves = h.iter().map(|v| (v - level).abs()).fold(0.0f32, f32::max);
@@ -457,6 +475,9 @@ fn spent_pushes_are_forgotten_once_their_waves_are_gone() {
     // The late push rings the water, and is kept while it can.
     r.render(&ctx, &at(history + 2.0)).unwrap();
     let h = state(&r);
-    assert!(h.iter().any(|v| (v - level).abs() > 1e-2), "the late push rings the water");
+    assert!(
+        h.iter().any(|v| (v - level).abs() > 1e-2),
+        "the late push rings the water"
+    );
     assert_eq!(r.water.disturbance_count(), 1);
 }

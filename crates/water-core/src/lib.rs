@@ -29,7 +29,8 @@
 //!   [`WaterRendererDescriptor`] (the target's formats, [`DepthConvention`],
 //!   sample count), switches in [`RenderTuning`]; without a window
 //!   [`headless::GpuContext`] and [`headless::HeadlessRenderer`]. Under it,
-//!   [`WaterBodies`] (the bodies alone) and [`WaterRenderer`] (one level).
+//!   in [`low_level`], `WaterBodies` (the bodies alone) and `WaterRenderer`
+//!   (the technique for one level).
 //! - **Describe the world**: [`WaterParams`] (and the kinds in [`params`]),
 //!   [`WaterBody`] and [`WaterShape`] (and the rest of [`bodies`]), pushes
 //!   ([`Disturbance`]), things that float ([`interact::Floaters`]), the
@@ -104,9 +105,8 @@ mod technique;
 mod water;
 
 // ---- Set up: the water and the targets it draws into.
-pub use bodies::world::WaterBodies;
 pub use gpu::formats::DepthConvention;
-pub use renderer::{RenderTuning, WaterRenderer, WaterRendererDescriptor};
+pub use renderer::{RenderTuning, WaterRendererDescriptor};
 pub use water::{LevelView, Water};
 
 // ---- Describe the world: its look, its bodies, the pushes, the camera.
@@ -157,14 +157,17 @@ pub mod stats {
     pub use crate::technique::stats::{FrameStats, PassStats};
 }
 
-/// The technique for one level, under the water types: the planar-reflection
-/// maths ([`low_level::mirror`]), oblique near-plane clipping
-/// ([`low_level::oblique`]), the view uniform's GPU struct, the engine
-/// path's offscreen targets, the debug blit and the wave simulation one
-/// renderer steps.
+/// What [`Water`] is made of, for apps that want only a part: the technique
+/// for one level ([`low_level::WaterRenderer`]: one plane, its passes, its
+/// simulation), the bodies without their floaters ([`low_level::WaterBodies`]),
+/// the planar-reflection maths ([`low_level::mirror`]), oblique near-plane
+/// clipping ([`low_level::oblique`]), the view uniform's GPU struct, the
+/// engine path's offscreen targets, the debug blit and the wave simulation
+/// one renderer steps.
 pub mod low_level {
+    pub use crate::bodies::world::WaterBodies;
     pub use crate::gpu::gpu_types::GpuWaterView;
-    pub use crate::renderer::OffscreenTarget;
+    pub use crate::renderer::{OffscreenTarget, WaterRenderer};
     pub use crate::simulation::{WaterSimulation, history_seconds};
     pub use crate::technique::blit::Blitter;
     pub use crate::technique::water_pass::WAVE_GRID_COLUMNS;

@@ -340,10 +340,10 @@ impl CallbackTrait for WaterCallback {
             res.water.set_level_budget(budget);
             res.water.set_occlusion_culling(device, occlusion);
         }
-        if let Some(bodies) = bodies {
-            if let Err(e) = res.water.set_bodies(device, queue, bodies) {
-                result = result.and(Err(water_core::error::RenderError::Body(e)));
-            }
+        if let Some(bodies) = bodies
+            && let Err(e) = res.water.set_bodies(device, queue, bodies)
+        {
+            result = result.and(Err(water_core::error::RenderError::Body(e)));
         }
         // (The crates are the water's: its prepare floats and draws them.)
         result = result.and(res.float_model(float_model, &self.frame));

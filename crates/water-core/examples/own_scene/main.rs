@@ -19,7 +19,9 @@ mod scene;
 
 use glam::Vec3;
 use scene::OwnScene;
-use water_core::{Camera, DebugView, DepthConvention, Frame, WaterParams, WaterRenderer, WaterRendererDescriptor};
+use water_core::{
+    Camera, DebugView, DepthConvention, Frame, WaterParams, WaterRendererDescriptor, low_level::WaterRenderer,
+};
 
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 

@@ -4,7 +4,7 @@
 //! pass's view.
 
 use glam::{Mat4, Quat, Vec3};
-use water_core::{ClipSupport, FrameViews, PassView, SceneDrawer, WaterRenderer};
+use water_core::{ClipSupport, FrameViews, PassView, SceneDrawer, low_level::WaterRenderer};
 use wgpu::util::DeviceExt;
 
 /// The app's vertex: 36 bytes, nothing like water-core's own.

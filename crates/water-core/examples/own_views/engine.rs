@@ -6,7 +6,7 @@
 
 use glam::{Mat4, Quat, Vec3, Vec4};
 use std::collections::HashMap;
-use water_core::{PassView, ScenePass, TargetKey, WaterRenderer, scene::Aabb};
+use water_core::{PassView, ScenePass, TargetKey, low_level::WaterRenderer, scene::Aabb};
 use wgpu::util::DeviceExt;
 
 /// The engine's HDR colour format (its main pass and, through the

@@ -50,8 +50,8 @@ mod engine;
 
 use engine::{DEPTH_FORMAT, Engine, FrameReport, HDR_FORMAT, SAMPLES};
 use water_core::{
-    DebugView, DepthConvention, Frame, SceneInfo, WaterParams, WaterRenderer, WaterRendererDescriptor,
-    error::RenderError,
+    DebugView, DepthConvention, Frame, SceneInfo, WaterParams, WaterRendererDescriptor, error::RenderError,
+    low_level::WaterRenderer,
 };
 
 /// The renderer for the engine's main pass.

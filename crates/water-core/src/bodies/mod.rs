@@ -1,5 +1,5 @@
 //! Bodies of water: lakes, ponds, basins and rivers, each at its own level
-//! with its own look, in one frame. [`WaterBodies`](crate::WaterBodies),
+//! with its own look, in one frame. [`WaterBodies`](crate::low_level::WaterBodies),
 //! [`WaterBody`](crate::WaterBody) and [`WaterShape`](crate::WaterShape)
 //! are at the crate root.
 

@@ -15,7 +15,7 @@ pub enum BodyDraw {
     /// sky's horizon colour over the deep colour, as open water far away.
     Fallback,
     /// In view but hidden behind the scene in the latest occlusion answer
-    /// ([`WaterBodies::set_occlusion_culling`](crate::WaterBodies::set_occlusion_culling)): no pass, and drawn as
+    /// ([`WaterBodies::set_occlusion_culling`](crate::low_level::WaterBodies::set_occlusion_culling)): no pass, and drawn as
     /// `Fallback` is (so it shows in the frames until the next answer if it
     /// comes out).
     Occluded,

@@ -1,7 +1,7 @@
 //! The sizes of the crate's fixed GPU arrays and buffers: what the uniform
 //! structs, the query buffers and the prop buffer are laid out for.
 
-/// Most bodies one [`WaterBodies`](crate::WaterBodies) holds: each is a renderer of its own
+/// Most bodies one [`WaterBodies`](crate::low_level::WaterBodies) holds: each is a renderer of its own
 /// (pipelines, simulation, offscreen targets at its level).
 pub const MAX_BODIES: usize = 64;
 

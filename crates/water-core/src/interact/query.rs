@@ -63,7 +63,7 @@ struct Slot {
 
 /// Surface queries for one renderer's water (for several bodies of water,
 /// ask each body's renderer about the points over it:
-/// [`crate::WaterBodies::body_at`]).
+/// [`crate::low_level::WaterBodies::body_at`]).
 ///
 /// Each frame, after `prepare`: [`SurfaceQuery::request`] records the
 /// request into the frame's encoder; once that is submitted, the answer

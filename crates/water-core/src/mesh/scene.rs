@@ -100,7 +100,7 @@ pub struct Scene {
     /// What was skipped or replaced while loading (a missing texture, bad faces).
     pub warnings: Vec<String>,
     /// The scene's own bodies of water: its meshes named `water*`, which are
-    /// not drawn as ground ([`crate::WaterBodies`]). A scene with bodies of
+    /// not drawn as ground ([`crate::low_level::WaterBodies`]). A scene with bodies of
     /// its own has no other water.
     pub water_bodies: Vec<crate::bodies::shape::WaterBody>,
     /// Coarser meshes of every chunk for the offscreen passes, with their

@@ -27,7 +27,7 @@
 //!   older than that to under [`HISTORY_FALLOFF`] of its height, so the
 //!   cost of simulating again is bounded however long the water has been
 //!   played with. A renderer may also be given a step budget per frame
-//!   ([`crate::WaterRenderer::set_simulation_step_budget`]): the
+//!   ([`crate::low_level::WaterRenderer::set_simulation_step_budget`]): the
 //!   simulation then catches up over several frames instead of stalling one.
 //! - **Volume**: the flux form moves as much water out of a cell as into its
 //!   neighbour, and damping acts on velocity, so the sum of heights only
@@ -272,7 +272,7 @@ pub fn rain_drops(seed: u32, step: u64, rate: f32, rect: [f32; 4], dt: f32, radi
 }
 
 /// The wave simulation of one renderer. Made on first use by
-/// [`crate::WaterRenderer`]; its state is read through
+/// [`crate::low_level::WaterRenderer`]; its state is read through
 /// [`WaterSimulation::bind_group`] (group 2 of the water and the mesh scene).
 pub struct WaterSimulation {
     available: bool,

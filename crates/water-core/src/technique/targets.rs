@@ -1,6 +1,6 @@
 //! The size-dependent textures: reflection and refraction (colour + depth)
 //! at their resolution scales, and the main pass's own depth (and, with
-//! MSAA, colour) at output size for [`crate::WaterRenderer::render`].
+//! MSAA, colour) at output size for [`crate::low_level::WaterRenderer::render`].
 
 use crate::gpu::formats::depth_only_view;
 
@@ -94,7 +94,7 @@ pub struct Targets {
     pub main_color_view: Option<wgpu::TextureView>,
 }
 
-/// What the main pass of [`crate::WaterRenderer::render`] draws into.
+/// What the main pass of [`crate::low_level::WaterRenderer::render`] draws into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MainFormats {
     pub color: wgpu::TextureFormat,

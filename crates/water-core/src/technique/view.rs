@@ -104,7 +104,7 @@ impl ClipSupport {
 /// One pass's view, handed to [`SceneDrawer::draw`] (with its bind group)
 /// and to [`SceneDrawer::prepare`] (without); for an engine that renders the
 /// offscreen passes with its own cameras, everything such a camera needs
-/// ([`crate::WaterRenderer::pass_view`]).
+/// ([`crate::low_level::WaterRenderer::pass_view`]).
 #[derive(Clone, Copy, Debug)]
 pub struct PassView<'a> {
     /// Which pass this is.
@@ -153,11 +153,11 @@ pub struct PassView<'a> {
     /// levels of detail). For the orthographic ground pass: pixels per metre.
     pub projection_scale_px: f32,
     /// Group 0 of the pass's pipelines: the view as a [`GpuWaterView`]
-    /// uniform, layout [`crate::WaterRenderer::view_layout`]. `None` in
+    /// uniform, layout [`crate::low_level::WaterRenderer::view_layout`]. `None` in
     /// [`SceneDrawer::prepare`].
     pub bind_group: Option<&'a wgpu::BindGroup>,
     /// For shaders that read the wave simulation's heights (optional): a
-    /// bind group of layout [`crate::WaterRenderer::simulation_layout`]
+    /// bind group of layout [`crate::low_level::WaterRenderer::simulation_layout`]
     /// (WGSL [`crate::shaders::WATER_SIMULATION`], group 2). `None` in
     /// [`SceneDrawer::prepare`].
     pub simulation: Option<&'a wgpu::BindGroup>,
@@ -307,8 +307,8 @@ pub trait SceneDrawer {
 }
 
 /// What the water needs to know of a scene that an engine renders itself
-/// with its own cameras ([`crate::WaterRenderer::offscreen_target`]): a
-/// [`SceneDrawer`] that draws nothing, for [`crate::WaterRenderer::prepare`].
+/// with its own cameras ([`crate::low_level::WaterRenderer::offscreen_target`]): a
+/// [`SceneDrawer`] that draws nothing, for [`crate::low_level::WaterRenderer::prepare`].
 /// (With it the wave simulation sees no ground, so no shore walls: draw the
 /// ground pass through a real [`SceneDrawer`] for those.)
 ///
