@@ -1047,35 +1047,12 @@ fn an_engine_rendering_its_own_views_gets_the_same_frame_as_a_scene_drawer() {
         engine.draw(&ctx, &mut rpass, &scene, &view, slot, None);
         app.renderer.draw_offscreen_sky(&mut rpass, pass);
     }
-    {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("engine main pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &app.view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &app.depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+    main_pass(&mut encoder, &app, |pass| {
         let main = app.renderer.main_view();
-        engine.draw(&ctx, &mut pass, &scene, &main, 2, Some(false));
-        app.renderer.draw_water(&mut pass);
-        app.renderer.draw_sky(&mut pass);
-    }
+        engine.draw(&ctx, pass, &scene, &main, 2, Some(false));
+        app.renderer.draw_water(pass);
+        app.renderer.draw_sky(pass);
+    });
     ctx.queue.submit([encoder.finish()]);
     ctx.wait().unwrap();
     let own = app.read(&ctx);

@@ -188,7 +188,8 @@ fn the_crate_root_has_at_most_40_names() {
     let lib = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
     let names = root_names(&lib);
     println!("{} names at the root: {}", names.len(), names.join(", "));
-    assert!(names.contains(&"WaterBodies".to_string()) && names.contains(&"low_level".to_string()));
+    assert!(names.contains(&"Water".to_string()) && names.contains(&"low_level".to_string()));
+    assert!(!names.contains(&"WaterRenderer".to_string()), "the technique for one level is low_level's");
     assert!(
         names.len() <= 40,
         "{} names at the crate root: {}",

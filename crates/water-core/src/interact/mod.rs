@@ -8,8 +8,8 @@ pub(crate) mod wake;
 
 pub use crate::gpu::limits::MAX_QUERY_POINTS;
 pub use floater::{
-    BUMP_VOLUME, BodiesSurface, FLOAT_STEP, FloatSurface, Floater, FloaterDesc, Floaters, Hull, MAX_FLOATERS, Path,
-    Pose,
+    BUMP_VOLUME, BodiesSurface, FLOAT_STEP, FLOAT_STEPS_PER_SECOND, FloatSurface, Floater, FloaterDesc, Floaters,
+    GRAVITY, Hull, MAX_FLOATERS, MAX_PROBES, Path, Pose, WATER_DENSITY,
 };
 pub use query::{SurfaceAnswer, SurfaceQuery};
 pub use surface::{SurfaceSample, wave_surface};

@@ -25,55 +25,43 @@ pub(super) struct Drawing<'a> {
     pub props: &'a Props,
 }
 
+/// What both layerings answer alike: both draw the scene, then the props;
+/// the scene's clip support with the props', its bounds, extent, revision.
+macro_rules! layered {
+    () => {
+        fn draw(&self, pass: &mut wgpu::RenderPass<'_>, view: &PassView<'_>) {
+            self.scene.draw(pass, view);
+            self.props.draw(pass, view);
+        }
+
+        fn clip_support(&self) -> ClipSupport {
+            both(self.scene.clip_support(), self.props.clip_support())
+        }
+
+        fn bounds(&self) -> Option<Aabb> {
+            self.scene.bounds()
+        }
+
+        fn auto_water_extent(&self) -> WaterExtent {
+            self.scene.auto_water_extent()
+        }
+
+        fn revision(&self) -> u64 {
+            self.scene.revision()
+        }
+    };
+}
+
 impl SceneDrawer for Preparing<'_> {
-    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, view: &PassView<'_>) {
-        self.scene.draw(pass, view);
-        self.props.draw(pass, view);
-    }
+    layered!();
 
     fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameViews<'_>) {
         self.scene.prepare(device, queue, frame);
         self.props.prepare(device, queue, frame);
     }
-
-    fn clip_support(&self) -> ClipSupport {
-        both(self.scene.clip_support(), self.props.clip_support())
-    }
-
-    fn bounds(&self) -> Option<Aabb> {
-        self.scene.bounds()
-    }
-
-    fn auto_water_extent(&self) -> WaterExtent {
-        self.scene.auto_water_extent()
-    }
-
-    fn revision(&self) -> u64 {
-        self.scene.revision()
-    }
 }
 
+// (Recording only: `prepare` ran on `Preparing`.)
 impl SceneDrawer for Drawing<'_> {
-    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, view: &PassView<'_>) {
-        self.scene.draw(pass, view);
-        self.props.draw(pass, view);
-    }
-
-    // (Recording only: `prepare` ran on `Preparing`.)
-
-    fn clip_support(&self) -> ClipSupport {
-        both(self.scene.clip_support(), self.props.clip_support())
-    }
-
-    fn bounds(&self) -> Option<Aabb> {
-        self.scene.bounds()
-    }
-
-    fn auto_water_extent(&self) -> WaterExtent {
-        self.scene.auto_water_extent()
-    }
-
-    fn revision(&self) -> u64 {
-        self.scene.revision()
-    }
+    layered!();
 }
