@@ -26,12 +26,13 @@ pub const DEFAULT_LEVEL_BUDGET: usize = 4;
 /// Bodies whose levels differ by less than this (m) share their passes.
 const SAME_LEVEL: f32 = 1e-3;
 
-/// Water of several bodies in one frame. With no bodies given it is one
-/// body from the frame's own `water_height` and `water_extent`: exactly a
-/// [`WaterRenderer`]'s frame.
+/// Water of several bodies in one frame, without what floats on them (what
+/// [`crate::Water`] is made of; an app uses `Water`). With no bodies given
+/// it is one body from the frame's own `water_height` and `water_extent`:
+/// exactly a [`WaterRenderer`]'s frame.
 ///
 /// ```no_run
-/// use water_core::{WaterBodies, WaterBody, WaterShape, WaterRendererDescriptor};
+/// use water_core::{low_level::WaterBodies, WaterBody, WaterShape, WaterRendererDescriptor};
 /// # fn run(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<(), Box<dyn std::error::Error>> {
 /// let descriptor = WaterRendererDescriptor::new(wgpu::TextureFormat::Rgba8UnormSrgb, (1280, 720));
 /// let mut water = WaterBodies::new(device, queue, &descriptor)?;
