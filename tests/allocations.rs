@@ -13,7 +13,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use water_core::internals::DEPTH_FORMAT;
 use water_core::internals::VIEW_BUFFER_SIZE;
-use water_core::internals::{GpuMeshShading, GpuVertex, GpuWater};
+use water_core::internals::{GpuMeshShading, GpuWater};
+use water_core::scene::GpuVertex;
 use water_core::{
     DebugView, Frame, RenderTuning, WaterParams, headless::GpuContext, headless::HEADLESS_FORMAT,
     headless::HeadlessRenderer, stats::PassStats,

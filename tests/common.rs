@@ -5,7 +5,7 @@
 use glam::Vec3;
 use image::RgbaImage;
 use std::path::PathBuf;
-use water_core::internals::GpuVertex;
+use water_core::scene::GpuVertex;
 use water_core::{
     Camera, DebugView, Frame, Scene, WaterParams, headless::GpuContext, headless::HeadlessOptions,
     headless::HeadlessRenderer,

@@ -132,11 +132,13 @@ pub mod params {
 }
 
 /// Scenes: loading OBJ and glTF files (and the files they refer to), the
-/// built-in terrain, the crate's own meshes in memory, and props (boxes and
-/// balls an app moves) drawn beside any scene. [`MeshScene`] and [`Scene`]
-/// are at the root.
+/// built-in terrain (and its height at a point), the crate's own meshes in
+/// memory (their vertex, [`scene::GpuVertex`]), and props (boxes and balls
+/// an app moves) drawn beside any scene. [`MeshScene`] and [`Scene`] are at
+/// the root.
 pub mod scene {
     pub use crate::gpu::limits::MAX_PROPS;
+    pub use crate::gpu::gpu_types::GpuVertex;
     pub use crate::gpu::maps::{decode_image, load_image};
     pub use crate::loaders::loader::{
         FsResources, MemoryResources, NoResources, ResourceReader, load_scene, load_scene_bytes,
@@ -145,7 +147,7 @@ pub mod scene {
     pub use crate::mesh::mesh_scene::{MeshTuning, check_scene};
     pub use crate::mesh::props::{Prop, PropShape, Props, SceneLayers};
     pub use crate::mesh::scene::{Chunk, Material, WrapMode};
-    pub use crate::mesh::terrain::{TerrainOptions, builtin_scene, terrain_scene};
+    pub use crate::mesh::terrain::{TerrainOptions, builtin_scene, terrain_height, terrain_scene};
     pub use crate::technique::bounds::Aabb;
 }
 
@@ -179,7 +181,7 @@ pub mod low_level {
 #[doc(hidden)]
 pub mod internals {
     pub use crate::gpu::formats::pipeline_constants;
-    pub use crate::gpu::gpu_types::{GpuMeshShading, GpuSim, GpuVertex, GpuWater};
+    pub use crate::gpu::gpu_types::{GpuMeshShading, GpuSim, GpuWater};
     pub use crate::gpu::gpu_util::{
         buffer_binding, pipeline_layout, sampler_entry, shader_module, texture_entry, uniform_entry,
     };

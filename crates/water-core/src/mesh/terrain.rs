@@ -34,7 +34,8 @@ impl Default for TerrainOptions {
 const LAKE_CENTER: Vec2 = Vec2::new(0.0, -12.0);
 const LAKE_RADIUS: f32 = 68.0;
 
-/// Terrain height at a point (water at 0).
+/// Terrain height at a point (water at 0): the built-in scene's ground with
+/// `TerrainOptions::default().seed` (where to put a body or a floater on it).
 pub fn terrain_height(x: f32, z: f32, seed: u32) -> f32 {
     let p = Vec2::new(x, z);
     let d = (p - LAKE_CENTER) / Vec2::new(LAKE_RADIUS * 1.25, LAKE_RADIUS);
