@@ -394,4 +394,18 @@ fn a_point_off_the_water_or_inside_a_pillar_has_no_water() {
     assert_eq!(moving[0], None, "inside the pillar");
     assert!(moving[1].is_some_and(|s| s.height.abs() < 0.2), "{:?}", moving[1]);
     assert_eq!(moving[2], None);
+    // Open water reaches every point, however far past what is drawn.
+    let open = Frame {
+        params: WaterParams {
+            water_extent: water_core::params::WaterExtent::Horizon,
+            ..f.params
+        },
+        ..f
+    };
+    r.render(&ctx, &open).unwrap();
+    let far = [Vec2::new(5000.0, -3000.0)];
+    let answer = query
+        .query_blocking(&ctx.device, &ctx.queue, r.water.main_renderer(), &open, &far)
+        .unwrap();
+    assert!(answer[0].is_some(), "open water 5 km out: {answer:?}");
 }

@@ -189,7 +189,10 @@ fn the_crate_root_has_at_most_40_names() {
     let names = root_names(&lib);
     println!("{} names at the root: {}", names.len(), names.join(", "));
     assert!(names.contains(&"Water".to_string()) && names.contains(&"low_level".to_string()));
-    assert!(!names.contains(&"WaterRenderer".to_string()), "the technique for one level is low_level's");
+    assert!(
+        !names.contains(&"WaterRenderer".to_string()),
+        "the technique for one level is low_level's"
+    );
     assert!(
         names.len() <= 40,
         "{} names at the crate root: {}",

@@ -137,8 +137,8 @@ pub mod params {
 /// an app moves) drawn beside any scene. [`MeshScene`] and [`Scene`] are at
 /// the root.
 pub mod scene {
-    pub use crate::gpu::limits::MAX_PROPS;
     pub use crate::gpu::gpu_types::GpuVertex;
+    pub use crate::gpu::limits::MAX_PROPS;
     pub use crate::gpu::maps::{decode_image, load_image};
     pub use crate::loaders::loader::{
         FsResources, MemoryResources, NoResources, ResourceReader, load_scene, load_scene_bytes,

@@ -28,7 +28,7 @@ pub struct SurfaceAnswer {
     /// The animation time of the frame it was asked in.
     pub time_seconds: f32,
     /// One per point, in the order asked: `None` where there is no water
-    /// (beyond the water's extent; with the simulation running, on a wall
+    /// (beyond a bounded water's extent; with the simulation running, on a wall
     /// of it too: inside ground that stands at or above the surface, such
     /// as a pillar, or outside a body's outline).
     pub samples: Vec<Option<SurfaceSample>>,
@@ -238,7 +238,12 @@ impl SurfaceQuery {
         slot.time_seconds = frame.time_seconds;
         slot.xz.clear();
         slot.xz.extend_from_slice(points);
-        slot.extent = renderer.water_extent();
+        // (Open water reaches past the drawn square that follows the camera.)
+        slot.extent = if renderer.open_water() {
+            [f32::NEG_INFINITY, f32::NEG_INFINITY, f32::INFINITY, f32::INFINITY]
+        } else {
+            renderer.water_extent()
+        };
         let source = renderer.simulation().query_source();
         let Some(((sim_uniform, state, speeds), (pipeline, layout))) =
             source.zip(self.gpu.as_ref()).filter(|_| !points.is_empty())

@@ -340,6 +340,12 @@ impl WaterRenderer {
         self.area.extent
     }
 
+    /// Whether the water reaches the horizon (its extent then follows the
+    /// camera: there is water beyond it too).
+    pub(crate) fn open_water(&self) -> bool {
+        self.area.open_water
+    }
+
     /// GPU time of each pass of a recent frame (a frame or two behind), where
     /// the device has `Features::TIMESTAMP_QUERY` and
     /// [`RenderTuning::gpu_timestamps`] is on; `None` otherwise or until the
