@@ -120,9 +120,10 @@ fn soak_ten_thousand_frames_stays_flat() {
 /// one after another and a hull driven to and fro, their wakes pushed into
 /// the water, foam and rain on, drawn as props beside the built-in terrain;
 /// the eye and the time moving, waves switched on and off. Resident memory
-/// after `warmup` frames and at the end, the wake pushes made, and the most
-/// pushes the water kept as inputs at once.
-fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64, usize) {
+/// after `warmup` frames and at the end, the wake pushes made, the most
+/// pushes the water kept as inputs at once, and when its shader variants
+/// were all made.
+fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> World {
     use water_core::bodies::RiverPoint;
     use water_core::interact::{FloaterDesc, Pose};
     use water_core::{MeshScene, Water, WaterBody, WaterRendererDescriptor, WaterShape};
@@ -168,6 +169,16 @@ fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64, usiz
     let texture = water_core::headless::create_target(&ctx.device, descriptor.color_format, (64, 64));
     let target = texture.create_view(&Default::default());
     let (mut after_warmup, mut pushed, mut most_kept) = (0, 0, 0);
+    // The last frame a body's renderer made a new water shader variant (a
+    // compile that lavapipe's LLVM keeps in resident memory: a few MiB each,
+    // a bounded number), and resident memory right after it.
+    let variants = |w: &Water| -> usize {
+        (0..w.bodies().len())
+            .filter_map(|i| w.renderer(i))
+            .map(|r| r.pipeline_variants())
+            .sum()
+    };
+    let (mut made, mut settled) = (variants(&water), (0u32, 0u64));
     for i in 0..frames {
         let mut frame = frame_at(i, base, 1000);
         frame.params.foam_strength = 1.0;
@@ -182,8 +193,34 @@ fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64, usiz
         if i + 1 == warmup {
             after_warmup = rss_bytes().expect("/proc/self/statm");
         }
+        if variants(&water) != made {
+            made = variants(&water);
+            settled = (i, rss_bytes().expect("/proc/self/statm"));
+        }
     }
-    (after_warmup, rss_bytes().expect("/proc/self/statm"), pushed, most_kept)
+    let end = rss_bytes().expect("/proc/self/statm");
+    World {
+        after_warmup,
+        end,
+        pushed,
+        most_kept,
+        variants: made,
+        settled,
+    }
+}
+
+/// What a run of the whole world measured.
+struct World {
+    /// Resident memory after the warm-up and at the end.
+    after_warmup: u64,
+    end: u64,
+    /// Wake pushes made (at least), and the most kept as inputs at once.
+    pushed: u64,
+    most_kept: usize,
+    /// Water shader variants made, and the frame the last was made in with
+    /// resident memory right after it.
+    variants: usize,
+    settled: (u32, u64),
 }
 
 /// The whole world for 550 frames (run by `cargo test`): bodies, a river,
@@ -194,7 +231,12 @@ fn run_world(ctx: &GpuContext, frames: u32, warmup: u32) -> (u64, u64, u64, usiz
 fn the_whole_world_does_not_grow_resident_memory() {
     let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some(ctx) = gpu() else { return };
-    let (start, end, pushed, _) = run_world(&ctx, 550, 260);
+    let World {
+        after_warmup: start,
+        end,
+        pushed,
+        ..
+    } = run_world(&ctx, 550, 260);
     let growth = (end as f64 - start as f64) / MIB;
     println!(
         "the world: RSS after 260 frames {:.1} MiB, after 550 {:.1} MiB; {pushed} wake pushes",
@@ -212,15 +254,36 @@ fn world_soak_ten_thousand_frames_stays_flat() {
     let _alone = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let Some(ctx) = gpu() else { return };
     let start = std::time::Instant::now();
-    let (after_600, end, pushed, most_kept) = run_world(&ctx, 10_000, 600);
-    let growth = end as f64 / after_600 as f64 - 1.0;
+    let w = run_world(&ctx, 10_000, 600);
+    let (last_variant, at_last_variant) = w.settled;
+    let from = if last_variant >= 600 {
+        at_last_variant
+    } else {
+        w.after_warmup
+    };
+    let growth = w.end as f64 / from as f64 - 1.0;
     println!(
-        "world soak: 10000 frames in {:.1} s, {pushed} wake pushes, at most {most_kept} kept at once; \
-         RSS after 600 frames {:.1} MiB, at the end {:.1} MiB ({:+.2}%)",
+        "world soak: 10000 frames in {:.1} s, {} wake pushes, at most {} kept at once; RSS after 600 frames {:.1} MiB; \
+         the last of {} shader variants made at frame {last_variant} ({:.1} MiB after it); at the end {:.1} MiB \
+         ({:+.2}% since the last variant, {:+.2}% since frame 600)",
         start.elapsed().as_secs_f64(),
-        after_600 as f64 / MIB,
-        end as f64 / MIB,
-        growth * 100.0
+        w.pushed,
+        w.most_kept,
+        w.after_warmup as f64 / MIB,
+        w.variants,
+        at_last_variant as f64 / MIB,
+        w.end as f64 / MIB,
+        growth * 100.0,
+        (w.end as f64 / w.after_warmup as f64 - 1.0) * 100.0
+    );
+    // The inputs stay bounded: the pushes spent are forgotten (the 55 s of
+    // history at the default damping hold about 33,000 of this world's wakes).
+    assert!(w.most_kept < 40_000, "{} pushes kept as inputs at once", w.most_kept);
+    // Flat once every variant is made (each a compile kept by lavapipe, a
+    // bounded number), over at least the last 3,000 frames.
+    assert!(
+        last_variant <= 7_000,
+        "a shader variant was still new at frame {last_variant}"
     );
     assert!(growth.abs() <= 0.05, "resident memory grew {:.2}%", growth * 100.0);
 }
