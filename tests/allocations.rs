@@ -318,8 +318,9 @@ impl Floor {
         }
     }
 
-    /// What `render` records (as many commands of each kind), and `finish`.
-    fn encode(&self, ctx: &GpuContext, passes: [PassStats; 4], timed: bool) -> wgpu::CommandBuffer {
+    /// What the frame records of `passes` (as many commands of each kind),
+    /// the timestamps copied for reading back with `resolve`, and `finish`.
+    fn encode(&self, ctx: &GpuContext, passes: [PassStats; 4], timed: bool, resolve: bool) -> wgpu::CommandBuffer {
         let queries = self.queries.as_ref().filter(|_| timed);
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         for (i, stats) in passes.iter().enumerate().filter(|(_, s)| s.recorded) {
@@ -380,7 +381,7 @@ impl Floor {
                 }
             }
         }
-        if let Some(q) = queries {
+        if let Some(q) = queries.filter(|_| resolve) {
             encoder.resolve_query_set(q, 0..10, &self.resolve, 0);
             encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.readback, 0, 80);
         }
@@ -422,9 +423,16 @@ fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
             ctx.wait().unwrap();
             let (s, stats_allocs) = count(|| r.frame_stats());
             assert_eq!(stats_allocs, 0, "frame_stats allocates");
-            let ((), fp) = count(|| floor.prepare(&ctx, timed));
-            let passes = [s.reflection, s.refraction, s.water, s.main];
-            let (commands, fe) = count(|| floor.encode(&ctx, passes, timed));
+            // `prepare` records and submits the offscreen passes (as for
+            // every level of bodies); `render` the water and the main pass.
+            let none = water_core::stats::PassStats::default();
+            let ((), fp) = count(|| {
+                floor.prepare(&ctx, timed);
+                let offscreen = floor.encode(&ctx, [s.reflection, s.refraction, none, none], timed, false);
+                ctx.queue.submit([offscreen]);
+            });
+            let passes = [none, none, s.water, s.main];
+            let (commands, fe) = count(|| floor.encode(&ctx, passes, timed, true));
             ctx.queue.submit([commands]);
             ctx.wait().unwrap();
             if i >= 10 {
@@ -456,16 +464,19 @@ fn steady_frames_allocate_no_more_than_wgpu_needs_and_do_not_grow() {
         );
         // Nothing on top of what wgpu needs for the same calls. `prepare`'s
         // own work (validation, matrices, culling into kept lists) allocates
-        // nothing, so without timing it equals the floor exactly.
+        // nothing, so without timing it is the floor (its offscreen passes'
+        // recording and submit included).
         let ours_prepare: Vec<u64> = ours.iter().map(|o| o.0).collect();
         let floor_prepare: Vec<u64> = wgpu_floor.iter().map(|f| f.0).collect();
         if timed {
             assert!(median(&ours_prepare) <= median(&floor_prepare));
         } else {
-            assert_eq!(
-                median(&ours_prepare),
-                median(&floor_prepare),
-                "prepare allocates on its own"
+            // (Within one of it: the floor models the same calls, so a floor
+            // far above ours would hide allocations of our own.)
+            let (o, f) = (median(&ours_prepare), median(&floor_prepare));
+            assert!(
+                o <= f && o + 1 >= f,
+                "prepare allocates on its own: {o} against wgpu's floor {f}"
             );
         }
         let ours_encode: Vec<u64> = ours.iter().map(|o| o.1).collect();

@@ -1098,6 +1098,39 @@ fn main_pass(encoder: &mut wgpu::CommandEncoder, app: &App, draw: impl FnOnce(&m
     draw(&mut pass);
 }
 
+/// One plane of `Water` (no bodies) under the app's own main pass: its
+/// `prepare` renders the offscreen passes, as for bodies, so `draw_water`
+/// in the app's pass shows the mirror and what lies under the water: the
+/// frame is the one the split API of the technique for one level gives.
+#[test]
+fn one_plane_of_water_in_the_apps_own_main_pass_is_the_split_apis_frame() {
+    let Some(ctx) = gpu() else { return };
+    let f = frame(camera(), params(ClipMode::Oblique), DebugView::Final);
+    let mut app = App::new(&ctx);
+    let mut scene = test_scene(&ctx, &app.renderer, ClipSupport::OBLIQUE_ONLY);
+    let split = app.frame(&ctx, &mut scene, &f).unwrap();
+    let mut water = water_core::Water::new(&ctx.device, &ctx.queue, &srgb_descriptor()).unwrap();
+    water.prepare(&ctx.device, &ctx.queue, &f, &mut scene).unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    main_pass(&mut encoder, &app, |pass| {
+        let main = water.main_view();
+        scene.record(pass, &main, false);
+        water.draw_water(pass);
+        scene.record(pass, &main, true);
+        water.draw_sky(pass);
+    });
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().unwrap();
+    let own = app.read(&ctx);
+    let (mean, off) = difference(&split, &own);
+    println!(
+        "one plane of Water in the app's pass against the split API: mean {mean:.4}, {:.3}% off",
+        off * 100.0
+    );
+    assert!(mean < 0.05 && off < 0.001, "mean {mean}, {off}");
+    assert!(count(&own, is(GREEN)) > 100, "the box above the water and its mirror");
+}
+
 /// Bodies at two levels through the engine path: `Water::prepare_views`
 /// hands out every visible level's offscreen views, the engine renders
 /// each with its own cameras, and the frame is the one the crate draws

@@ -446,7 +446,7 @@ impl WaterBodies {
         frame.params.validate()?;
         frame.camera.validate()?;
         if self.bodies.is_empty() {
-            return self.prepare_plane(device, queue, frame, scene);
+            return self.prepare_plane(device, queue, frame, scene, record_offscreen);
         }
         let params: Vec<WaterParams> = self.bodies.iter().map(|b| body_params(&frame.params, b)).collect();
         let crests: Vec<f32> = self
@@ -574,6 +574,7 @@ impl WaterBodies {
         queue: &wgpu::Queue,
         frame: &Frame,
         scene: &mut dyn SceneDrawer,
+        record_offscreen: bool,
     ) -> Result<(), RenderError> {
         self.main = 0;
         // (Every frame alike: the lists are kept, not made again.)
@@ -583,6 +584,16 @@ impl WaterBodies {
         r.borrow_offscreen(device, None);
         r.set_crest_floor(0.0);
         r.prepare(device, queue, frame, scene)?;
+        // Its offscreen passes submitted here, as every level's are: the
+        // frame is the same whether `render` or the app's own main pass
+        // (`draw_water`) follows.
+        if record_offscreen && r.offscreen_passes().next().is_some() {
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("water::offscreen passes"),
+            });
+            r.render_offscreen(&mut encoder, scene);
+            queue.submit([encoder.finish()]);
+        }
         let stats = &mut self.stats;
         stats.bodies.clear();
         stats.offscreen_pairs = usize::from(r.offscreen_passes().next().is_some());
@@ -748,9 +759,9 @@ impl WaterBodies {
         }
     }
 
-    /// Records the water of every body drawn, then the scene's main pass
-    /// and the sky, into `target` (as [`WaterRenderer::render`]). The
-    /// offscreen passes ran in `prepare`.
+    /// Records the water of every body drawn (or the one plane's), then the
+    /// scene's main pass and the sky, into `target` (as
+    /// [`WaterRenderer::render`]). The offscreen passes ran in `prepare`.
     pub fn render(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -759,9 +770,8 @@ impl WaterBodies {
     ) -> Result<(), RenderError> {
         let first = &self.renderers[0];
         if self.bodies.is_empty() {
-            // The frame's own water: its renderer records the whole frame,
-            // offscreen passes included, exactly as `WaterRenderer` does.
-            return first.render(encoder, scene, target);
+            // The frame's own water: its offscreen passes ran in `prepare`.
+            return first.render_with(encoder, scene, target, Some((&[first], first)));
         }
         // Into the first renderer's main targets, the scene with the main view.
         first.render_with(encoder, scene, target, Some((&self.surfaces(), self.main_renderer())))?;
@@ -782,7 +792,7 @@ impl WaterBodies {
     ) -> Result<(), RenderError> {
         let first = &self.renderers[0];
         if self.bodies.is_empty() {
-            return first.render_to(encoder, scene, color, depth);
+            return first.render_to_with(encoder, scene, color, depth, Some((&[first], first)));
         }
         first.render_to_with(
             encoder,

@@ -343,8 +343,10 @@ impl Water {
     }
 
     /// Records the main pass into `target`: the scene with the main view,
-    /// the water of every body drawn, the sky (and, for one plane, its
-    /// offscreen passes first). `scene` is the one given to `prepare`.
+    /// the water of every body drawn, the sky (the offscreen passes ran in
+    /// `prepare`, one plane's too). `scene` is the one given to `prepare`.
+    /// Or record the app's own main pass: its scene with
+    /// [`Water::main_view`], [`Water::draw_water`], [`Water::draw_sky`].
     pub fn render(
         &self,
         encoder: &mut wgpu::CommandEncoder,
