@@ -7,11 +7,10 @@
 //! cargo run -p water-core --example own_scene -- --window --frames 60  # ... closing after 60 frames
 //! ```
 //!
-//! Each frame: the floaters stepped to the frame's time and their wakes
-//! pushed, `renderer.prepare` (views, uniforms; our scene places its buoy
-//! and crate where they float), `renderer.render_offscreen` (our scene drawn into the reflection
-//! and refraction), then our own main pass: our scene, the water
-//! (depth-tested against what we drew, writing depth), the sky.
+//! Each frame: `water.step` (its floaters, our buoy and crate, to the
+//! frame's time), our scene placing them, `water.prepare` (our scene drawn
+//! into the reflection and refraction), then our own main pass: our scene,
+//! the water (depth-tested against what we drew, writing depth), the sky.
 
 #[path = "../common/mod.rs"]
 mod common;
@@ -19,9 +18,7 @@ mod scene;
 
 use glam::Vec3;
 use scene::OwnScene;
-use water_core::{
-    Camera, DebugView, DepthConvention, Frame, WaterParams, WaterRendererDescriptor, low_level::WaterRenderer,
-};
+use water_core::{Camera, DebugView, DepthConvention, Frame, Water, WaterParams, WaterRendererDescriptor};
 
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -69,7 +66,7 @@ fn depth_texture(device: &wgpu::Device, (width, height): (u32, u32)) -> wgpu::Te
 fn draw_frame(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
-    renderer: &mut WaterRenderer,
+    water: &mut Water,
     scene: &mut OwnScene,
     time_seconds: f32,
     color: &wgpu::TextureView,
@@ -81,14 +78,11 @@ fn draw_frame(
         time_seconds,
         view: DebugView::Final,
     };
-    // The buoy and the crate float: stepped to this frame's time on its
-    // water (the same poses however many frames led here), their wakes
-    // pushed into the water's simulation; our `prepare` places them.
-    scene.floaters.advance_to(&frame.params, time_seconds, |_, _| {});
-    scene.floaters.push_wakes(renderer)?;
-    renderer.prepare(device, queue, &frame, scene)?;
+    // The buoy and the crate: the same poses however many frames led here.
+    water.step(queue, &frame)?;
+    scene.place(water.floaters().list());
+    water.prepare(device, queue, &frame, scene)?;
     let mut encoder = device.create_command_encoder(&Default::default());
-    renderer.render_offscreen(&mut encoder, scene);
     {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("own_scene main pass"),
@@ -116,17 +110,22 @@ fn draw_frame(
         // Our opaque scene first, then the water tested against its depth
         // (anything we drew after the water would be hidden under it), then
         // the sky where nothing was drawn.
-        scene_draw(scene, &mut pass, renderer);
-        renderer.draw_water(&mut pass);
-        renderer.draw_sky(&mut pass);
+        water_core::SceneDrawer::draw(scene, &mut pass, &water.main_view());
+        water.draw_water(&mut pass);
+        water.draw_sky(&mut pass);
     }
     queue.submit([encoder.finish()]);
     Ok(())
 }
 
-fn scene_draw(scene: &OwnScene, pass: &mut wgpu::RenderPass<'_>, renderer: &WaterRenderer) {
-    use water_core::SceneDrawer;
-    scene.draw(pass, &renderer.main_view());
+/// One plane, our buoy and crate floating on it (we draw them, not the water).
+fn water(device: &wgpu::Device, queue: &wgpu::Queue, descriptor: &WaterRendererDescriptor) -> Result<Water, String> {
+    let mut water = Water::new(device, queue, descriptor).map_err(|e| e.to_string())?;
+    water.set_draw_floaters(false);
+    for (desc, pose) in OwnScene::floaters() {
+        water.floaters_mut().add(desc, pose).map_err(|e| e.to_string())?;
+    }
+    Ok(water)
 }
 
 /// Headless: our own device, target and depth; one frame to a PNG.
@@ -136,12 +135,12 @@ fn headless(args: &common::Args) -> Result<(), String> {
     let (device, queue) = pollster::block_on(adapter.request_device(&Default::default())).map_err(|e| e.to_string())?;
     let format = wgpu::TextureFormat::Rgba8UnormSrgb;
     let descriptor = WaterRendererDescriptor::new(format, args.size).with_depth(DEPTH_FORMAT, DepthConvention::Forward);
-    let mut renderer = WaterRenderer::new(&device, &queue, &descriptor).map_err(|e| e.to_string())?;
-    let mut scene = OwnScene::new(&device, &renderer);
+    let mut water = water(&device, &queue, &descriptor)?;
+    let mut scene = OwnScene::new(&device, water.main_renderer());
     let target = water_core::headless::create_target(&device, format, args.size);
     let color = target.create_view(&Default::default());
     let depth = depth_texture(&device, args.size);
-    draw_frame(&device, &queue, &mut renderer, &mut scene, args.time, &color, &depth).map_err(|e| e.to_string())?;
+    draw_frame(&device, &queue, &mut water, &mut scene, args.time, &color, &depth).map_err(|e| e.to_string())?;
     let image = water_core::headless::read_texture(&device, &queue, &target).map_err(|e| e.to_string())?;
     image
         .save(&args.out)
@@ -158,7 +157,7 @@ fn headless(args: &common::Args) -> Result<(), String> {
 
 /// The same frame in a winit window (the window itself: `common`).
 struct Windowed {
-    renderer: WaterRenderer,
+    water: Water,
     scene: OwnScene,
     depth: wgpu::TextureView,
 }
@@ -170,17 +169,17 @@ impl common::WindowApp for Windowed {
         let size = (config.width, config.height);
         let descriptor =
             WaterRendererDescriptor::new(config.format, size).with_depth(DEPTH_FORMAT, DepthConvention::Forward);
-        let renderer = WaterRenderer::new(device, queue, &descriptor).map_err(|e| e.to_string())?;
+        let water = water(device, queue, &descriptor)?;
         Ok(Windowed {
-            scene: OwnScene::new(device, &renderer),
+            scene: OwnScene::new(device, water.main_renderer()),
             depth: depth_texture(device, size),
-            renderer,
+            water,
         })
     }
 
     fn resize(&mut self, device: &wgpu::Device, size: (u32, u32)) -> Result<(), String> {
         self.depth = depth_texture(device, size);
-        self.renderer.resize(device, size).map_err(|e| e.to_string())
+        self.water.resize(device, size).map_err(|e| e.to_string())
     }
 
     fn frame(
@@ -193,7 +192,7 @@ impl common::WindowApp for Windowed {
         draw_frame(
             device,
             queue,
-            &mut self.renderer,
+            &mut self.water,
             &mut self.scene,
             time_seconds,
             target,

@@ -199,8 +199,9 @@ struct Object {
 /// through the waterline, a buoy and a crate that float on the waves (the
 /// crate drawn one-sided with back faces culled).
 pub struct OwnScene {
-    /// The buoy and the crate, moved by the water (water-core's floaters).
-    pub floaters: water_core::interact::Floaters,
+    /// Where the buoy and the crate float this frame (their floaters are
+    /// the water's: [`OwnScene::floaters`], placed with [`OwnScene::place`]).
+    poses: Vec<water_core::interact::Pose>,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     objects: Vec<Object>,
@@ -409,27 +410,8 @@ impl OwnScene {
             }
         }
         let staging = vec![bytemuck::Zeroable::zeroed(); objects.len()];
-        // Their floaters, in the order of the floating objects: the buoy a
-        // third as dense as water, the crate 0.45 (its 2 m height 0.9 m under).
-        let mut floaters = water_core::interact::Floaters::new();
-        let ball = water_core::interact::FloaterDesc {
-            hull: water_core::interact::Hull::Sphere { radius: 0.7 },
-            ..water_core::interact::FloaterDesc::cube(Vec3::splat(1.4), 0.33)
-        };
-        floaters
-            .add(ball, water_core::interact::Pose::at(Vec3::new(-5.0, 0.0, 3.0)))
-            .expect("a valid buoy");
-        floaters
-            .add(
-                water_core::interact::FloaterDesc::cube(Vec3::new(2.4, 2.0, 2.4), 0.45),
-                water_core::interact::Pose {
-                    position: Vec3::new(3.5, 0.1, 2.0),
-                    orientation: Quat::from_rotation_y(0.5),
-                },
-            )
-            .expect("a valid crate");
         Self {
-            floaters,
+            poses: Vec::new(),
             vertices,
             indices,
             objects,
@@ -438,6 +420,31 @@ impl OwnScene {
             pipelines,
             staging,
         }
+    }
+
+    /// The floating objects' floaters, in order: the buoy a third as dense
+    /// as water, the crate 0.45 (its 2 m height 0.9 m under).
+    pub fn floaters() -> [(water_core::interact::FloaterDesc, water_core::interact::Pose); 2] {
+        use water_core::interact::{FloaterDesc, Hull, Pose};
+        let ball = FloaterDesc {
+            hull: Hull::Sphere { radius: 0.7 },
+            ..FloaterDesc::cube(Vec3::splat(1.4), 0.33)
+        };
+        let turned = Quat::from_rotation_y(0.5);
+        let crate_pose = Pose {
+            position: Vec3::new(3.5, 0.1, 2.0),
+            orientation: turned,
+        };
+        [
+            (ball, Pose::at(Vec3::new(-5.0, 0.0, 3.0))),
+            (FloaterDesc::cube(Vec3::new(2.4, 2.0, 2.4), 0.45), crate_pose),
+        ]
+    }
+
+    /// Places the floating objects where the water's floaters are.
+    pub fn place(&mut self, floaters: &[water_core::interact::Floater]) {
+        self.poses.clear();
+        self.poses.extend(floaters.iter().map(|f| f.pose()));
     }
 
     fn pipeline(
@@ -460,16 +467,13 @@ impl SceneDrawer for OwnScene {
         ClipSupport::OBLIQUE_ONLY
     }
 
-    /// Once per frame: place the floating objects where their floaters are
-    /// (stepped by the app before), write every object's uniform.
+    /// Once per frame: the floating objects where they were placed, every
+    /// object's uniform written.
     fn prepare(&mut self, _device: &wgpu::Device, queue: &wgpu::Queue, _frame: &FrameViews<'_>) {
-        let mut floaters = self.floaters.list().iter();
+        let mut poses = self.poses.iter();
         for (slot, o) in self.staging.iter_mut().zip(&self.objects) {
-            let world = match (o.floating, o.floating.then(|| floaters.next()).flatten()) {
-                (true, Some(f)) => {
-                    let p = f.pose();
-                    Mat4::from_rotation_translation(p.orientation, p.position)
-                }
+            let world = match (o.floating, o.floating.then(|| poses.next()).flatten()) {
+                (true, Some(p)) => Mat4::from_rotation_translation(p.orientation, p.position),
                 _ => o.world_from_local,
             };
             slot.world_from_local = world.to_cols_array_2d();

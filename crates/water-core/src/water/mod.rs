@@ -300,6 +300,15 @@ impl Water {
         Ok(())
     }
 
+    /// Steps the world to the frame's time: the floaters on the bodies'
+    /// waves and flow, their wakes handed to the bodies, their props placed.
+    /// [`Water::prepare`] does this first itself; an app that draws its own
+    /// meshes at the floaters' poses calls it before, places them, then
+    /// prepares (which steps nothing again).
+    pub fn step(&mut self, queue: &wgpu::Queue, frame: &Frame) -> Result<(), RenderError> {
+        self.step_world(queue, frame)
+    }
+
     /// The floaters stepped to the frame's time on the bodies' waves and
     /// flow, their wakes handed to the bodies, their props placed.
     fn step_world(&mut self, queue: &wgpu::Queue, frame: &Frame) -> Result<(), RenderError> {
