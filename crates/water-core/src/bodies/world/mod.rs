@@ -191,7 +191,7 @@ impl WaterBodies {
     /// tested against the frame's depth with an occlusion query; a body
     /// whose box showed no sample runs no pass in the frames after the
     /// answer comes back (one to two frames later: it is mapped, never
-    /// waited for), and is drawn as [`BodyDraw::Occluded`] until a later
+    /// waited for), and is drawn as [`BodyDraw::Occluded`](crate::stats::BodyDraw::Occluded) until a later
     /// answer shows it again. With it on, a frame depends on the frames
     /// before it: a body coming out from behind a hill is drawn with the
     /// fallback look for a frame or two. Frames drawn with
@@ -294,7 +294,7 @@ impl WaterBodies {
 
     /// At most `levels` distinct visible levels render their own reflection
     /// and refraction each frame (at least 1; default 4); the bodies at the
-    /// farther levels are drawn as [`BodyDraw::Fallback`].
+    /// farther levels are drawn as [`BodyDraw::Fallback`](crate::stats::BodyDraw::Fallback).
     pub fn set_level_budget(&mut self, levels: usize) {
         self.level_budget = levels.max(1);
     }
