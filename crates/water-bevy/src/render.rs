@@ -18,7 +18,8 @@ use bevy::render::texture::{ManualTextureView, ManualTextureViews};
 use bevy::render::view::{ExtractedView, ViewDepthStencilTexture, ViewTarget};
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderSystems};
 use water_core::{
-    ClipSupport, Disturbance, Frame, SceneInfo, ScenePass, low_level::WaterRenderer, WaterRendererDescriptor, params::WaterExtent,
+    ClipSupport, Disturbance, Frame, SceneInfo, ScenePass, WaterRendererDescriptor, low_level::WaterRenderer,
+    params::WaterExtent,
 };
 
 pub(crate) fn build(app: &mut App) {
