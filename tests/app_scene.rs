@@ -1098,6 +1098,61 @@ fn main_pass(encoder: &mut wgpu::CommandEncoder, app: &App, draw: impl FnOnce(&m
     draw(&mut pass);
 }
 
+/// The app's main pass with `water` in it: the objects before the water,
+/// the water, those after (hidden under it), the sky; submitted.
+fn water_in_apps_pass(ctx: &GpuContext, app: &App, water: &water_core::Water, scene: &TestScene) {
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    main_pass(&mut encoder, app, |pass| {
+        let main = water.main_view();
+        scene.record(pass, &main, false);
+        water.draw_water(pass);
+        scene.record(pass, &main, true);
+        water.draw_sky(pass);
+    });
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().unwrap();
+}
+
+/// A frame through the engine path: `prepare_views`, the engine drawing the
+/// first `levels` of `water.levels()` with its own cameras (the others only
+/// cleared, with their sky), then its main pass with the water; read back.
+fn engine_frame(
+    ctx: &GpuContext,
+    app: &App,
+    water: &mut water_core::Water,
+    engine: &mut Engine,
+    scene: &TestScene,
+    f: &Frame,
+    levels: usize,
+) -> RgbaImage {
+    water
+        .prepare_views(&ctx.device, &ctx.queue, f, water_core::SceneInfo::default())
+        .unwrap();
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let mut slot = 0;
+    for (k, level) in water.levels().enumerate() {
+        for pass in level.passes() {
+            let view = level.pass_view(pass);
+            let mut rpass = level.begin_pass(&mut encoder, pass).unwrap();
+            if k < levels {
+                engine.draw(ctx, &mut rpass, scene, &view, slot, None);
+            }
+            level.draw_offscreen_sky(&mut rpass, pass);
+            slot += 1;
+        }
+    }
+    assert_eq!(slot, 4, "each level's reflection and refraction");
+    main_pass(&mut encoder, app, |pass| {
+        let main = water.main_view();
+        engine.draw(ctx, pass, scene, &main, 4, Some(false));
+        water.draw_water(pass);
+        water.draw_sky(pass);
+    });
+    ctx.queue.submit([encoder.finish()]);
+    ctx.wait().unwrap();
+    app.read(ctx)
+}
+
 /// One plane of `Water` (no bodies) under the app's own main pass: its
 /// `prepare` renders the offscreen passes, as for bodies, so `draw_water`
 /// in the app's pass shows the mirror and what lies under the water: the
@@ -1111,16 +1166,7 @@ fn one_plane_of_water_in_the_apps_own_main_pass_is_the_split_apis_frame() {
     let split = app.frame(&ctx, &mut scene, &f).unwrap();
     let mut water = water_core::Water::new(&ctx.device, &ctx.queue, &srgb_descriptor()).unwrap();
     water.prepare(&ctx.device, &ctx.queue, &f, &mut scene).unwrap();
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    main_pass(&mut encoder, &app, |pass| {
-        let main = water.main_view();
-        scene.record(pass, &main, false);
-        water.draw_water(pass);
-        scene.record(pass, &main, true);
-        water.draw_sky(pass);
-    });
-    ctx.queue.submit([encoder.finish()]);
-    ctx.wait().unwrap();
+    water_in_apps_pass(&ctx, &app, &water, &scene);
     let own = app.read(&ctx);
     let (mean, off) = difference(&split, &own);
     println!(
@@ -1151,47 +1197,15 @@ fn an_engine_draws_bodies_at_two_levels_from_the_waters_views() {
     water.set_bodies(&ctx.device, &ctx.queue, bodies).unwrap();
     // The crate's path: the scene drawn through `SceneDrawer`.
     water.prepare(&ctx.device, &ctx.queue, &f, &mut scene).unwrap();
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    main_pass(&mut encoder, &app, |pass| {
-        let main = water.main_view();
-        scene.record(pass, &main, false);
-        water.draw_water(pass);
-        scene.record(pass, &main, true);
-        water.draw_sky(pass);
-    });
-    ctx.queue.submit([encoder.finish()]);
-    ctx.wait().unwrap();
+    water_in_apps_pass(&ctx, &app, &water, &scene);
     let drawer = app.read(&ctx);
     // The engine's: every level's views, its own cameras and culling.
     let bounds = [(-5.0, -4.0), (1.0, 3.0), (-3.0, -1.0), (-4.0, 4.0), (0.0, 1.5)];
     let mut engine = Engine::new(&ctx, &bounds);
-    water
-        .prepare_views(&ctx.device, &ctx.queue, &f, water_core::SceneInfo::default())
-        .unwrap();
+    let own = engine_frame(&ctx, &app, &mut water, &mut engine, &scene, &f, 2);
     let levels: Vec<f32> = water.levels().map(|l| l.level()).collect();
     assert_eq!(levels.len(), 2, "two levels in view: {levels:?}");
     assert!(levels.contains(&0.0) && levels.contains(&0.6), "{levels:?}");
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    let mut slot = 0;
-    for level in water.levels() {
-        for pass in level.passes() {
-            let view = level.pass_view(pass);
-            let mut rpass = level.begin_pass(&mut encoder, pass).unwrap();
-            engine.draw(&ctx, &mut rpass, &scene, &view, slot, None);
-            level.draw_offscreen_sky(&mut rpass, pass);
-            slot += 1;
-        }
-    }
-    assert_eq!(slot, 4, "each level's reflection and refraction");
-    main_pass(&mut encoder, &app, |pass| {
-        let main = water.main_view();
-        engine.draw(&ctx, pass, &scene, &main, 4, Some(false));
-        water.draw_water(pass);
-        water.draw_sky(pass);
-    });
-    ctx.queue.submit([encoder.finish()]);
-    ctx.wait().unwrap();
-    let own = app.read(&ctx);
     own.save(out_dir().join("engine-two-levels.png")).ok();
     drawer.save(out_dir().join("engine-two-levels-drawer.png")).ok();
     let (mean, off) = difference(&drawer, &own);
@@ -1202,29 +1216,8 @@ fn an_engine_draws_bodies_at_two_levels_from_the_waters_views() {
     assert!(mean < 0.05 && off < 0.001, "mean {mean}, {off}");
     // Without the second level's passes rendered, its water shows cleared
     // targets: the engine's views of that level are what the frame shows.
-    water
-        .prepare_views(&ctx.device, &ctx.queue, &f, water_core::SceneInfo::default())
-        .unwrap();
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
-    for (k, level) in water.levels().enumerate() {
-        for (j, pass) in level.passes().enumerate() {
-            let view = level.pass_view(pass);
-            let mut rpass = level.begin_pass(&mut encoder, pass).unwrap();
-            if k == 0 {
-                engine.draw(&ctx, &mut rpass, &scene, &view, j, None);
-            }
-            level.draw_offscreen_sky(&mut rpass, pass);
-        }
-    }
-    main_pass(&mut encoder, &app, |pass| {
-        let main = water.main_view();
-        engine.draw(&ctx, pass, &scene, &main, 4, Some(false));
-        water.draw_water(pass);
-        water.draw_sky(pass);
-    });
-    ctx.queue.submit([encoder.finish()]);
-    ctx.wait().unwrap();
-    let (mean, _) = difference(&drawer, &app.read(&ctx));
+    let first_only = engine_frame(&ctx, &app, &mut water, &mut engine, &scene, &f, 1);
+    let (mean, _) = difference(&drawer, &first_only);
     println!("without the second level's views: mean {mean:.3}");
     assert!(mean > 1.0, "the second level's views change the frame (mean {mean})");
 }
